@@ -1,0 +1,53 @@
+cmake_minimum_required(VERSION 3.16)
+project(sca VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(SCA_WERROR "Treat warnings of our own code as errors" OFF)
+option(SCA_BUILD_TESTS "Build the tests" ON)
+option(SCA_BUILD_BENCH "Build the benchmarks" ON)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(ScaDependencies)
+include(GNUInstallDirs)
+
+# Warning flags for our own targets only (third-party headers are SYSTEM).
+add_library(sca_warnings INTERFACE)
+target_compile_options(sca_warnings INTERFACE -Wall -Wextra -Wpedantic $<$<BOOL:${SCA_WERROR}>:-Werror>)
+
+add_subdirectory(collision)
+add_subdirectory(control)
+add_subdirectory(cli)
+
+if(SCA_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SCA_BUILD_BENCH AND TARGET benchmark::benchmark)
+  add_subdirectory(bench)
+endif()
+
+# ---- install + package config ----
+include(CMakePackageConfigHelpers)
+install(TARGETS sca_collision sca_control EXPORT scaTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS sca RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY collision/include/ control/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT scaTargets NAMESPACE sca:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sca)
+configure_package_config_file(cmake/scaConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/scaConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sca)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/scaConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/scaConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/scaConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sca)

@@ -1,0 +1,96 @@
+#pragma once
+// The kinematic simulation loop of one episode (DESIGN.md data flow):
+// q -> FK -> distances -> controller -> q += qdot dt, within joint limits.
+#include <sca/collision/backend.hpp>
+#include <sca/control/controller.hpp>
+#include <sca/control/robot.hpp>
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace sca::runner {
+
+using control::Vec3;
+using control::VecX;
+
+struct TimedTarget {
+  double t = 0.0;      ///< [s] time the target becomes active
+  int effector = 0;    ///< index into RobotDescription::effector_names
+  Vec3 x_W = Vec3::Zero();
+};
+
+struct Episode {
+  std::string name;
+  VecX q_start;                     ///< empty: the rest posture
+  std::vector<TimedTarget> targets; ///< sorted by t
+  double duration = 0.0;            ///< [s]; 0: RunConfig::duration
+};
+
+struct RunConfig {
+  std::string controller = "nullspace-task-interval";
+  std::string backend = "ssl";
+  double dt = 0.005;                ///< [s] control period
+  double duration = 6.0;            ///< [s] default episode length
+  double reach_tolerance = 0.001;   ///< [m]
+  double query_radius = 0.2;        ///< [m] distance report radius
+  control::ControllerParams params;
+};
+
+/// One control step as seen by a trace writer. Views are valid during the callback only.
+struct StepView {
+  double t = 0.0;
+  const VecX* q = nullptr;
+  const VecX* qdot = nullptr;
+  const std::vector<Vec3>* x_effector = nullptr;      ///< per effector, world
+  const std::vector<control::Target>* targets = nullptr;
+  const control::Diagnostics* diag = nullptr;
+  const collision::ProximityReport* report = nullptr;
+};
+
+class TraceSink {
+ public:
+  virtual ~TraceSink() = default;
+  virtual void onStep(const StepView& step) = 0;
+};
+
+struct EpisodeResult {
+  std::string name;
+  std::string status;               ///< "reached", "unreachable", "emergency_stop"
+  long steps = 0;
+  int targets_total = 0;
+  int targets_reached = 0;          ///< error below reach_tolerance at the end of the target's window
+  double min_distance = 0.0;        ///< smallest signed distance seen [m]
+  double final_error = 0.0;         ///< largest effector error at the end [m]
+  double mean_time_to_reach = 0.0;  ///< [s] over reached targets (first time within tolerance)
+  bool red_zone_entered = false;
+  bool emergency_stop = false;
+  long nan_count = 0;
+  long joint_limit_violations = 0;
+  double peak_qdot_jump = 0.0;      ///< max_i |qdot_k - qdot_{k-1}| over the episode [rad/s]
+  double peak_acceleration = 0.0;   ///< [rad/s^2]
+  double peak_jerk = 0.0;           ///< [rad/s^3]
+  bool walked = false;
+};
+
+/// Owns backend, controller and buffers; reusable across episodes (no allocation per step).
+class EpisodeRunner {
+ public:
+  EpisodeRunner(const control::RobotDescription& robot, const RunConfig& config);
+  ~EpisodeRunner();
+  EpisodeResult run(const Episode& episode, TraceSink* sink = nullptr);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// The paper's random test (section V): targets are the effector positions of
+/// random joint configurations within limits whose minimum distance is above
+/// `clearance` (the yellow zone); all effectors get a target at t = 0.
+/// Deterministic for a seed (std::mt19937_64, own uniform mapping).
+std::vector<Episode> randomEpisodes(const control::RobotDescription& robot, int n, std::uint64_t seed,
+                                    double clearance, double duration);
+
+}  // namespace sca::runner

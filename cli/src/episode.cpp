@@ -1,0 +1,1 @@
+#include <sca/runner/episode.hpp>

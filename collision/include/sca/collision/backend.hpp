@@ -1,0 +1,31 @@
+#pragma once
+// One interface, two backends: "ssl" (hand-rolled sphere-swept lines) and
+// "fcl" (FCL capsules/spheres in a broadphase).
+#include <sca/collision/model.hpp>
+#include <sca/collision/report.hpp>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace sca::collision {
+
+struct QueryOptions {
+  double query_radius = 0.2;   ///< report pairs closer than this [m]
+  double warning_zone = 0.1;   ///< coarse distance below which the fine layer is used [m]
+};
+
+class DistanceBackend {
+ public:
+  virtual ~DistanceBackend() = default;
+  virtual const char* name() const = 0;
+  /// Pose every primitive from the link poses X_WL (indexed by link id).
+  virtual void update(const std::vector<Pose>& X_WL) noexcept = 0;
+  /// Coarse pass over allowed pairs, fine pass inside the warning zone.
+  virtual void query(const QueryOptions& options, ProximityReport& report) noexcept = 0;
+};
+
+/// "ssl" or "fcl"; throws std::invalid_argument for other names.
+std::unique_ptr<DistanceBackend> makeBackend(const std::string& name, const CollisionModel& model);
+
+}  // namespace sca::collision

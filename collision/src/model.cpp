@@ -1,0 +1,1 @@
+#include <sca/collision/model.hpp>

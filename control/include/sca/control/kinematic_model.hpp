@@ -1,0 +1,62 @@
+#pragma once
+// The constant kinematic model (Pinocchio-style Model/Data split): a tree of
+// links joined by revolute, continuous, prismatic and fixed joints, read from
+// a URDF. The paper's virtual base DOFs are ordinary joints at the root.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace sca::control {
+
+using Vec3 = Eigen::Vector3d;
+using Pose = Eigen::Isometry3d;
+using VecX = Eigen::VectorXd;
+
+enum class JointType { Revolute, Continuous, Prismatic, Fixed };
+
+struct Joint {
+  std::string name;
+  JointType type = JointType::Fixed;
+  int parent_link = -1;
+  int child_link = -1;
+  Pose X_PJ = Pose::Identity();  ///< joint frame in the parent link frame (URDF <origin>)
+  Vec3 axis_J = Vec3::UnitZ();   ///< unit axis in the joint frame
+  int q_index = -1;              ///< index into q, -1 for fixed joints
+};
+
+/// Load error whose what() is one line naming the file and the problem.
+struct ModelError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct KinematicModel {
+  std::string name;
+  std::vector<std::string> link_names;  ///< link id -> name; parents come before children
+  std::vector<int> parent_link;         ///< link id -> parent link id (-1 for the root)
+  std::vector<int> parent_joint;        ///< link id -> index into joints (-1 for the root)
+  std::vector<Joint> joints;            ///< in topological order (parent before child)
+  int root_link = 0;
+
+  int nq = 0;                            ///< number of moving DOFs
+  std::vector<std::string> q_names;      ///< q index -> joint name
+  std::vector<int> joint_of_q;           ///< q index -> index into joints
+  VecX q_lower, q_upper;                 ///< position limits (+-inf for continuous)
+  VecX qdot_max;                         ///< velocity limits (> 0; +inf when the URDF gives none)
+
+  int linkIndex(const std::string& name) const;   ///< -1 when unknown
+  int qIndex(const std::string& joint) const;     ///< -1 when unknown or fixed
+  /// True when joint q index `i` lies on the path from the root to `link`.
+  bool moves(int i, int link) const;
+  std::vector<std::vector<char>> supports;        ///< supports[link][i] = moves(i, link)
+};
+
+/// Reads a URDF with urdfdom. Mimic, floating and planar joints are rejected
+/// with a ModelError, as are several roots, missing files and malformed XML.
+KinematicModel loadUrdf(const std::string& path);
+/// Same from a string; `source` names it in error messages.
+KinematicModel parseUrdf(const std::string& xml, const std::string& source);
+
+}  // namespace sca::control

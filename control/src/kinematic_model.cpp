@@ -1,0 +1,1 @@
+#include <sca/control/kinematic_model.hpp>

@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Installs the Debian packages sca needs. Non-interactive and idempotent:
+# packages that are already installed are skipped, and apt is not touched at
+# all when nothing is missing. Run as root (CI and the README commands do).
+set -euo pipefail
+pkgs=(
+  build-essential cmake pkg-config
+  libfcl-dev libccd-dev libeigen3-dev liburdfdom-dev libassimp-dev
+  libyaml-cpp-dev libcli11-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+)
+missing=()
+for p in "${pkgs[@]}" "$@"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#pkgs[@]} packages present"
+  exit 0
+fi
+echo "install-deps: installing ${missing[*]}"
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO=sudo; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

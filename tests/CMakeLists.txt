@@ -1,0 +1,17 @@
+include(GoogleTest)
+# sca_add_test(name file...): one gtest executable, its cases registered with ctest.
+function(sca_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE sca_runner sca_control sca_collision GTest::gtest GTest::gtest_main
+                        $<BUILD_INTERFACE:sca_warnings>)
+  target_compile_definitions(${name} PRIVATE
+    SCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    SCA_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+    SCA_BINARY="$<TARGET_FILE:sca>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+add_subdirectory(collision)
+add_subdirectory(control)
+add_subdirectory(cli)
+add_subdirectory(install)
