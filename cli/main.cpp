@@ -1,6 +1,91 @@
+// sca: the command-line driver. Only flag parsing lives here; the commands are
+// in sca_runner (cli/src/cmd_*.cpp). Exit codes: 0 success, 1 the run finished
+// with safety failures, 2 bad input (one line on stderr, nothing written).
+#include <sca/runner/commands.hpp>
+#include <sca/runner/input_error.hpp>
+
 #include <CLI/CLI.hpp>
+
+#include <functional>
+#include <iostream>
+
+using namespace sca::runner;
+
 int main(int argc, char** argv) {
-  CLI::App app{"sca: self-collision avoidance for humanoids"};
-  CLI11_PARSE(app, argc, argv);
-  return 0;
+  CLI::App app{"sca: self-collision avoidance for humanoids (Sugiura et al. 2007)"};
+  app.require_subcommand(1);
+  std::function<int()> action;
+
+  RunOptions run;
+  auto* c_run = app.add_subcommand("run", "Run one episode of a target file; writes DIR/trace.csv and DIR/summary.json");
+  c_run->add_option("FILE", run.file, "Target file (YAML)")->required();
+  c_run->add_option("--episode", run.episode, "Episode index (0-based)");
+  c_run->add_option("--controller", run.controller, "Override the file's controller");
+  c_run->add_option("--backend", run.backend, "Override the file's distance backend (ssl|fcl)");
+  c_run->add_option("--out", run.out, "Output folder")->required();
+  c_run->callback([&] { action = [&] { return runCommand(run, std::cout); }; });
+
+  BatchOptions batch;
+  auto* c_batch = app.add_subcommand(
+      "batch", "Run many episodes on all cores; writes DIR/episodes.csv and DIR/summary.json");
+  c_batch->add_option("FILE", batch.file, "Target file (YAML); or use --robot with --random");
+  c_batch->add_option("--robot", batch.robot, "Robot model (folder or robot.yaml) for a random set");
+  c_batch->add_option("--random", batch.random, "Number of random episodes (with --robot)");
+  c_batch->add_option("--seed", batch.seed, "Seed of the random set (with --robot)");
+  c_batch->add_option("--clearance", batch.clearance, "Minimum distance of random target postures [m] (default: yellow zone)");
+  c_batch->add_option("--duration", batch.duration, "Episode duration [s] (with --robot)");
+  c_batch->add_option("--controller", batch.controller, "Override the controller");
+  c_batch->add_option("--backend", batch.backend, "Override the distance backend (ssl|fcl)");
+  c_batch->add_option("--shard", batch.shard, "Run every N-th episode from K (K/N)");
+  c_batch->add_option("--threads", batch.threads, "Worker threads (default: all cores)");
+  c_batch->add_flag("--quiet,-q", batch.quiet, "No progress bar, no table");
+  c_batch->add_option("--out", batch.out, "Output folder")->required();
+  c_batch->callback([&] { action = [&] { return batchCommand(batch, std::cout); }; });
+
+  MergeOptions merge;
+  auto* c_merge = app.add_subcommand("merge", "Combine the output folders of `batch --shard` into one");
+  c_merge->add_option("DIR", merge.dirs, "Shard output folders")->required();
+  c_merge->add_option("--out", merge.out, "Output folder")->required();
+  c_merge->callback([&] { action = [&] { return mergeCommand(merge, std::cout); }; });
+
+  CompareOptions cmp;
+  auto* c_cmp = app.add_subcommand("compare-distance", "The same postures through the ssl and fcl backends");
+  c_cmp->add_option("--robot", cmp.robot, "Robot model (folder or robot.yaml)")->required();
+  c_cmp->add_option("--samples", cmp.samples, "Random configurations within the joint limits");
+  c_cmp->add_option("--seed", cmp.seed, "Seed of the random configurations");
+  c_cmp->add_option("--trace", cmp.trace, "Also compare the postures of a run's trace.csv");
+  c_cmp->add_option("--json", cmp.json, "Write the results as JSON");
+  c_cmp->add_option("--radius", cmp.query_radius, "Query radius [m]");
+  c_cmp->add_option("--warning-zone", cmp.warning_zone, "Coarse-to-fine threshold [m]");
+  c_cmp->callback([&] { action = [&] { return compareDistanceCommand(cmp, std::cout); }; });
+
+  PlotOptions plot;
+  auto* c_plot = app.add_subcommand("plot", "SVG figures like the paper's Fig. 6 from a `sca run` folder");
+  c_plot->add_option("DIR", plot.dir, "Output folder of `sca run`")->required();
+  c_plot->add_option("-o,--out", plot.out_dir, "Folder for the SVGs (default: DIR)");
+  c_plot->add_option("--effector", plot.effector, "Effector to plot (default: the first with a target)");
+  c_plot->callback([&] { action = [&] { return plotCommand(plot, std::cout); }; });
+
+  ModelOptions model;
+  auto* c_model = app.add_subcommand("model", "DOF, links, primitives per layer and allowed pairs of a robot model");
+  c_model->add_option("MODEL", model.model, "Model folder or robot.yaml")->required();
+  c_model->add_option("--svg", model.svg, "Draw the rest posture (front and side views)");
+  c_model->callback([&] { action = [&] { return modelCommand(model, std::cout); }; });
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    std::cerr << "sca: " << oneLine(e.what()) << " (see --help)\n";
+    return 2;
+  }
+  try {
+    return action ? action() : 2;
+  } catch (const InputError& e) {
+    std::cerr << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "sca: " << oneLine(e.what()) << "\n";
+    return 2;
+  }
 }

@@ -6,4 +6,4 @@ set_target_properties(sca_collision PROPERTIES EXPORT_NAME collision)
 target_include_directories(sca_collision PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(sca_collision PUBLIC Eigen3::Eigen PRIVATE fcl yaml-cpp $<BUILD_INTERFACE:sca_warnings>)
+target_link_libraries(sca_collision PUBLIC Eigen3::Eigen PRIVATE fcl yaml-cpp tinyxml2::tinyxml2 $<BUILD_INTERFACE:sca_warnings>)

@@ -1,1 +1,294 @@
+// URDF -> KinematicModel with urdfdom. urdfdom checks the XML and the tree;
+// we add the checks it lacks (joint types we support, zero axes, limits, NaN)
+// and keep the document's order of children, which urdfdom loses.
 #include <sca/control/kinematic_model.hpp>
+
+#include "urdf_scan.hpp"
+
+#include <console_bridge/console.h>
+#include <urdf_model/model.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <mutex>
+#include <sstream>
+#include <unordered_map>
+
+namespace sca::control {
+
+int KinematicModel::linkIndex(const std::string& link) const {
+  for (std::size_t i = 0; i < link_names.size(); ++i)
+    if (link_names[i] == link) return static_cast<int>(i);
+  return -1;
+}
+
+int KinematicModel::qIndex(const std::string& joint) const {
+  for (std::size_t i = 0; i < q_names.size(); ++i)
+    if (q_names[i] == joint) return static_cast<int>(i);
+  return -1;
+}
+
+bool KinematicModel::moves(int i, int link) const {
+  if (link < 0 || link >= static_cast<int>(supports.size()) || i < 0 || i >= nq) return false;
+  return supports[static_cast<std::size_t>(link)][static_cast<std::size_t>(i)] != 0;
+}
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// Collects urdfdom's console_bridge messages instead of printing them.
+class CaptureHandler : public console_bridge::OutputHandler {
+ public:
+  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR && first_error.empty()) first_error = text;
+  }
+  std::string first_error;
+};
+
+/// Runs urdfdom with its console output captured; the handler is global in
+/// console_bridge, so loads are serialised.
+urdf::ModelInterfaceSharedPtr parseCaptured(const std::string& xml, std::string& error) {
+  static std::mutex mutex;
+  std::lock_guard<std::mutex> lock(mutex);
+  CaptureHandler handler;
+  console_bridge::OutputHandler* previous = console_bridge::getOutputHandler();
+  console_bridge::useOutputHandler(&handler);
+  urdf::ModelInterfaceSharedPtr model;
+  try {
+    model = urdf::parseURDF(xml);
+  } catch (const std::exception& e) {  // urdfdom throws on some malformed numbers
+    if (handler.first_error.empty()) handler.first_error = e.what();
+    model.reset();
+  }
+  console_bridge::useOutputHandler(previous);
+  error = handler.first_error;
+  return model;
+}
+
+class Builder {
+ public:
+  Builder(const std::string& xml, const std::string& source)
+      : source_(source), xml_(xml), scan_(detail::scanUrdf(xml)) {}
+
+  [[noreturn]] void fail(int line, const std::string& problem) const {
+    std::ostringstream os;
+    os << source_;
+    if (line > 0) os << ':' << line;
+    os << ": " << problem;
+    throw ModelError(os.str());
+  }
+  int jointLine(const std::string& joint) const {
+    auto it = scan_.joints.find(joint);
+    return it == scan_.joints.end() ? 0 : it->second.line;
+  }
+  int linkLine(const std::string& link) const {
+    auto it = scan_.links.find(link);
+    return it == scan_.links.end() ? 0 : it->second.line;
+  }
+  int jointOrder(const std::string& joint) const {
+    auto it = scan_.joints.find(joint);
+    return it == scan_.joints.end() ? std::numeric_limits<int>::max() : it->second.order;
+  }
+
+  /// urdfdom's messages name the offending element or value in [brackets] or
+  /// (parentheses) but give no line: find it in the text. XML syntax errors
+  /// take the scanner's first mismatched tag.
+  int lineOfMessage(const std::string& message) const {
+    std::vector<std::string> tokens;
+    for (std::size_t pos = 0; pos < message.size(); ++pos) {
+      const char open = message[pos];
+      if (open != '[' && open != '(') continue;
+      const std::size_t end = message.find(open == '[' ? ']' : ')', pos);
+      if (end == std::string::npos) break;
+      tokens.push_back(message.substr(pos + 1, end - pos - 1));
+      pos = end;
+    }
+    for (const std::string& t : tokens) {
+      if (int l = jointLine(t)) return l;
+      if (int l = linkLine(t)) return l;
+    }
+    for (const std::string& t : tokens)
+      if (int l = detail::lineOfAttributeValue(xml_, t)) return l;
+    return scan_.syntax_error_line;
+  }
+
+  KinematicModel build(const urdf::ModelInterface& urdf) {
+    KinematicModel m;
+    m.name = urdf.getName();
+    checkSupported(urdf);
+    const urdf::LinkConstSharedPtr root = urdf.getRoot();
+    if (!root) fail(0, "no root link");
+    // Depth-first, children in document order: parents come before children
+    // and the order is the same on every machine (urdfdom's own child lists
+    // follow std::map order of joint names).
+    std::vector<urdf::LinkConstSharedPtr> stack{root};
+    std::vector<int> stack_parent{-1};
+    std::vector<urdf::JointConstSharedPtr> stack_joint{nullptr};
+    while (!stack.empty()) {
+      const urdf::LinkConstSharedPtr link = stack.back();
+      const int parent = stack_parent.back();
+      const urdf::JointConstSharedPtr via = stack_joint.back();
+      stack.pop_back();
+      stack_parent.pop_back();
+      stack_joint.pop_back();
+      const int id = static_cast<int>(m.link_names.size());
+      m.link_names.push_back(link->name);
+      m.parent_link.push_back(parent);
+      if (via) {
+        m.parent_joint.push_back(static_cast<int>(m.joints.size()));
+        m.joints.push_back(makeJoint(*via, parent, id, m));
+      } else {
+        m.parent_joint.push_back(-1);
+      }
+      std::vector<urdf::JointSharedPtr> children = link->child_joints;
+      std::stable_sort(children.begin(), children.end(), [this](const auto& a, const auto& b) {
+        return jointOrder(a->name) < jointOrder(b->name);
+      });
+      for (auto it = children.rbegin(); it != children.rend(); ++it) {  // reversed: stack
+        stack.push_back(urdf.getLink((*it)->child_link_name));
+        stack_parent.push_back(id);
+        stack_joint.push_back(*it);
+      }
+    }
+    m.root_link = 0;
+    m.nq = static_cast<int>(m.q_names.size());
+    m.q_lower.resize(m.nq);
+    m.q_upper.resize(m.nq);
+    m.qdot_max.resize(m.nq);
+    for (int i = 0; i < m.nq; ++i) {
+      m.q_lower[i] = lower_[static_cast<std::size_t>(i)];
+      m.q_upper[i] = upper_[static_cast<std::size_t>(i)];
+      m.qdot_max[i] = velocity_[static_cast<std::size_t>(i)];
+    }
+    // supports[link][i]: joint i lies on the path root -> link (parents first).
+    const std::size_t nl = m.link_names.size();
+    m.supports.assign(nl, std::vector<char>(static_cast<std::size_t>(m.nq), 0));
+    for (std::size_t l = 1; l < nl; ++l) {
+      const auto parent = static_cast<std::size_t>(m.parent_link[l]);
+      m.supports[l] = m.supports[parent];
+      const Joint& j = m.joints[static_cast<std::size_t>(m.parent_joint[l])];
+      if (j.q_index >= 0) m.supports[l][static_cast<std::size_t>(j.q_index)] = 1;
+    }
+    return m;
+  }
+
+ private:
+  void checkSupported(const urdf::ModelInterface& urdf) const {
+    // Iterate in document order so the first bad joint is reported.
+    std::vector<urdf::JointSharedPtr> joints;
+    for (const auto& kv : urdf.joints_) joints.push_back(kv.second);
+    std::stable_sort(joints.begin(), joints.end(), [this](const auto& a, const auto& b) {
+      return jointOrder(a->name) < jointOrder(b->name);
+    });
+    for (const auto& j : joints) {
+      const int line = jointLine(j->name);
+      if (j->mimic)
+        fail(line, "joint '" + j->name + "' mimics '" + j->mimic->joint_name +
+                       "': mimic joints are not supported");
+      if (j->type == urdf::Joint::FLOATING)
+        fail(line, "joint '" + j->name + "' is floating: not supported (model the base as "
+                   "prismatic/revolute joints)");
+      if (j->type == urdf::Joint::PLANAR) fail(line, "joint '" + j->name + "' is planar: not supported");
+      if (j->type == urdf::Joint::UNKNOWN) fail(line, "joint '" + j->name + "' has an unknown type");
+    }
+  }
+
+  static bool finite3(const urdf::Vector3& v) {
+    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+  }
+
+  Joint makeJoint(const urdf::Joint& u, int parent, int child, KinematicModel& m) {
+    const int line = jointLine(u.name);
+    Joint j;
+    j.name = u.name;
+    j.parent_link = parent;
+    j.child_link = child;
+    const urdf::Pose& o = u.parent_to_joint_origin_transform;
+    double qx, qy, qz, qw;
+    o.rotation.getQuaternion(qx, qy, qz, qw);
+    if (!finite3(o.position) || !std::isfinite(qx) || !std::isfinite(qy) || !std::isfinite(qz) ||
+        !std::isfinite(qw))
+      fail(line, "joint '" + u.name + "': origin is not finite");
+    const Eigen::Quaterniond quat(qw, qx, qy, qz);
+    if (std::abs(quat.norm() - 1.0) > 1e-6) fail(line, "joint '" + u.name + "': origin rotation is not a rotation");
+    j.X_PJ = Pose::Identity();
+    j.X_PJ.linear() = quat.normalized().toRotationMatrix();
+    j.X_PJ.translation() = Vec3(o.position.x, o.position.y, o.position.z);
+    switch (u.type) {
+      case urdf::Joint::REVOLUTE: j.type = JointType::Revolute; break;
+      case urdf::Joint::CONTINUOUS: j.type = JointType::Continuous; break;
+      case urdf::Joint::PRISMATIC: j.type = JointType::Prismatic; break;
+      default: j.type = JointType::Fixed; break;  // others were rejected in checkSupported
+    }
+    if (j.type == JointType::Fixed) return j;
+
+    const Vec3 axis(u.axis.x, u.axis.y, u.axis.z);
+    if (!finite3(u.axis)) fail(line, "joint '" + u.name + "': axis is not finite");
+    if (axis.norm() < 1e-9) fail(line, "joint '" + u.name + "': axis is zero");
+    j.axis_J = axis.normalized();
+
+    double lo = -kInf, hi = kInf, vel = kInf;
+    if (u.limits) {
+      const urdf::JointLimits& lim = *u.limits;
+      if (!std::isfinite(lim.velocity) || lim.velocity < 0)
+        fail(line, "joint '" + u.name + "': velocity limit must be a finite number >= 0");
+      // velocity="0" is how many hand-written URDFs say "not given": read as unlimited.
+      if (lim.velocity > 0) vel = lim.velocity;
+      if (j.type != JointType::Continuous) {
+        if (std::isnan(lim.lower) || std::isnan(lim.upper))
+          fail(line, "joint '" + u.name + "': position limit is NaN");
+        if (lim.lower > lim.upper) {
+          std::ostringstream os;
+          os << "joint '" << u.name << "': lower limit " << lim.lower << " above upper limit " << lim.upper;
+          fail(line, os.str());
+        }
+        lo = lim.lower;
+        hi = lim.upper;
+      }
+    } else if (j.type != JointType::Continuous) {
+      fail(line, "joint '" + u.name + "': <limit> missing");  // urdfdom also insists
+    }
+    j.q_index = static_cast<int>(m.q_names.size());
+    m.q_names.push_back(u.name);
+    m.joint_of_q.push_back(static_cast<int>(m.joints.size()));
+    lower_.push_back(lo);
+    upper_.push_back(hi);
+    velocity_.push_back(vel);
+    return j;
+  }
+
+  std::string source_;
+  const std::string& xml_;
+  detail::UrdfScan scan_;
+  std::vector<double> lower_, upper_, velocity_;
+};
+
+}  // namespace
+
+KinematicModel parseUrdf(const std::string& xml, const std::string& source) {
+  Builder builder(xml, source);
+  std::string error;
+  const urdf::ModelInterfaceSharedPtr urdf = parseCaptured(xml, error);
+  if (!urdf) {
+    if (error.empty()) error = "not a valid URDF";
+    // Keep the message on one line.
+    std::replace(error.begin(), error.end(), '\n', ' ');
+    builder.fail(builder.lineOfMessage(error), error);
+  }
+  return builder.build(*urdf);
+}
+
+KinematicModel loadUrdf(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ModelError(path + ": cannot open file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw ModelError(path + ": cannot read file");
+  return parseUrdf(ss.str(), path);
+}
+
+}  // namespace sca::control

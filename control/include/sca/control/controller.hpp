@@ -58,6 +58,7 @@ struct Diagnostics {
   std::vector<Vec3> interval_lo, interval_hi;  ///< per effector, world
   bool walking = false;
   bool emergency_stop = false;
+  int nan_replaced = 0;            ///< non-finite qdot entries replaced by zero in this step
 };
 
 class Controller {

@@ -1,0 +1,167 @@
+// Distance query timings: ssl vs fcl per primitive pair, per whole-robot query
+// (coarse + fine), and how each backend grows with the number of capsules.
+//   build-*/bench/bench_collision --benchmark_min_time=0.2
+#include <benchmark/benchmark.h>
+#include <sca/collision/backend.hpp>
+#include <sca/collision/segment_distance.hpp>
+#include <sca/collision/sidecar.hpp>
+
+#include <fcl/geometry/shape/capsule.h>
+#include <fcl/narrowphase/collision_object.h>
+#include <fcl/narrowphase/distance.h>
+
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <random>
+
+#include "synthetic_humanoid.hpp"
+
+namespace sca::collision {
+namespace {
+
+constexpr int kPairs = 1024;
+
+struct Cap {
+  Vec3 p0, p1;
+  double r;
+};
+
+/// Random humanoid-scale capsule pairs (segments 5-30 cm, radius 3-10 cm,
+/// centres within 40 cm); `sphere_a` makes the first one a sphere.
+std::vector<std::pair<Cap, Cap>> randomPairs(bool sphere_a, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1), len(0.05, 0.3), rad(0.03, 0.1);
+  auto cap = [&](bool sphere) {
+    const Vec3 c(0.2 * u(rng), 0.2 * u(rng), 0.2 * u(rng));
+    const Vec3 d = Vec3(u(rng), u(rng), u(rng)).normalized() * (sphere ? 0.0 : len(rng));
+    return Cap{c - 0.5 * d, c + 0.5 * d, rad(rng)};
+  };
+  std::vector<std::pair<Cap, Cap>> v;
+  for (int i = 0; i < kPairs; ++i) v.emplace_back(cap(sphere_a), cap(false));
+  return v;
+}
+
+void sslPair(benchmark::State& state, bool sphere) {
+  const auto pairs = randomPairs(sphere, 1);
+  std::size_t i = 0;
+  Vec3 pa, pb, n;
+  for (auto _ : state) {
+    const auto& [a, b] = pairs[i++ & (kPairs - 1)];
+    benchmark::DoNotOptimize(capsuleDistance(a.p0, a.p1, a.r, b.p0, b.p1, b.r, pa, pb, n));
+    benchmark::DoNotOptimize(pa);
+    benchmark::DoNotOptimize(pb);
+  }
+}
+
+std::unique_ptr<fcl::CollisionObjectd> fclCapsule(const Cap& c) {
+  const Vec3 d = c.p1 - c.p0;
+  const double len = d.norm();
+  fcl::Transform3d X = fcl::Transform3d::Identity();
+  X.translation() = 0.5 * (c.p0 + c.p1);
+  if (len > 0) X.linear() = Eigen::Quaterniond::FromTwoVectors(Vec3::UnitZ(), d / len).toRotationMatrix();
+  return std::make_unique<fcl::CollisionObjectd>(std::make_shared<fcl::Capsuled>(c.r, len), X);
+}
+
+void fclPair(benchmark::State& state, bool sphere) {
+  const auto pairs = randomPairs(sphere, 1);
+  std::vector<std::pair<std::unique_ptr<fcl::CollisionObjectd>, std::unique_ptr<fcl::CollisionObjectd>>> objs;
+  for (const auto& [a, b] : pairs) objs.emplace_back(fclCapsule(a), fclCapsule(b));
+  fcl::DistanceRequestd req;
+  req.enable_nearest_points = true;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto& [a, b] = objs[i++ & (kPairs - 1)];
+    fcl::DistanceResultd res;
+    fcl::distance(a.get(), b.get(), req, res);
+    benchmark::DoNotOptimize(res.min_distance);
+    benchmark::DoNotOptimize(res.nearest_points);
+  }
+}
+
+void BM_CapsuleCapsule_ssl(benchmark::State& s) { sslPair(s, false); }
+void BM_CapsuleCapsule_fcl(benchmark::State& s) { fclPair(s, false); }
+void BM_SphereCapsule_ssl(benchmark::State& s) { sslPair(s, true); }
+void BM_SphereCapsule_fcl(benchmark::State& s) { fclPair(s, true); }
+BENCHMARK(BM_CapsuleCapsule_ssl);
+BENCHMARK(BM_CapsuleCapsule_fcl);
+BENCHMARK(BM_SphereCapsule_ssl);
+BENCHMARK(BM_SphereCapsule_fcl);
+
+const char* const kBackends[] = {"ssl", "fcl-broadphase", "fcl-allpairs"};
+
+/// update() + query() of one backend over 64 precomputed random configurations.
+void wholeQuery(benchmark::State& state, const CollisionModel& model) {
+  auto backend = makeBackend(kBackends[state.range(0)], model);
+  std::mt19937 rng(11);
+  std::vector<std::vector<Pose>> configs;
+  for (int i = 0; i < 64; ++i) configs.push_back(test::randomLinkPoses(model.numLinks(), rng));
+  ProximityReport report;
+  const QueryOptions opt;
+  std::size_t i = 0;
+  double entries = 0, fine = 0;
+  for (auto _ : state) {
+    backend->update(configs[i++ & 63]);
+    backend->query(opt, report);
+    entries += static_cast<double>(report.entries.size());
+    fine += report.fine_pairs_checked;
+    benchmark::DoNotOptimize(report.min.distance);
+  }
+  state.SetLabel(backend->name());
+  state.counters["pairs"] = static_cast<double>(model.allowed_pairs.size());
+  state.counters["entries"] = benchmark::Counter(entries, benchmark::Counter::kAvgIterations);
+  state.counters["fine_checked"] = benchmark::Counter(fine, benchmark::Counter::kAvgIterations);
+}
+
+void BM_WholeQuery_Synthetic(benchmark::State& state) {
+  static const CollisionModel model = [] {
+    auto rb = test::syntheticHumanoid();
+    finalizeModel(rb.model, rb.parent, {});
+    return rb.model;
+  }();
+  wholeQuery(state, model);
+}
+BENCHMARK(BM_WholeQuery_Synthetic)->DenseRange(0, 2)->Unit(benchmark::kMicrosecond);
+
+void BM_WholeQuery_AsimoSidecar(benchmark::State& state) {
+  const std::string path = std::string(SCA_SOURCE_DIR) + "/models/asimo/asimo.collision.yaml";
+  if (!std::filesystem::exists(path)) {
+    state.SkipWithError("models/asimo/asimo.collision.yaml not present");
+    return;
+  }
+  static const CollisionModel model = [&] {
+    // link names in the sidecar's order; flat tree, so only the listed exclusions apply
+    // the link names: the keys two spaces deep under `links:`
+    std::vector<std::string> names;
+    std::ifstream in(path);
+    std::string line;
+    bool in_links = false;
+    while (std::getline(in, line)) {
+      if (line.rfind("links:", 0) == 0) in_links = true;
+      else if (!line.empty() && line[0] != ' ' && line[0] != '#') in_links = false;
+      else if (in_links && line.size() > 3 && line[0] == ' ' && line[1] == ' ' && line[2] != ' ' && line.back() == ':')
+        names.push_back(line.substr(2, line.size() - 3));
+    }
+    PairExclusions ex;
+    CollisionModel m = readSidecar(path, names, ex);
+    finalizeModel(m, std::vector<int>(names.size(), -1), ex);
+    return m;
+  }();
+  wholeQuery(state, model);
+}
+BENCHMARK(BM_WholeQuery_AsimoSidecar)->DenseRange(0, 2)->Unit(benchmark::kMicrosecond);
+
+void BM_Scaling(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(1));
+  auto rb = test::scatteredCapsules(n, 5);
+  finalizeModel(rb.model, rb.parent, {});
+  wholeQuery(state, rb.model);
+}
+BENCHMARK(BM_Scaling)
+    ->ArgsProduct({{0, 1, 2}, {20, 50, 100, 200, 500}})
+    ->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+}  // namespace sca::collision
+
+BENCHMARK_MAIN();

@@ -1,0 +1,68 @@
+#pragma once
+// The sca sub-commands as library functions (cli/main.cpp only parses flags).
+// Each returns the exit code: 0 success, 1 finished with safety failures;
+// bad input throws InputError (exit code 2) before any output is created.
+#include <cstdint>
+#include <ostream>
+#include <string>
+#include <vector>
+
+namespace sca::runner {
+
+struct RunOptions {
+  std::string file;
+  long episode = 0;
+  std::string controller, backend;  ///< empty: from the target file
+  std::string out;
+};
+int runCommand(const RunOptions& o, std::ostream& out);
+
+struct BatchOptions {
+  std::string file;                 ///< a target file, or
+  std::string robot;                ///< a model with --random N --seed S
+  long random = 0;
+  std::uint64_t seed = 1;
+  double clearance = -1.0;          ///< < 0: the yellow zone
+  double duration = 0.0;            ///< <= 0: the default
+  std::string controller, backend;
+  std::string shard;                ///< "K/N", empty: 0/1
+  int threads = 0;                  ///< <= 0: hardware concurrency
+  bool quiet = false;
+  std::string out;
+};
+int batchCommand(const BatchOptions& o, std::ostream& out);
+
+struct MergeOptions {
+  std::vector<std::string> dirs;
+  std::string out;
+};
+int mergeCommand(const MergeOptions& o, std::ostream& out);
+
+struct CompareOptions {
+  std::string robot;
+  long samples = 1000;
+  std::uint64_t seed = 1;
+  std::string trace;                ///< optional trace.csv whose postures are added
+  std::string json;                 ///< optional output
+  double query_radius = 0.2;
+  double warning_zone = 0.1;
+};
+int compareDistanceCommand(const CompareOptions& o, std::ostream& out);
+
+struct PlotOptions {
+  std::string dir;
+  std::string out_dir;              ///< empty: dir
+  std::string effector;             ///< empty: the first effector with targets
+};
+int plotCommand(const PlotOptions& o, std::ostream& out);
+
+struct ModelOptions {
+  std::string model;
+  std::string svg;
+};
+int modelCommand(const ModelOptions& o, std::ostream& out);
+
+/// "K/N" -> (K, N); throws InputError.
+void parseShard(const std::string& text, long& k, long& n);
+
+}  // namespace sca::runner

@@ -1,0 +1,16 @@
+#pragma once
+// The one error type the CLI maps to exit code 2 ("bad input"). what() is one
+// line: "file:line:col: problem" for target files, "--option: problem" for flags.
+#include <stdexcept>
+#include <string>
+
+namespace sca::runner {
+
+struct InputError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+/// Collapses a (possibly multi-line) message of a lower layer into one line.
+std::string oneLine(const std::string& message);
+
+}  // namespace sca::runner

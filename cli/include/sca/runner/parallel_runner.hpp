@@ -1,0 +1,32 @@
+#pragma once
+// Runs many episodes on a thread pool (one EpisodeRunner per thread) and hands
+// the results back in episode order, so the output never depends on the
+// thread count. At most a small window of finished results waits in memory.
+#include <sca/runner/episode.hpp>
+
+#include <functional>
+#include <vector>
+
+namespace sca::runner {
+
+/// Runs episodes[indices[k]] for k = 0.. and calls emit(k, result) on the
+/// calling thread in increasing k. Rethrows the first worker exception.
+void runEpisodesOrdered(const control::RobotDescription& robot, const RunConfig& config,
+                        const std::vector<Episode>& episodes, const std::vector<long>& indices, int threads,
+                        const std::function<void(long k, const EpisodeResult& result)>& emit);
+
+/// A one-line progress bar on stderr; silent unless stderr is a terminal.
+class ProgressBar {
+ public:
+  ProgressBar(long total, bool enabled);
+  ~ProgressBar();
+  void update(long done);
+  void finish();
+
+ private:
+  long total_;
+  bool enabled_;
+  double start_, last_ = -1.0;
+};
+
+}  // namespace sca::runner

@@ -1,0 +1,63 @@
+#pragma once
+// Episode rows (episodes.csv) and the run summary (summary.json, a contract:
+// the keys of the issue keep their names and meaning). The summary is always
+// computed from rows, so a merge of shards reproduces an unsharded run.
+#include <sca/runner/episode.hpp>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace sca::runner {
+
+/// What produced a run; recorded in summary.json["input"] so that `sca plot`
+/// can rerun an episode and `sca merge` can check that shards belong together.
+struct RunInfo {
+  std::string command;        ///< "run" or "batch"
+  std::string target_file;    ///< absolute path; empty for `batch --robot`
+  std::string robot;          ///< robot model path as loaded
+  std::string srdf;
+  long episode = -1;          ///< `run`: the episode index
+  std::string episode_name;
+  long random_n = 0;          ///< `batch --robot`: the random set
+  std::uint64_t seed = 0;
+  double clearance = 0.0;
+  double random_duration = 0.0;
+  long shard_k = 0, shard_n = 1;
+  long sweep_episodes = 0;    ///< episodes over all shards
+};
+
+/// Running totals over episode rows, added in episode order.
+struct SummaryTotals {
+  long episodes = 0, steps = 0, targets_total = 0, targets_reached = 0;
+  long red_zone_violations = 0, emergency_stops = 0, nan_count = 0, joint_limit_violations = 0;
+  long unreachable = 0, reached = 0, walked = 0;
+  double min_distance = 0.0, max_final_error = 0.0;  ///< valid when episodes > 0
+  double time_to_reach_weighted = 0.0;               ///< sum of mean_time_to_reach * targets_reached
+  double peak_qdot_jump = 0.0, peak_acceleration = 0.0, peak_jerk = 0.0;
+  void add(const EpisodeResult& r);
+  bool safetyFailure() const {
+    return red_zone_violations > 0 || emergency_stops > 0 || nan_count > 0 || joint_limit_violations > 0;
+  }
+};
+
+std::string episodesCsvHeader();  ///< without newline
+std::string episodeCsvRow(long index, const EpisodeResult& r);  ///< with newline
+/// Parses one data row; throws InputError "file:line:1: problem".
+void parseEpisodeRow(const std::string& line, const std::string& file, long line_no, long& index,
+                     EpisodeResult& r);
+
+std::string summaryJson(const SummaryTotals& t, const RunConfig& config, const RunInfo& info, double wall_s);
+/// The human table printed on stdout.
+std::string summaryTable(const SummaryTotals& t, const RunConfig& config, double wall_s);
+
+/// Reads back the config and input of a summary.json (throws InputError).
+struct SummaryHeader {
+  RunConfig config;
+  RunInfo info;
+  double wall_s = 0.0;
+  long episodes = 0;
+};
+SummaryHeader readSummaryHeader(const std::string& path);
+
+}  // namespace sca::runner

@@ -1,0 +1,50 @@
+#pragma once
+// Target files (YAML): the robot, controller, backend, timing and a list of
+// episodes with timed targets per effector, and/or a random target set.
+// Strict: every problem throws InputError "file:line:col: problem" (1-based)
+// before anything runs. Format: README.md, examples in models/asimo/.
+#include <sca/runner/episode.hpp>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace sca::runner {
+
+struct RandomSpec {
+  bool enabled = false;
+  int n = 0;
+  std::uint64_t seed = 1;
+  double clearance = 0.05;  ///< [m] minimum distance of the target postures (default: yellow zone)
+  double duration = 0.0;    ///< [s] 0: RunConfig::duration
+};
+
+struct TargetFile {
+  std::string path;          ///< the file as given
+  std::string robot_path;    ///< resolved against the file's folder
+  std::string srdf_path;     ///< resolved; empty when none
+  std::string description;
+  control::RobotDescription robot;
+  RunConfig config;
+  std::vector<Episode> episodes;  ///< the listed episodes, then the random ones
+  int listed_episodes = 0;
+  RandomSpec random;
+};
+
+/// Reads and validates a target file (loads the robot it names).
+TargetFile readTargetFile(const std::string& path);
+/// Same from text; `source` names it in messages, relative paths resolve against `base_dir`.
+TargetFile parseTargetFile(const std::string& yaml, const std::string& source, const std::string& base_dir);
+
+/// Known distance backends ("ssl", "fcl").
+const std::vector<std::string>& backendNames();
+/// Throw InputError("<what>: unknown controller 'x' (known: ...)") for unknown names.
+void checkControllerName(const std::string& name, const std::string& what);
+void checkBackendName(const std::string& name, const std::string& what);
+/// Validates the timing and parameters of a config (after command-line overrides).
+void checkRunConfig(const RunConfig& config, const std::string& what);
+
+/// Loads a robot for commands that take --robot; errors become InputError.
+control::RobotDescription loadRobotOrThrow(const std::string& path, const std::string& what);
+
+}  // namespace sca::runner

@@ -1,0 +1,242 @@
+// sca batch (many episodes on all cores, optionally one shard of a sweep) and
+// sca merge (shards -> the output of the unsharded run).
+#include <sca/runner/commands.hpp>
+#include <sca/runner/input_error.hpp>
+#include <sca/runner/parallel_runner.hpp>
+#include <sca/runner/summary.hpp>
+#include <sca/runner/target_file.hpp>
+#include <sca/runner/text_io.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <thread>
+
+namespace sca::runner {
+
+namespace fs = std::filesystem;
+
+void parseShard(const std::string& text, long& k, long& n) {
+  const auto slash = text.find('/');
+  if (slash == std::string::npos || !parseLong(text.substr(0, slash), k) || !parseLong(text.substr(slash + 1), n) ||
+      n < 1 || k < 0 || k >= n)
+    throw InputError("--shard: expected K/N with 0 <= K < N, got '" + text + "'");
+}
+
+int batchCommand(const BatchOptions& o, std::ostream& out) {
+  if (o.file.empty() == o.robot.empty())
+    throw InputError("batch: give either a target FILE or --robot MODEL --random N (not both)");
+  RunInfo info;
+  info.command = "batch";
+  RunConfig config;
+  control::RobotDescription robot;
+  std::vector<Episode> episodes;
+  if (!o.file.empty()) {
+    if (o.random > 0) throw InputError("--random: only with --robot (a target file has its own 'random' key)");
+    if (o.duration > 0.0 || o.clearance >= 0.0)
+      throw InputError("--duration/--clearance: only with --robot (set them in the target file)");
+    TargetFile tf = readTargetFile(o.file);
+    config = tf.config;
+    robot = std::move(tf.robot);
+    episodes = std::move(tf.episodes);
+    info.target_file = fs::absolute(o.file).lexically_normal().string();
+    info.robot = tf.robot_path;
+    info.srdf = tf.srdf_path;
+    info.random_n = tf.random.n;
+    info.seed = tf.random.seed;
+    info.clearance = tf.random.clearance;
+    info.random_duration = tf.random.duration;
+  } else {
+    if (o.random < 1 || o.random > 10'000'000) throw InputError("--random: must be in [1, 10000000]");
+    if (o.clearance > 1.0) throw InputError("--clearance: must be in [0, 1] m");
+    if (o.duration > 3600.0) throw InputError("--duration: must be in (0, 3600] s");
+    robot = loadRobotOrThrow(o.robot, "--robot");
+    if (o.duration > 0.0) config.duration = o.duration;
+    info.robot = o.robot;
+    info.random_n = o.random;
+    info.seed = o.seed;
+    info.clearance = o.clearance >= 0.0 ? o.clearance : config.params.yellow_zone;
+    info.random_duration = o.duration > 0.0 ? o.duration : 0.0;
+  }
+  if (!o.controller.empty()) {
+    checkControllerName(o.controller, "--controller");
+    config.controller = o.controller;
+  }
+  if (!o.backend.empty()) {
+    checkBackendName(o.backend, "--backend");
+    config.backend = o.backend;
+  }
+  if (!o.shard.empty()) parseShard(o.shard, info.shard_k, info.shard_n);
+  if (o.threads < 0 || o.threads > 4096) throw InputError("--threads: must be in [0, 4096] (0: all cores)");
+  checkOutputDir(o.out);
+  if (o.file.empty()) {
+    try {
+      episodes = randomEpisodes(robot, static_cast<int>(o.random), o.seed, info.clearance, info.random_duration);
+    } catch (const std::exception& e) {
+      throw InputError(oneLine(std::string("--random: ") + e.what()));
+    }
+  }
+  { EpisodeRunner probe(robot, config); }  // constructor errors surface before DIR exists
+
+  info.sweep_episodes = static_cast<long>(episodes.size());
+  std::vector<long> indices;
+  for (long i = info.shard_k; i < info.sweep_episodes; i += info.shard_n) indices.push_back(i);
+  int threads = o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency());
+  if (threads < 1) threads = 1;
+
+  createOutputDir(o.out);
+  const auto t0 = std::chrono::steady_clock::now();
+  AtomicFile csv((fs::path(o.out) / "episodes.csv").string());
+  csv.stream() << episodesCsvHeader() << '\n';
+  SummaryTotals totals;
+  ProgressBar bar(static_cast<long>(indices.size()), !o.quiet);
+  runEpisodesOrdered(robot, config, episodes, indices, threads, [&](long k, const EpisodeResult& r) {
+    csv.stream() << episodeCsvRow(indices[static_cast<std::size_t>(k)], r);
+    totals.add(r);
+    bar.update(k + 1);
+  });
+  bar.finish();
+  csv.commit();
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  writeFileAtomic((fs::path(o.out) / "summary.json").string(), summaryJson(totals, config, info, wall_s));
+  if (!o.quiet) {
+    out << summaryTable(totals, config, wall_s);
+    out << "wrote " << (fs::path(o.out) / "episodes.csv").string() << ", "
+        << (fs::path(o.out) / "summary.json").string() << " (" << threads << " threads)\n";
+  }
+  return totals.safetyFailure() ? 1 : 0;
+}
+
+namespace {
+
+/// One shard's episodes.csv, read a row at a time (merging keeps memory flat).
+struct ShardReader {
+  std::string path;
+  std::ifstream in;
+  long line_no = 1;
+  bool has = false;
+  long index = -1;
+  EpisodeResult row;
+  void advance() {
+    std::string line;
+    has = false;
+    while (std::getline(in, line)) {
+      ++line_no;
+      if (line.empty()) continue;
+      const long prev = index;
+      parseEpisodeRow(line, path, line_no, index, row);
+      if (index <= prev) throw InputError(path + ":" + std::to_string(line_no) + ":1: episode indices not increasing");
+      has = true;
+      return;
+    }
+  }
+};
+
+bool sameRun(const SummaryHeader& a, const SummaryHeader& b) {
+  const RunConfig &x = a.config, &y = b.config;
+  const RunInfo &p = a.info, &q = b.info;
+  return x.controller == y.controller && x.backend == y.backend && x.dt == y.dt && x.duration == y.duration &&
+         x.reach_tolerance == y.reach_tolerance && x.query_radius == y.query_radius &&
+         x.params.warning_zone == y.params.warning_zone && x.params.yellow_zone == y.params.yellow_zone &&
+         x.params.red_zone == y.params.red_zone && x.params.k == y.params.k && p.command == q.command &&
+         p.target_file == q.target_file && p.robot == q.robot && p.srdf == q.srdf && p.random_n == q.random_n &&
+         p.seed == q.seed && p.clearance == q.clearance && p.random_duration == q.random_duration &&
+         p.shard_n == q.shard_n && p.sweep_episodes == q.sweep_episodes;
+}
+
+}  // namespace
+
+int mergeCommand(const MergeOptions& o, std::ostream& out) {
+  if (o.dirs.empty()) throw InputError("merge: give the shard folders");
+  std::vector<SummaryHeader> heads;
+  for (const auto& d : o.dirs) {
+    const std::string s = (fs::path(d) / "summary.json").string();
+    const std::string e = (fs::path(d) / "episodes.csv").string();
+    if (!fs::is_regular_file(s) || !fs::is_regular_file(e))
+      throw InputError(d + ": not a batch output folder (needs summary.json and episodes.csv)");
+    heads.push_back(readSummaryHeader(s));
+    if (heads.back().info.command != "batch") throw InputError(s + ":1:1: not a batch summary");
+    if (!sameRun(heads.front(), heads.back()))
+      throw InputError(s + ":1:1: shard of a different sweep than " + o.dirs.front());
+  }
+  const long n = heads.front().info.shard_n;
+  std::vector<int> seen(static_cast<std::size_t>(n), 0);
+  for (std::size_t i = 0; i < heads.size(); ++i)
+    if (seen[static_cast<std::size_t>(heads[i].info.shard_k)]++)
+      throw InputError(o.dirs[i] + ": shard " + std::to_string(heads[i].info.shard_k) + "/" + std::to_string(n) +
+                       " given twice");
+  for (long k = 0; k < n; ++k)
+    if (!seen[static_cast<std::size_t>(k)])
+      throw InputError("merge: shard " + std::to_string(k) + "/" + std::to_string(n) + " is missing");
+  for (const auto& d : o.dirs)
+    if (fs::exists(o.out) && fs::equivalent(d, o.out)) throw InputError("--out: must differ from the shard folders");
+  checkOutputDir(o.out);
+
+  std::vector<std::unique_ptr<ShardReader>> readers;
+  double wall_s = 0.0;
+  for (std::size_t i = 0; i < o.dirs.size(); ++i) {
+    auto r = std::make_unique<ShardReader>();
+    r->path = (fs::path(o.dirs[i]) / "episodes.csv").string();
+    r->in.open(r->path);
+    std::string header;
+    if (!std::getline(r->in, header) || header != episodesCsvHeader())
+      throw InputError(r->path + ":1:1: not an episodes.csv header");
+    r->advance();
+    readers.push_back(std::move(r));
+    wall_s += heads[i].wall_s;  // total compute time over the shards
+  }
+  // Validate the whole merge before creating anything: the rows must be a
+  // partition of 0..sweep-1 (one read pass; a second pass writes).
+  {
+    long expect = 0;
+    for (;;) {
+      ShardReader* best = nullptr;
+      for (auto& r : readers)
+        if (r->has && (!best || r->index < best->index)) best = r.get();
+      if (!best) break;
+      if (best->index != expect)
+        throw InputError(best->path + ":" + std::to_string(best->line_no) + ":1: episode " +
+                         std::to_string(best->index) + " where " + std::to_string(expect) + " was expected");
+      ++expect;
+      best->advance();
+    }
+    if (expect != heads.front().info.sweep_episodes)
+      throw InputError("merge: " + std::to_string(expect) + " episodes, the sweep has " +
+                       std::to_string(heads.front().info.sweep_episodes));
+  }
+  for (auto& r : readers) {
+    r->in.clear();
+    r->in.seekg(0);
+    std::string header;
+    std::getline(r->in, header);
+    r->line_no = 1;
+    r->index = -1;
+    r->advance();
+  }
+  createOutputDir(o.out);
+  AtomicFile csv((fs::path(o.out) / "episodes.csv").string());
+  csv.stream() << episodesCsvHeader() << '\n';
+  SummaryTotals totals;
+  for (;;) {
+    ShardReader* best = nullptr;
+    for (auto& r : readers)
+      if (r->has && (!best || r->index < best->index)) best = r.get();
+    if (!best) break;
+    csv.stream() << episodeCsvRow(best->index, best->row);
+    totals.add(best->row);
+    best->advance();
+  }
+  csv.commit();
+  RunInfo info = heads.front().info;
+  info.shard_k = 0;
+  info.shard_n = 1;
+  const RunConfig& config = heads.front().config;
+  writeFileAtomic((fs::path(o.out) / "summary.json").string(), summaryJson(totals, config, info, wall_s));
+  out << summaryTable(totals, config, wall_s) << "merged " << o.dirs.size() << " shards into " << o.out << "\n";
+  return totals.safetyFailure() ? 1 : 0;
+}
+
+}  // namespace sca::runner

@@ -1,0 +1,60 @@
+// sca run FILE --out DIR: one episode with a per-step trace.
+#include <sca/runner/commands.hpp>
+#include <sca/runner/input_error.hpp>
+#include <sca/runner/summary.hpp>
+#include <sca/runner/target_file.hpp>
+#include <sca/runner/text_io.hpp>
+#include <sca/runner/trace_csv.hpp>
+
+#include <chrono>
+#include <filesystem>
+
+namespace sca::runner {
+
+namespace fs = std::filesystem;
+
+int runCommand(const RunOptions& o, std::ostream& out) {
+  TargetFile tf = readTargetFile(o.file);
+  if (!o.controller.empty()) {
+    checkControllerName(o.controller, "--controller");
+    tf.config.controller = o.controller;
+  }
+  if (!o.backend.empty()) {
+    checkBackendName(o.backend, "--backend");
+    tf.config.backend = o.backend;
+  }
+  const long n = static_cast<long>(tf.episodes.size());
+  if (n == 0) throw InputError(o.file + ":1:1: the target file has no episodes");
+  if (o.episode < 0 || o.episode >= n)
+    throw InputError("--episode: " + std::to_string(o.episode) + " is out of range (the file has " +
+                     std::to_string(n) + " episode" + (n == 1 ? "" : "s") + ", 0.." + std::to_string(n - 1) + ")");
+  checkOutputDir(o.out);
+  const Episode& episode = tf.episodes[static_cast<std::size_t>(o.episode)];
+  EpisodeRunner runner(tf.robot, tf.config);  // may throw for a bad robot/config: before DIR exists
+
+  createOutputDir(o.out);
+  const auto t0 = std::chrono::steady_clock::now();
+  AtomicFile trace((fs::path(o.out) / "trace.csv").string());
+  TraceCsvWriter sink(trace.stream(), tf.robot);
+  const EpisodeResult result = runner.run(episode, &sink);
+  trace.commit();
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  SummaryTotals totals;
+  totals.add(result);
+  RunInfo info;
+  info.command = "run";
+  info.target_file = fs::absolute(o.file).lexically_normal().string();
+  info.robot = tf.robot_path;
+  info.srdf = tf.srdf_path;
+  info.episode = o.episode;
+  info.episode_name = episode.name;
+  info.sweep_episodes = 1;
+  writeFileAtomic((fs::path(o.out) / "summary.json").string(), summaryJson(totals, tf.config, info, wall_s));
+  out << "episode " << o.episode << " (" << episode.name << "): " << result.status << "\n"
+      << summaryTable(totals, tf.config, wall_s) << "wrote " << (fs::path(o.out) / "trace.csv").string() << ", "
+      << (fs::path(o.out) / "summary.json").string() << "\n";
+  return totals.safetyFailure() ? 1 : 0;
+}
+
+}  // namespace sca::runner

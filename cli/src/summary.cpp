@@ -1,0 +1,297 @@
+#include <sca/runner/input_error.hpp>
+#include <sca/runner/json_writer.hpp>
+#include <sca/runner/summary.hpp>
+#include <sca/runner/text_io.hpp>
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+namespace sca::runner {
+
+namespace {
+const char* const kEpisodeColumns[] = {"index",          "name",          "status",
+                                       "steps",          "targets_total", "targets_reached",
+                                       "min_distance_m", "final_error_m", "mean_time_to_reach_s",
+                                       "red_zone_entered", "emergency_stop", "nan_count",
+                                       "joint_limit_violations", "peak_qdot_jump", "peak_acceleration",
+                                       "peak_jerk",      "walked"};
+constexpr std::size_t kNumEpisodeColumns = sizeof(kEpisodeColumns) / sizeof(kEpisodeColumns[0]);
+
+struct ParamName {
+  const char* name;
+  double control::ControllerParams::*member;
+};
+const ParamName kParams[] = {
+    {"warning_zone", &control::ControllerParams::warning_zone},
+    {"yellow_zone", &control::ControllerParams::yellow_zone},
+    {"red_zone", &control::ControllerParams::red_zone},
+    {"k", &control::ControllerParams::k},
+    {"compliance", &control::ControllerParams::compliance},
+    {"alpha", &control::ControllerParams::alpha},
+    {"nullspace_gain", &control::ControllerParams::nullspace_gain},
+    {"tau_task", &control::ControllerParams::tau_task},
+    {"tau_interval", &control::ControllerParams::tau_interval},
+    {"tau_centre", &control::ControllerParams::tau_centre},
+    {"max_task_speed", &control::ControllerParams::max_task_speed},
+    {"walking_threshold", &control::ControllerParams::walking_threshold},
+    {"walking_speed", &control::ControllerParams::walking_speed},
+    {"walking_yaw_rate", &control::ControllerParams::walking_yaw_rate},
+    {"damping", &control::ControllerParams::damping},
+    {"repulsive_gain", &control::ControllerParams::repulsive_gain},
+};
+}  // namespace
+
+void SummaryTotals::add(const EpisodeResult& r) {
+  min_distance = episodes == 0 ? r.min_distance : std::min(min_distance, r.min_distance);
+  max_final_error = episodes == 0 ? r.final_error : std::max(max_final_error, r.final_error);
+  ++episodes;
+  steps += r.steps;
+  targets_total += r.targets_total;
+  targets_reached += r.targets_reached;
+  red_zone_violations += r.red_zone_entered ? 1 : 0;
+  emergency_stops += r.emergency_stop ? 1 : 0;
+  nan_count += r.nan_count;
+  joint_limit_violations += r.joint_limit_violations;
+  unreachable += r.status == "unreachable" ? 1 : 0;
+  reached += r.status == "reached" ? 1 : 0;
+  walked += r.walked ? 1 : 0;
+  time_to_reach_weighted += r.mean_time_to_reach * r.targets_reached;
+  peak_qdot_jump = std::max(peak_qdot_jump, r.peak_qdot_jump);
+  peak_acceleration = std::max(peak_acceleration, r.peak_acceleration);
+  peak_jerk = std::max(peak_jerk, r.peak_jerk);
+}
+
+std::string episodesCsvHeader() {
+  std::string h;
+  for (const char* c : kEpisodeColumns) {
+    if (!h.empty()) h += ',';
+    h += c;
+  }
+  return h;
+}
+
+std::string episodeCsvRow(long index, const EpisodeResult& r) {
+  std::string s;
+  appendNumber(s, index);
+  s += ',';
+  appendCsvField(s, r.name);
+  s += ',';
+  appendCsvField(s, r.status);
+  for (long v : {r.steps, static_cast<long>(r.targets_total), static_cast<long>(r.targets_reached)}) {
+    s += ',';
+    appendNumber(s, v);
+  }
+  for (double v : {r.min_distance, r.final_error, r.mean_time_to_reach}) {
+    s += ',';
+    appendNumber(s, v);
+  }
+  s += r.red_zone_entered ? ",1" : ",0";
+  s += r.emergency_stop ? ",1" : ",0";
+  for (long v : {r.nan_count, r.joint_limit_violations}) {
+    s += ',';
+    appendNumber(s, v);
+  }
+  for (double v : {r.peak_qdot_jump, r.peak_acceleration, r.peak_jerk}) {
+    s += ',';
+    appendNumber(s, v);
+  }
+  s += r.walked ? ",1\n" : ",0\n";
+  return s;
+}
+
+void parseEpisodeRow(const std::string& line, const std::string& file, long line_no, long& index, EpisodeResult& r) {
+  const auto f = splitCsvLine(line);
+  const std::string at = file + ":" + std::to_string(line_no) + ":1: ";
+  if (f.size() != kNumEpisodeColumns)
+    throw InputError(at + "expected " + std::to_string(kNumEpisodeColumns) + " fields, got " + std::to_string(f.size()));
+  auto num = [&](std::size_t i) {
+    double v = 0;
+    if (!parseDouble(f[i], v)) throw InputError(at + kEpisodeColumns[i] + ": not a number '" + f[i] + "'");
+    return v;
+  };
+  auto integer = [&](std::size_t i) {
+    long v = 0;
+    if (!parseLong(f[i], v)) throw InputError(at + kEpisodeColumns[i] + ": not an integer '" + f[i] + "'");
+    return v;
+  };
+  index = integer(0);
+  r = EpisodeResult{};
+  r.name = f[1];
+  r.status = f[2];
+  r.steps = integer(3);
+  r.targets_total = static_cast<int>(integer(4));
+  r.targets_reached = static_cast<int>(integer(5));
+  r.min_distance = num(6);
+  r.final_error = num(7);
+  r.mean_time_to_reach = num(8);
+  r.red_zone_entered = integer(9) != 0;
+  r.emergency_stop = integer(10) != 0;
+  r.nan_count = integer(11);
+  r.joint_limit_violations = integer(12);
+  r.peak_qdot_jump = num(13);
+  r.peak_acceleration = num(14);
+  r.peak_jerk = num(15);
+  r.walked = integer(16) != 0;
+}
+
+std::string summaryJson(const SummaryTotals& t, const RunConfig& config, const RunInfo& info, double wall_s) {
+  JsonWriter j;
+  j.beginObject();
+  // ---- contract keys (issue 5): names and meaning are fixed ----
+  j.value("controller", config.controller);
+  j.value("backend", config.backend);
+  j.value("episodes", t.episodes);
+  j.value("steps", t.steps);
+  j.value("wall_s", wall_s);
+  j.value("targets_total", t.targets_total);
+  j.value("targets_reached", t.targets_reached);
+  j.value("reach_tolerance_m", config.reach_tolerance);
+  j.value("red_zone_violations", t.red_zone_violations);
+  j.value("emergency_stops", t.emergency_stops);
+  if (t.episodes > 0) j.value("min_distance_m", t.min_distance); else j.null("min_distance_m");
+  if (t.episodes > 0) j.value("max_final_error_m", t.max_final_error); else j.null("max_final_error_m");
+  j.value("nan_count", t.nan_count);
+  j.value("joint_limit_violations", t.joint_limit_violations);
+  j.value("unreachable", t.unreachable);
+  // ---- extras ----
+  j.value("reached_episodes", t.reached);
+  j.value("walked_episodes", t.walked);
+  j.value("safety_failure", t.safetyFailure());
+  if (t.targets_reached > 0)
+    j.value("mean_time_to_reach_s", t.time_to_reach_weighted / static_cast<double>(t.targets_reached));
+  else
+    j.null("mean_time_to_reach_s");
+  j.value("peak_qdot_jump_rad_s", t.peak_qdot_jump);
+  j.value("peak_acceleration_rad_s2", t.peak_acceleration);
+  j.value("peak_jerk_rad_s3", t.peak_jerk);
+  j.value("dt_s", config.dt);
+  j.value("duration_s", config.duration);
+  j.value("query_radius_m", config.query_radius);
+  j.beginObject("params");
+  for (const auto& p : kParams) j.value(p.name, config.params.*p.member);
+  j.endObject();
+  j.beginObject("input");
+  j.value("command", info.command);
+  j.value("target_file", info.target_file);
+  j.value("robot", info.robot);
+  j.value("srdf", info.srdf);
+  j.value("episode", info.episode);
+  j.value("episode_name", info.episode_name);
+  j.value("random_n", info.random_n);
+  j.value("seed", std::to_string(info.seed));  // a string: JSON readers lose integers above 2^53
+  j.value("clearance_m", info.clearance);
+  j.value("random_duration_s", info.random_duration);
+  j.endObject();
+  j.value("shard", std::to_string(info.shard_k) + "/" + std::to_string(info.shard_n));
+  j.value("sweep_episodes", info.sweep_episodes);
+  j.endObject();
+  return j.str();
+}
+
+std::string summaryTable(const SummaryTotals& t, const RunConfig& config, double wall_s) {
+  std::ostringstream o;
+  char buf[160];
+  auto row = [&](const char* k, const std::string& v) {
+    std::snprintf(buf, sizeof buf, "  %-24s %s\n", k, v.c_str());
+    o << buf;
+  };
+  auto fmt = [&](const char* f, double v) {
+    std::snprintf(buf, sizeof buf, f, v);
+    return std::string(buf);
+  };
+  row("controller", config.controller);
+  row("backend", config.backend);
+  row("episodes", std::to_string(t.episodes));
+  row("steps", std::to_string(t.steps));
+  row("wall_s", fmt("%.3f", wall_s));
+  row("targets_reached", std::to_string(t.targets_reached) + " / " + std::to_string(t.targets_total) +
+                             " (tolerance " + fmt("%g", config.reach_tolerance * 1000.0) + " mm)");
+  row("unreachable", std::to_string(t.unreachable));
+  row("red_zone_violations", std::to_string(t.red_zone_violations));
+  row("emergency_stops", std::to_string(t.emergency_stops));
+  row("min_distance_m", t.episodes > 0 ? fmt("%.5f", t.min_distance) : "-");
+  row("max_final_error_m", t.episodes > 0 ? fmt("%.5f", t.max_final_error) : "-");
+  row("mean_time_to_reach_s",
+      t.targets_reached > 0 ? fmt("%.3f", t.time_to_reach_weighted / static_cast<double>(t.targets_reached)) : "-");
+  row("nan_count", std::to_string(t.nan_count));
+  row("joint_limit_violations", std::to_string(t.joint_limit_violations));
+  row("walked_episodes", std::to_string(t.walked));
+  row("peak_jerk_rad_s3", fmt("%.4g", t.peak_jerk));
+  return o.str();
+}
+
+SummaryHeader readSummaryHeader(const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);  // JSON is YAML flow syntax
+  } catch (const YAML::BadFile&) {
+    throw InputError(path + ":1:1: cannot read summary");
+  } catch (const YAML::Exception& e) {
+    throw InputError(oneLine(path + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
+                             ": not a summary: " + e.msg));
+  }
+  auto at = [&](const YAML::Node& n) {
+    const auto m = n.Mark();
+    return path + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1) + ": ";
+  };
+  if (!root.IsMap()) throw InputError(path + ":1:1: not a summary (expected a JSON object)");
+  auto get = [&](const YAML::Node& parent, const char* key) {
+    const YAML::Node n = parent[key];
+    if (!n.IsDefined()) throw InputError(at(parent) + "summary: missing key '" + key + "'");
+    return n;
+  };
+  auto num = [&](const YAML::Node& parent, const char* key) {
+    const YAML::Node n = get(parent, key);
+    double v = 0.0;
+    if (!n.IsScalar() || !parseDouble(n.Scalar(), v)) throw InputError(at(n) + "summary: '" + key + "' is not a number");
+    return v;
+  };
+  auto integer = [&](const YAML::Node& parent, const char* key) {
+    const YAML::Node n = get(parent, key);
+    long v = 0;
+    if (!n.IsScalar() || !parseLong(n.Scalar(), v)) throw InputError(at(n) + "summary: '" + key + "' is not an integer");
+    return v;
+  };
+  auto str = [&](const YAML::Node& parent, const char* key) {
+    const YAML::Node n = get(parent, key);
+    if (!n.IsScalar()) throw InputError(at(n) + "summary: '" + key + "' is not a string");
+    return n.Scalar();
+  };
+  SummaryHeader h;
+  h.config.controller = str(root, "controller");
+  h.config.backend = str(root, "backend");
+  h.config.reach_tolerance = num(root, "reach_tolerance_m");
+  h.config.dt = num(root, "dt_s");
+  h.config.duration = num(root, "duration_s");
+  h.config.query_radius = num(root, "query_radius_m");
+  h.wall_s = num(root, "wall_s");
+  h.episodes = integer(root, "episodes");
+  const YAML::Node params = get(root, "params");
+  for (const auto& p : kParams) h.config.params.*p.member = num(params, p.name);
+  const YAML::Node in = get(root, "input");
+  RunInfo& i = h.info;
+  i.command = str(in, "command");
+  i.target_file = str(in, "target_file");
+  i.robot = str(in, "robot");
+  i.srdf = str(in, "srdf");
+  i.episode = integer(in, "episode");
+  i.episode_name = str(in, "episode_name");
+  i.random_n = integer(in, "random_n");
+  long seed = 0;
+  if (!parseLong(str(in, "seed"), seed) || seed < 0) throw InputError(at(in) + "summary: bad seed");
+  i.seed = static_cast<std::uint64_t>(seed);
+  i.clearance = num(in, "clearance_m");
+  i.random_duration = num(in, "random_duration_s");
+  const std::string shard = str(root, "shard");
+  if (std::sscanf(shard.c_str(), "%ld/%ld", &i.shard_k, &i.shard_n) != 2 || i.shard_n < 1 || i.shard_k < 0 ||
+      i.shard_k >= i.shard_n)
+    throw InputError(at(root) + "summary: bad shard '" + shard + "'");
+  i.sweep_episodes = integer(root, "sweep_episodes");
+  return h;
+}
+
+}  // namespace sca::runner

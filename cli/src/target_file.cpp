@@ -1,0 +1,428 @@
+// Target file reader. Every check names the node's position: yaml-cpp marks
+// are 0-based, messages are 1-based ("file:line:col: problem").
+#include <sca/runner/input_error.hpp>
+#include <sca/runner/target_file.hpp>
+#include <sca/runner/text_io.hpp>
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <sstream>
+
+namespace sca::runner {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// Limits that catch typos ("dt: 5" meant 5 ms) rather than restrict use.
+constexpr double kMaxDt = 0.1;            // [s]
+constexpr double kMaxDuration = 3600.0;   // [s] one episode
+constexpr double kMaxSteps = 1e8;         // duration / dt
+constexpr long kMaxRandom = 10'000'000;
+
+struct Ctx {
+  std::string source;
+  std::string base_dir;
+};
+
+std::string where(const Ctx& c, const YAML::Mark& m) {
+  const int line = m.line >= 0 ? m.line + 1 : 1;
+  const int col = m.column >= 0 ? m.column + 1 : 1;
+  return c.source + ":" + std::to_string(line) + ":" + std::to_string(col);
+}
+
+[[noreturn]] void fail(const Ctx& c, const YAML::Mark& m, const std::string& problem) {
+  throw InputError(oneLine(where(c, m) + ": " + problem));
+}
+
+const char* kind(const YAML::Node& n) {
+  switch (n.Type()) {
+    case YAML::NodeType::Null: return "null";
+    case YAML::NodeType::Scalar: return "scalar";
+    case YAML::NodeType::Sequence: return "list";
+    case YAML::NodeType::Map: return "map";
+    default: return "undefined value";
+  }
+}
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
+  return s;
+}
+
+double toDouble(const Ctx& c, const YAML::Node& n, const std::string& what) {
+  if (!n.IsScalar()) fail(c, n.Mark(), what + ": expected a number, got a " + kind(n));
+  const std::string& s = n.Scalar();
+  if (n.Tag() == "!") fail(c, n.Mark(), what + ": expected a number, got the quoted string '" + s + "'");
+  const std::string l = lower(s);
+  if (l.find("nan") != std::string::npos || l.find("inf") != std::string::npos)
+    fail(c, n.Mark(), what + ": must be a finite number, got '" + s + "'");
+  double v = 0.0;
+  if (!parseDouble(s, v)) fail(c, n.Mark(), what + ": expected a number, got '" + s + "'");
+  if (!std::isfinite(v)) fail(c, n.Mark(), what + ": number out of range: '" + s + "'");
+  return v;
+}
+
+long toLong(const Ctx& c, const YAML::Node& n, const std::string& what) {
+  if (!n.IsScalar()) fail(c, n.Mark(), what + ": expected an integer, got a " + kind(n));
+  const std::string& s = n.Scalar();
+  if (n.Tag() == "!") fail(c, n.Mark(), what + ": expected an integer, got the quoted string '" + s + "'");
+  long v = 0;
+  if (!parseLong(s, v)) fail(c, n.Mark(), what + ": expected an integer, got '" + s + "'");
+  return v;
+}
+
+std::string toString(const Ctx& c, const YAML::Node& n, const std::string& what) {
+  if (!n.IsScalar()) fail(c, n.Mark(), what + ": expected a string, got a " + kind(n));
+  if (n.Scalar().empty()) fail(c, n.Mark(), what + ": must not be empty");
+  return n.Scalar();
+}
+
+double positive(const Ctx& c, const YAML::Node& n, const std::string& what, double max) {
+  const double v = toDouble(c, n, what);
+  if (v <= 0.0) fail(c, n.Mark(), what + ": must be > 0, got " + n.Scalar());
+  if (v > max) fail(c, n.Mark(), what + ": " + n.Scalar() + " is absurd (at most " + numberText(max) + ")");
+  return v;
+}
+
+struct Field {
+  std::string key;
+  YAML::Mark key_mark;
+  YAML::Node value;
+};
+
+/// A map whose keys are checked against an allowed list (no unknown, no duplicate keys).
+class MapView {
+ public:
+  MapView(const Ctx& c, const YAML::Node& node, const std::string& what, const std::vector<std::string>& allowed)
+      : ctx_(c), what_(what), mark_(node.Mark()) {
+    if (!node.IsMap()) fail(c, node.Mark(), what + ": expected a map, got a " + kind(node));
+    for (auto it = node.begin(); it != node.end(); ++it) {
+      const YAML::Node key = it->first;
+      if (!key.IsScalar()) fail(c, key.Mark(), what + ": keys must be names, got a " + std::string(kind(key)));
+      const std::string k = key.Scalar();
+      if (std::find(allowed.begin(), allowed.end(), k) == allowed.end()) {
+        std::string known;
+        for (const auto& a : allowed) known += (known.empty() ? "" : ", ") + a;
+        fail(c, key.Mark(), what + ": unknown key '" + k + "' (known: " + known + ")");
+      }
+      for (const auto& f : fields_)
+        if (f.key == k) fail(c, key.Mark(), what + ": duplicate key '" + k + "'");
+      fields_.push_back({k, key.Mark(), it->second});
+    }
+  }
+  const Field* get(const std::string& key) const {
+    for (const auto& f : fields_)
+      if (f.key == key) return &f;
+    return nullptr;
+  }
+  const Field& require(const std::string& key) const {
+    const Field* f = get(key);
+    if (!f) fail(ctx_, mark_, what_ + ": missing key '" + key + "'");
+    return *f;
+  }
+  const YAML::Mark& mark() const { return mark_; }
+  const std::vector<Field>& fields() const { return fields_; }
+
+ private:
+  const Ctx& ctx_;
+  std::string what_;
+  YAML::Mark mark_;
+  std::vector<Field> fields_;
+};
+
+struct ParamField {
+  const char* name;
+  double control::ControllerParams::*member;
+  bool strictly_positive;
+};
+
+const std::vector<ParamField>& paramFields() {
+  using P = control::ControllerParams;
+  static const std::vector<ParamField> fields = {
+      {"warning_zone", &P::warning_zone, true},     {"yellow_zone", &P::yellow_zone, true},
+      {"red_zone", &P::red_zone, true},             {"k", &P::k, false},
+      {"compliance", &P::compliance, true},         {"alpha", &P::alpha, false},
+      {"nullspace_gain", &P::nullspace_gain, false}, {"tau_task", &P::tau_task, false},
+      {"tau_interval", &P::tau_interval, false},    {"tau_centre", &P::tau_centre, false},
+      {"max_task_speed", &P::max_task_speed, true}, {"walking_threshold", &P::walking_threshold, true},
+      {"walking_speed", &P::walking_speed, false},  {"walking_yaw_rate", &P::walking_yaw_rate, false},
+      {"damping", &P::damping, false},              {"repulsive_gain", &P::repulsive_gain, false},
+  };
+  return fields;
+}
+
+std::string resolve(const Ctx& c, const std::string& p) {
+  const fs::path path(p);
+  if (path.is_absolute() || c.base_dir.empty()) return path.lexically_normal().string();
+  return (fs::path(c.base_dir) / path).lexically_normal().string();
+}
+
+void readParams(const Ctx& c, const YAML::Node& node, control::ControllerParams& params) {
+  std::vector<std::string> names;
+  for (const auto& f : paramFields()) names.emplace_back(f.name);
+  const MapView map(c, node, "params", names);
+  for (const auto& pf : paramFields()) {
+    const Field* f = map.get(pf.name);
+    if (!f) continue;
+    const std::string what = std::string("params.") + pf.name;
+    const double v = toDouble(c, f->value, what);
+    if (pf.strictly_positive ? v <= 0.0 : v < 0.0)
+      fail(c, f->value.Mark(), what + (pf.strictly_positive ? ": must be > 0" : ": must be >= 0") + ", got " +
+                                   f->value.Scalar());
+    params.*pf.member = v;
+  }
+  // Zone order of the paper: red (3 mm) < yellow (50 mm) <= warning (100 mm).
+  if (!(params.red_zone < params.yellow_zone))
+    fail(c, map.mark(), "params: red_zone must be smaller than yellow_zone");
+  if (!(params.yellow_zone <= params.warning_zone))
+    fail(c, map.mark(), "params: yellow_zone must not exceed warning_zone");
+}
+
+Episode readEpisode(const Ctx& c, const YAML::Node& node, int index, const control::RobotDescription& robot,
+                    double default_duration, double dt) {
+  const std::string what = "episodes[" + std::to_string(index) + "]";
+  const MapView map(c, node, what, {"name", "duration", "start", "targets"});
+  Episode ep;
+  ep.name = map.get("name") ? toString(c, map.get("name")->value, what + ".name") : "episode-" + std::to_string(index);
+  double duration = default_duration;
+  if (const Field* f = map.get("duration")) {
+    duration = positive(c, f->value, what + ".duration", kMaxDuration);
+    if (duration < dt) fail(c, f->value.Mark(), what + ".duration: shorter than dt");
+    ep.duration = duration;
+  }
+  const control::KinematicModel& kin = robot.kin;
+  if (const Field* f = map.get("start")) {
+    if (!f->value.IsMap()) fail(c, f->value.Mark(), what + ".start: expected a map joint -> value, got a " + kind(f->value));
+    std::vector<std::string> joints(kin.q_names.begin(), kin.q_names.end());
+    ep.q_start = robot.q_rest;
+    std::set<std::string> seen;
+    for (auto it = f->value.begin(); it != f->value.end(); ++it) {
+      const YAML::Node key = it->first;
+      if (!key.IsScalar()) fail(c, key.Mark(), what + ".start: keys must be joint names");
+      const std::string name = key.Scalar();
+      const int i = kin.qIndex(name);
+      if (i < 0) fail(c, key.Mark(), what + ".start: unknown joint '" + name + "' (robot " + robot.name + ")");
+      if (!seen.insert(name).second) fail(c, key.Mark(), what + ".start: duplicate joint '" + name + "'");
+      const double v = toDouble(c, it->second, what + ".start." + name);
+      if (v < kin.q_lower[i] || v > kin.q_upper[i])
+        fail(c, it->second.Mark(), what + ".start." + name + ": " + it->second.Scalar() + " is outside the joint limits [" +
+                                       numberText(kin.q_lower[i]) + ", " + numberText(kin.q_upper[i]) + "]");
+      ep.q_start[i] = v;
+    }
+  }
+  if (const Field* f = map.get("targets")) {
+    if (!f->value.IsSequence()) fail(c, f->value.Mark(), what + ".targets: expected a list, got a " + kind(f->value));
+    double t_prev = 0.0;
+    for (std::size_t k = 0; k < f->value.size(); ++k) {
+      const YAML::Node tn = f->value[k];
+      const std::string tw = what + ".targets[" + std::to_string(k) + "]";
+      const MapView tm(c, tn, tw, {"t", "effector", "position"});
+      TimedTarget target;
+      const Field& tf = tm.require("t");
+      target.t = toDouble(c, tf.value, tw + ".t");
+      if (target.t < 0.0) fail(c, tf.value.Mark(), tw + ".t: negative time " + tf.value.Scalar());
+      if (k > 0 && target.t < t_prev)
+        fail(c, tf.value.Mark(), tw + ".t: targets out of order (t = " + tf.value.Scalar() + " after t = " +
+                                     numberText(t_prev) + ")");
+      if (target.t >= duration)
+        fail(c, tf.value.Mark(), tw + ".t: " + tf.value.Scalar() + " is not before the end of the episode (" +
+                                     numberText(duration) + " s)");
+      t_prev = target.t;
+      const Field& ef = tm.require("effector");
+      const std::string eff = toString(c, ef.value, tw + ".effector");
+      const auto it = std::find(robot.effector_names.begin(), robot.effector_names.end(), eff);
+      if (it == robot.effector_names.end()) {
+        std::string known;
+        for (const auto& e : robot.effector_names) known += (known.empty() ? "" : ", ") + e;
+        fail(c, ef.value.Mark(), tw + ".effector: unknown effector '" + eff + "' (known: " + known + ")");
+      }
+      target.effector = static_cast<int>(it - robot.effector_names.begin());
+      const Field& pf = tm.require("position");
+      if (!pf.value.IsSequence() || pf.value.size() != 3)
+        fail(c, pf.value.Mark(), tw + ".position: expected [x, y, z] in metres");
+      for (int d = 0; d < 3; ++d) {
+        const double v = toDouble(c, pf.value[d], tw + ".position[" + std::to_string(d) + "]");
+        if (std::abs(v) > 100.0) fail(c, pf.value[d].Mark(), tw + ".position: " + pf.value[d].Scalar() + " m is absurd");
+        target.x_W[d] = v;
+      }
+      ep.targets.push_back(target);
+    }
+  }
+  return ep;
+}
+
+}  // namespace
+
+const std::vector<std::string>& backendNames() {
+  static const std::vector<std::string> names = {"ssl", "fcl"};
+  return names;
+}
+
+namespace {
+void checkName(const std::string& name, const std::vector<std::string>& known, const std::string& kindName,
+               const std::string& what) {
+  if (std::find(known.begin(), known.end(), name) != known.end()) return;
+  std::string list;
+  for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
+  throw InputError(oneLine(what + ": unknown " + kindName + " '" + name + "' (known: " + list + ")"));
+}
+}  // namespace
+
+void checkControllerName(const std::string& name, const std::string& what) {
+  checkName(name, control::controllerNames(), "controller", what);
+}
+
+void checkBackendName(const std::string& name, const std::string& what) {
+  checkName(name, backendNames(), "backend", what);
+}
+
+void checkRunConfig(const RunConfig& config, const std::string& what) {
+  auto bad = [&](const std::string& p) { throw InputError(oneLine(what + ": " + p)); };
+  if (!(config.dt > 0.0) || config.dt > kMaxDt) bad("dt must be in (0, " + numberText(kMaxDt) + "] s");
+  if (!(config.duration > 0.0) || config.duration > kMaxDuration)
+    bad("duration must be in (0, " + numberText(kMaxDuration) + "] s");
+  if (config.duration / config.dt > kMaxSteps) bad("duration / dt is absurd (more than 1e8 steps)");
+  if (!(config.reach_tolerance > 0.0) || config.reach_tolerance > 1.0) bad("reach_tolerance must be in (0, 1] m");
+  if (!(config.query_radius >= config.params.warning_zone))
+    bad("query_radius must be at least params.warning_zone");
+}
+
+control::RobotDescription loadRobotOrThrow(const std::string& path, const std::string& what) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw InputError(oneLine(what + ": robot model '" + path + "' does not exist"));
+  try {
+    return control::loadRobot(path);
+  } catch (const std::exception& e) {
+    throw InputError(oneLine(what + ": cannot load robot '" + path + "': " + e.what()));
+  }
+}
+
+TargetFile parseTargetFile(const std::string& yaml, const std::string& source, const std::string& base_dir) {
+  const Ctx c{source, base_dir};
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml);
+  } catch (const YAML::ParserException& e) {
+    fail(c, e.mark, "YAML syntax error: " + e.msg);
+  } catch (const YAML::Exception& e) {
+    fail(c, e.mark, "YAML error: " + e.msg);
+  }
+  if (!root.IsDefined() || root.IsNull()) fail(c, YAML::Mark(), "empty target file (expected a map with 'robot')");
+  const MapView top(c, root, "target file",
+                    {"description", "robot", "srdf", "controller", "backend", "dt", "duration", "reach_tolerance",
+                     "query_radius", "params", "episodes", "random"});
+  TargetFile tf;
+  tf.path = source;
+  RunConfig& cfg = tf.config;
+  if (const Field* f = top.get("description")) tf.description = toString(c, f->value, "description");
+  if (const Field* f = top.get("controller")) {
+    cfg.controller = toString(c, f->value, "controller");
+    try {
+      checkControllerName(cfg.controller, "controller");
+    } catch (const InputError& e) {
+      fail(c, f->value.Mark(), e.what());
+    }
+  }
+  if (const Field* f = top.get("backend")) {
+    cfg.backend = toString(c, f->value, "backend");
+    try {
+      checkBackendName(cfg.backend, "backend");
+    } catch (const InputError& e) {
+      fail(c, f->value.Mark(), e.what());
+    }
+  }
+  if (const Field* f = top.get("dt")) cfg.dt = positive(c, f->value, "dt", kMaxDt);
+  if (const Field* f = top.get("duration")) cfg.duration = positive(c, f->value, "duration", kMaxDuration);
+  if (cfg.duration < cfg.dt) fail(c, top.mark(), "duration is shorter than dt");
+  if (cfg.duration / cfg.dt > kMaxSteps) fail(c, top.mark(), "duration / dt is absurd (more than 1e8 steps)");
+  if (const Field* f = top.get("reach_tolerance")) cfg.reach_tolerance = positive(c, f->value, "reach_tolerance", 1.0);
+  if (const Field* f = top.get("params")) readParams(c, f->value, cfg.params);
+  if (const Field* f = top.get("query_radius")) {
+    cfg.query_radius = positive(c, f->value, "query_radius", 10.0);
+    if (cfg.query_radius < cfg.params.warning_zone)
+      fail(c, f->value.Mark(), "query_radius: must be at least params.warning_zone");
+  } else {
+    cfg.query_radius = std::max(cfg.query_radius, cfg.params.warning_zone);
+  }
+
+  // Shapes of episodes/random before the (slow) robot load.
+  const Field* episodes = top.get("episodes");
+  const Field* random = top.get("random");
+  if (!episodes && !random) fail(c, top.mark(), "target file: needs 'episodes', 'random' or both");
+  if (episodes && !episodes->value.IsSequence())
+    fail(c, episodes->value.Mark(), "episodes: expected a list, got a " + std::string(kind(episodes->value)));
+
+  const Field& rf = top.require("robot");
+  const std::string robot = toString(c, rf.value, "robot");
+  tf.robot_path = resolve(c, robot);
+  std::error_code ec;
+  if (!fs::exists(tf.robot_path, ec)) fail(c, rf.value.Mark(), "robot: '" + tf.robot_path + "' does not exist");
+  if (const Field* f = top.get("srdf")) {
+    tf.srdf_path = resolve(c, toString(c, f->value, "srdf"));
+    if (!fs::is_regular_file(tf.srdf_path, ec)) fail(c, f->value.Mark(), "srdf: '" + tf.srdf_path + "' is not a file");
+  }
+  try {
+    tf.robot = control::loadRobot(tf.robot_path, tf.srdf_path);
+  } catch (const std::exception& e) {
+    fail(c, rf.value.Mark(), std::string("robot: cannot load: ") + e.what());
+  }
+
+  if (episodes) {
+    for (std::size_t i = 0; i < episodes->value.size(); ++i)
+      tf.episodes.push_back(
+          readEpisode(c, episodes->value[i], static_cast<int>(i), tf.robot, cfg.duration, cfg.dt));
+  }
+  tf.listed_episodes = static_cast<int>(tf.episodes.size());
+  if (random) {
+    const MapView rm(c, random->value, "random", {"n", "seed", "clearance", "duration"});
+    RandomSpec& rs = tf.random;
+    rs.enabled = true;
+    const Field& nf = rm.require("n");
+    const long n = toLong(c, nf.value, "random.n");
+    if (n < 1 || n > kMaxRandom)
+      fail(c, nf.value.Mark(), "random.n: must be in [1, " + std::to_string(kMaxRandom) + "], got " + nf.value.Scalar());
+    rs.n = static_cast<int>(n);
+    if (const Field* f = rm.get("seed")) {
+      const long s = toLong(c, f->value, "random.seed");
+      if (s < 0) fail(c, f->value.Mark(), "random.seed: must be >= 0");
+      rs.seed = static_cast<std::uint64_t>(s);
+    }
+    rs.clearance = cfg.params.yellow_zone;
+    if (const Field* f = rm.get("clearance")) {
+      rs.clearance = toDouble(c, f->value, "random.clearance");
+      if (rs.clearance < 0.0 || rs.clearance > 1.0) fail(c, f->value.Mark(), "random.clearance: must be in [0, 1] m");
+    }
+    if (const Field* f = rm.get("duration")) {
+      rs.duration = positive(c, f->value, "random.duration", kMaxDuration);
+      if (rs.duration < cfg.dt) fail(c, f->value.Mark(), "random.duration: shorter than dt");
+    }
+    try {
+      auto more = randomEpisodes(tf.robot, rs.n, rs.seed, rs.clearance, rs.duration);
+      for (auto& e : more) tf.episodes.push_back(std::move(e));
+    } catch (const std::exception& e) {
+      fail(c, random->value.Mark(), std::string("random: ") + e.what());
+    }
+  }
+  return tf;
+}
+
+TargetFile readTargetFile(const std::string& path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) throw InputError(path + ":1:1: cannot read target file (no such file)");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ":1:1: cannot open target file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  const std::string base = fs::absolute(fs::path(path)).parent_path().string();
+  return parseTargetFile(ss.str(), path, base);
+}
+
+}  // namespace sca::runner

@@ -1,0 +1,36 @@
+// makeBackend(): the backend by name.
+#include <sca/collision/backend.hpp>
+
+#include <stdexcept>
+
+#include "backends_internal.hpp"
+
+namespace sca::collision {
+
+namespace detail {
+std::size_t maxReportEntries(const CollisionModel& model) {
+  std::size_t n = 0;
+  for (const auto& [a, b] : model.allowed_pairs) {
+    const auto& ra = model.fine_range_of_link[static_cast<std::size_t>(a)];
+    const auto& rb = model.fine_range_of_link[static_cast<std::size_t>(b)];
+    n += 1 + static_cast<std::size_t>(ra.second - ra.first) * static_cast<std::size_t>(rb.second - rb.first);
+  }
+  return n;
+}
+}  // namespace detail
+
+std::unique_ptr<DistanceBackend> makeBackend(const std::string& name, const CollisionModel& model) {
+  if (model.coarse_of_link.size() != model.link_names.size() ||
+      model.fine_range_of_link.size() != model.link_names.size()) {
+    throw std::invalid_argument("makeBackend: the collision model is not finalized (call finalizeModel)");
+  }
+  if (name == "ssl") return detail::makeSslBackend(model);
+  // "fcl" is the faster of the two FCL modes on humanoid-sized models (see
+  // bench/bench_collision.cpp): the box-prefiltered all-pairs loop.
+  if (name == "fcl" || name == "fcl-allpairs") return detail::makeFclBackend(model, detail::FclMode::AllPairs);
+  if (name == "fcl-broadphase") return detail::makeFclBackend(model, detail::FclMode::Broadphase);
+  throw std::invalid_argument("unknown distance backend '" + name +
+                              "' (expected ssl, fcl, fcl-broadphase or fcl-allpairs)");
+}
+
+}  // namespace sca::collision

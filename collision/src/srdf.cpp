@@ -1,0 +1,43 @@
+// MoveIt SRDF pair exclusions: every `<disable_collisions link1= link2= reason=/>`
+// under the `<robot>` root. Link names are checked later by finalizeModel(),
+// because an SRDF routinely names links that carry no collision geometry here.
+#include <sca/collision/sidecar.hpp>
+
+#include <tinyxml2.h>
+
+#include <cstring>
+#include <string>
+
+namespace sca::collision {
+
+void readSrdfExclusions(const std::string& path, PairExclusions& exclusions) {
+  tinyxml2::XMLDocument doc;
+  const tinyxml2::XMLError err = doc.LoadFile(path.c_str());
+  if (err == tinyxml2::XML_ERROR_FILE_NOT_FOUND || err == tinyxml2::XML_ERROR_FILE_COULD_NOT_BE_OPENED ||
+      err == tinyxml2::XML_ERROR_FILE_READ_ERROR) {
+    throw LoadError(path + ": cannot open file");
+  }
+  if (err != tinyxml2::XML_SUCCESS) {
+    const int line = doc.ErrorLineNum() > 0 ? doc.ErrorLineNum() : 1;
+    throw LoadError(path + ":" + std::to_string(line) + ": malformed XML: " + tinyxml2::XMLDocument::ErrorIDToName(err));
+  }
+  const tinyxml2::XMLElement* robot = doc.RootElement();
+  if (robot == nullptr || std::strcmp(robot->Name(), "robot") != 0) {
+    const int line = robot != nullptr ? robot->GetLineNum() : 1;
+    throw LoadError(path + ":" + std::to_string(line) + ": SRDF root element must be <robot>");
+  }
+  std::vector<std::pair<std::string, std::string>> found;
+  for (const tinyxml2::XMLElement* e = robot->FirstChildElement("disable_collisions"); e != nullptr;
+       e = e->NextSiblingElement("disable_collisions")) {
+    const char* l1 = e->Attribute("link1");
+    const char* l2 = e->Attribute("link2");
+    const std::string where = path + ":" + std::to_string(e->GetLineNum()) + ": ";
+    if (l1 == nullptr || *l1 == '\0') throw LoadError(where + "<disable_collisions> without link1");
+    if (l2 == nullptr || *l2 == '\0') throw LoadError(where + "<disable_collisions> without link2");
+    found.emplace_back(l1, l2);
+  }
+  // Append only after the whole file was read: a bad file leaves `exclusions` untouched.
+  exclusions.named.insert(exclusions.named.end(), found.begin(), found.end());
+}
+
+}  // namespace sca::collision

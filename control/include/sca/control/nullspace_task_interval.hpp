@@ -1,0 +1,29 @@
+#pragma once
+// The paper's method: joint-centre shift by a virtual force (eqs. 5-9) and the
+// task interval (eq. 10, Figs. 2-3), on top of the whole-body core (eqs. 1-4).
+#include <sca/control/whole_body.hpp>
+
+namespace sca::control {
+
+class NullspaceTaskIntervalController final : public Controller {
+ public:
+  NullspaceTaskIntervalController(const RobotDescription& robot, const ControllerParams& params);
+  const char* name() const override { return "nullspace-task-interval"; }
+  void reset(const VecX& q0) override;
+  void step(const StepInput& in, VecX& qdot, Diagnostics& diag) noexcept override;
+
+  // Inspection for tests (state after the last step).
+  const VecX& dq() const { return dq_; }            ///< eq. (9)
+  const VecX& qCentre() const { return q_centre_; }
+  const Vec3& xDisp(int e) const { return x_disp_[static_cast<size_t>(e)]; }
+  const Vec3& halfWidth(int e) const { return hw_[static_cast<size_t>(e)]; }
+
+ private:
+  WholeBodyCore core_;
+  ClosestPair pair_;
+  VecX dq_, q_centre_, centre_target_, Wdq_, xdisp_all_;
+  std::vector<Vec3> x_disp_, hw_;
+  bool latched_ = false;
+};
+
+}  // namespace sca::control

@@ -1,0 +1,21 @@
+#pragma once
+// The last stage of every controller, in this order:
+//  1. non-finite entries of qdot are replaced by zero (counted);
+//  2. the whole qdot is scaled so that every |qdot_i| <= qdot_max_i: scaling
+//     keeps the direction, so the task-space direction is kept; clipping single
+//     joints would leave the task space and is never done for velocity;
+//  3. last-resort position guard: each joint is clamped so that q + qdot dt
+//     stays within [lower, upper]. This clips single joints (it can bend the
+//     task direction) and only acts when the nullspace joint-limit criterion
+//     (eq. 4) did not keep the joint away from its limit.
+#include <sca/control/kinematic_model.hpp>
+
+namespace sca::control {
+
+/// Returns the number of non-finite entries replaced by zero.
+int applyJointSafety(const KinematicModel& model, const VecX& q, double dt, VecX& qdot) noexcept;
+
+/// Scale factor s <= 1 such that s * |qdot_i| <= qdot_max_i for all i.
+double velocityScale(const VecX& qdot_max, const VecX& qdot) noexcept;
+
+}  // namespace sca::control

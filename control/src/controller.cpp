@@ -1,0 +1,38 @@
+// Controller names and the factory.
+#include <sca/control/baselines.hpp>
+#include <sca/control/controller.hpp>
+#include <sca/control/nullspace_task_interval.hpp>
+
+#include <stdexcept>
+
+namespace sca::control {
+
+const char* zoneName(Zone z) {
+  switch (z) {
+    case Zone::Free: return "free";
+    case Zone::Warning: return "warning";
+    case Zone::Yellow: return "yellow";
+    case Zone::Red: return "red";
+  }
+  return "?";
+}
+
+std::vector<std::string> controllerNames() {
+  return {"nullspace-task-interval", "none", "emergency-stop", "gradient-nullspace", "repulsive-task-priority"};
+}
+
+std::unique_ptr<Controller> makeController(const std::string& name, const RobotDescription& robot,
+                                           const ControllerParams& params) {
+  using K = BaselineController::Kind;
+  if (name == "nullspace-task-interval") return std::make_unique<NullspaceTaskIntervalController>(robot, params);
+  if (name == "none") return std::make_unique<BaselineController>(K::None, robot, params);
+  if (name == "emergency-stop") return std::make_unique<BaselineController>(K::EmergencyStop, robot, params);
+  if (name == "gradient-nullspace") return std::make_unique<BaselineController>(K::GradientNullspace, robot, params);
+  if (name == "repulsive-task-priority")
+    return std::make_unique<BaselineController>(K::RepulsiveTaskPriority, robot, params);
+  std::string known;
+  for (const auto& n : controllerNames()) known += (known.empty() ? "" : ", ") + n;
+  throw std::invalid_argument("unknown controller '" + name + "' (known: " + known + ")");
+}
+
+}  // namespace sca::control

@@ -1,0 +1,292 @@
+// The whole-body motion core (paper eqs. 1-4, section IV), shared by all controllers.
+#include <sca/control/filters.hpp>
+#include <sca/control/whole_body.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace sca::control {
+
+namespace {
+// Walking release (section IV): an effector has stalled when its error has not
+// decreased faster than kStallRate for kStallTime. The paper gives only the
+// 50 mm threshold; the stall test keeps walking off while the arm is still
+// making progress towards a far target.
+constexpr double kStallRate = 0.01;  // [m/s]
+constexpr double kStallTime = 0.3;   // [s]
+constexpr int kLimitPasses = 4;     // joint-limit re-solves per step
+
+void capNorm(Vec3& v, double vmax) noexcept {
+  const double n = v.norm();
+  if (n > vmax && n > 0.0) v *= vmax / n;
+}
+}  // namespace
+
+Zone classifyZone(double d, const ControllerParams& p) noexcept {
+  if (d < p.red_zone) return Zone::Red;
+  if (d < p.yellow_zone) return Zone::Yellow;
+  if (d < p.warning_zone) return Zone::Warning;
+  return Zone::Free;
+}
+
+void ClosestPair::resize(int nq) {
+  Jp.setZero(3, nq);
+  Jtmp_.setZero(3, nq);
+}
+
+void ClosestPair::compute(const StepInput& in) noexcept {
+  valid = in.report != nullptr && in.report->has_min && std::isfinite(in.report->min.distance);
+  if (!valid) {
+    link_a = link_b = -1;
+    d = 0.0;
+    p.setZero();
+    Jp.setZero();
+    return;
+  }
+  const collision::PairDistance& m = in.report->min;
+  link_a = m.link_a;
+  link_b = m.link_b;
+  d = m.distance;
+  n = m.normal_W;
+  // Eq. (5) uses the closest-point vector p (a -> b). We take p = n d with the
+  // signed distance, which equals p_b - p_a when separated and stays
+  // continuous (and keeps its direction) through contact and penetration.
+  p = n * d;
+  // Eq. (7): Jp is the Jacobian of p itself = J_b(p_b) - J_a(p_a); both segments may move.
+  pointJacobian(*in.model, *in.data, link_b, m.p_b_W, Jp);
+  pointJacobian(*in.model, *in.data, link_a, m.p_a_W, Jtmp_);
+  Jp -= Jtmp_;
+}
+
+void jointCentreShift(const ClosestPair& pair, const Vec3& dx, double k, double compliance,
+                      VecX& dq) noexcept {
+  // Eq. (9): dq = C^-1 Jp^T k dx, C = compliance * I. The transpose, not a
+  // pseudo-inverse, so it has no singularity; Jp dq = (k/c) Jp Jp^T dx has a
+  // non-negative component along dx, so dq never decreases the distance to first order.
+  dq.noalias() = pair.Jp.transpose() * dx;
+  dq *= k / compliance;
+}
+
+WholeBodyCore::WholeBodyCore(const RobotDescription& robot, const ControllerParams& params)
+    : robot_(robot), params_(params) {
+  nq_ = robot.kin.nq;
+  ne_ = static_cast<int>(robot.effector_links.size());
+  nb_ = static_cast<int>(robot.walking_q.size());
+  if (robot.q_rest.size() != nq_ || robot.w_diag.size() != nq_)
+    throw std::invalid_argument(robot.name + ": q_rest/w_diag size differs from nq");
+  if (!(params.damping > 0.0) || !(params.tau_task > 0.0) || !(params.compliance > 0.0) ||
+      !(params.max_task_speed > 0.0))
+    throw std::invalid_argument("controller params: damping, tau_task, compliance and max_task_speed must be > 0");
+  const int m = 3 * ne_;
+  q_.setZero(nq_);
+  w_ = robot.w_diag;
+  w_inv_.resize(nq_);
+  for (int i = 0; i < nq_; ++i) {
+    if (!(w_[i] > 0.0)) throw std::invalid_argument(robot.name + ": W must be positive (w_diag)");
+    w_inv_[i] = 1.0 / w_[i];
+  }
+  xi_.setZero(nq_);
+  xdot_.setZero(m);
+  xdot_f_.setZero(m);
+  xdot_arm_.setZero(m);
+  qdot_b_.setZero(nb_);
+  qdot_b_filt_.setZero(nb_);
+  xdot_b_.setZero(m);
+  active_.assign(static_cast<size_t>(ne_), 0);
+  walking_mask_.assign(static_cast<size_t>(nq_), 0);
+  for (int i : robot.walking_q) {
+    if (i < 0 || i >= nq_) throw std::invalid_argument(robot.name + ": walking_q index out of range");
+    walking_mask_[static_cast<size_t>(i)] = 1;
+  }
+  x_.assign(static_cast<size_t>(ne_), Vec3::Zero());
+  x_task_ = x_ref_ = x_;
+  J_.setZero(m, nq_);
+  Jb_.setZero(m, nb_);
+  Jtmp_.setZero(3, nq_);
+  pinv_.resize(m, nq_);
+  Ab_.setZero(nb_, nb_);
+  llt_b_ = Eigen::LLT<Eigen::MatrixXd>(nb_);
+  err_prev_.assign(static_cast<size_t>(ne_), 0.0);
+  stall_time_.assign(static_cast<size_t>(ne_), 0.0);
+  err_prev_valid_.assign(static_cast<size_t>(ne_), 0);
+}
+
+void WholeBodyCore::reset(const VecX& q0) {
+  q_ = q0;
+  xdot_f_.setZero();
+  qdot_b_filt_.setZero();
+  walking_ = false;
+  std::fill(err_prev_.begin(), err_prev_.end(), 0.0);
+  std::fill(stall_time_.begin(), stall_time_.end(), 0.0);
+  std::fill(err_prev_valid_.begin(), err_prev_valid_.end(), 0);
+}
+
+void WholeBodyCore::begin(const StepInput& in) noexcept {
+  q_ = *in.q;
+  dt_ = in.dt;
+  J_.setZero();
+  for (int e = 0; e < ne_; ++e) {
+    const auto se = static_cast<size_t>(e);
+    const int link = robot_.effector_links[se];
+    // Task variable: the origin of the effector link.
+    x_[se] = in.data->X_WL[static_cast<size_t>(link)].translation();
+    const bool act = in.targets != nullptr && se < in.targets->size() && (*in.targets)[se].active &&
+                     (*in.targets)[se].x_W.allFinite();
+    if (act && (!active_[se] || (*in.targets)[se].x_W != x_task_[se])) err_prev_valid_[se] = 0;  // new target
+    active_[se] = act ? 1 : 0;
+    x_task_[se] = act ? (*in.targets)[se].x_W : x_[se];
+    x_ref_[se] = x_task_[se];
+    if (act) {
+      pointJacobian(*in.model, *in.data, link, x_[se], Jtmp_);
+      J_.middleRows(3 * e, 3) = Jtmp_;
+    }
+  }
+  // The walking DOFs never enter J directly: they are locked (zero columns)
+  // and, while walking, driven by their own command (walkingCommand), which
+  // the arms then compensate. See walkingCommand for why.
+  for (int b = 0; b < nb_; ++b) {
+    const int i = robot_.walking_q[static_cast<size_t>(b)];
+    Jb_.col(b) = J_.col(i);
+    J_.col(i).setZero();
+  }
+  updateWalking(in.dt);
+  pinv_.compute(J_, w_inv_, params_.damping);
+  xi_.setZero();
+}
+
+void WholeBodyCore::setCentringXi(const VecX& q_centre) noexcept {
+  // Eqs. (3)-(4): H = 1/2 (q - q_c)^T W (q - q_c), dH/dq^T = W (q - q_c); xi = -gain * dH/dq^T.
+  xi_.noalias() = -params_.nullspace_gain * w_.asDiagonal() * (q_ - q_centre);
+  for (int i : robot_.walking_q) xi_[i] = 0.0;  // the base has no preferred position
+}
+
+void WholeBodyCore::updateWalking(double dt) noexcept {
+  if (nb_ == 0) {
+    walking_ = false;
+    return;
+  }
+  bool any_stalled = false, all_below = true;
+  for (int e = 0; e < ne_; ++e) {
+    const auto se = static_cast<size_t>(e);
+    if (!active_[se]) {
+      err_prev_valid_[se] = 0;
+      stall_time_[se] = 0.0;
+      continue;
+    }
+    const double err = (x_task_[se] - x_[se]).norm();
+    if (err > params_.walking_threshold) {
+      all_below = false;
+      const double rate = err_prev_valid_[se] ? (err_prev_[se] - err) / dt : 0.0;
+      stall_time_[se] = rate < kStallRate ? stall_time_[se] + dt : 0.0;
+      if (stall_time_[se] >= kStallTime) any_stalled = true;
+    } else {
+      stall_time_[se] = 0.0;
+    }
+    err_prev_[se] = err;
+    err_prev_valid_[se] = 1;
+  }
+  if (walking_ && all_below) walking_ = false;
+  if (!walking_ && any_stalled) walking_ = true;
+}
+
+void WholeBodyCore::walkingCommand() noexcept {
+  // Section IV / Fig. 7: the robot walks when the error stays above the
+  // threshold. The base DOFs are not simply unlocked into the task: the
+  // task reference x_ref is where avoidance holds the hand (task interval),
+  // so x_ref - x is ~0 exactly when walking is needed. The base is driven by
+  // the error to the *target*, (x_task - x) / tau_task, through the walking
+  // columns Jb (damped least squares), speed-capped by walking_speed and
+  // walking_yaw_rate (scaling the base command as a whole) and low-pass
+  // filtered with tau_task so it starts and stops smoothly; solve() lets the
+  // arms compensate it so the hands keep following x_ref.
+  if (nb_ == 0) return;
+  if (walking_) {
+    for (int e = 0; e < ne_; ++e) {
+      const auto se = static_cast<size_t>(e);
+      Vec3 v = Vec3::Zero();
+      if (active_[se]) {
+        v = (x_task_[se] - x_[se]) / params_.tau_task;
+        capNorm(v, params_.max_task_speed);
+      }
+      xdot_b_.segment<3>(3 * e) = v;
+    }
+    Ab_.noalias() = Jb_.transpose() * Jb_;
+    Ab_.diagonal().array() += params_.damping * params_.damping;
+    llt_b_.compute(Ab_);
+    qdot_b_.noalias() = Jb_.transpose() * xdot_b_;
+    llt_b_.solveInPlace(qdot_b_);
+    double v2 = 0.0, s = 1.0;
+    for (int b = 0; b < nb_; ++b) {
+      const int i = robot_.walking_q[static_cast<size_t>(b)];
+      const JointType t = robot_.kin.joints[static_cast<size_t>(robot_.kin.joint_of_q[static_cast<size_t>(i)])].type;
+      if (t == JointType::Prismatic) {
+        v2 += qdot_b_[b] * qdot_b_[b];
+      } else if (std::abs(qdot_b_[b]) > params_.walking_yaw_rate) {
+        s = std::min(s, params_.walking_yaw_rate / std::abs(qdot_b_[b]));
+      }
+    }
+    const double v = std::sqrt(v2);
+    if (v > params_.walking_speed) s = std::min(s, params_.walking_speed / v);
+    qdot_b_ *= s;
+  } else {
+    qdot_b_.setZero();
+  }
+  const double a = lowPassGain(dt_, params_.tau_task);
+  for (int b = 0; b < nb_; ++b) qdot_b_filt_[b] = lowPass(qdot_b_filt_[b], qdot_b_[b], a);
+}
+
+void WholeBodyCore::solve(VecX& qdot) noexcept {
+  // Section IV trajectory: "low pass filtering the difference between the
+  // target and the actual position": xdot = (x_ref - x) / tau_task, capped at
+  // max_task_speed (the vector is scaled). The command then passes a second
+  // low-pass with tau_task / 4, which makes the closed loop critically damped
+  // (no overshoot) and removes the velocity step when a target or the
+  // reference jumps (a target appearing, the closest pair switching).
+  const double af = lowPassGain(dt_, 0.25 * params_.tau_task);
+  for (int e = 0; e < ne_; ++e) {
+    const auto se = static_cast<size_t>(e);
+    Vec3 v = Vec3::Zero();
+    if (active_[se]) {
+      v = (x_ref_[se] - x_[se]) / params_.tau_task;
+      capNorm(v, params_.max_task_speed);
+    }
+    for (int k = 0; k < 3; ++k) {
+      double& f = xdot_f_[3 * e + k];
+      f = active_[se] ? lowPass(f, v[k], af) : 0.0;
+    }
+  }
+  xdot_ = xdot_f_;
+  walkingCommand();
+  // Eq. (1): qdot = J# xdot + N xi; the arms compensate the base command.
+  xdot_arm_ = xdot_;
+  if (nb_ > 0) xdot_arm_.noalias() -= Jb_ * qdot_b_filt_;
+  // Joints that would leave their limits within dt are taken out of the task
+  // (column zeroed, xi_i = 0, so qdot_i = 0) and the inverse is recomputed:
+  // the other joints then take over that part of the task instead of the
+  // final per-joint clamp silently dropping it. A few passes suffice; the
+  // safety stage stays the last-resort guard.
+  for (int pass = 0; pass < kLimitPasses; ++pass) {
+    qdot.noalias() = pinv_.pinv() * xdot_arm_;
+    qdot.noalias() += pinv_.N() * xi_;
+    bool locked = false;
+    for (int i = 0; i < nq_; ++i) {
+      if (walking_mask_[static_cast<size_t>(i)]) continue;
+      const double qn = q_[i] + qdot[i] * dt_;
+      if ((qn > robot_.kin.q_upper[i] || qn < robot_.kin.q_lower[i]) && (J_.col(i).squaredNorm() > 0.0 || xi_[i] != 0.0)) {
+        J_.col(i).setZero();
+        xi_[i] = 0.0;
+        locked = true;
+      }
+    }
+    if (!locked) break;
+    pinv_.compute(J_, w_inv_, params_.damping);
+    if (pass + 1 == kLimitPasses) {
+      qdot.noalias() = pinv_.pinv() * xdot_arm_;
+      qdot.noalias() += pinv_.N() * xi_;
+    }
+  }
+  for (int b = 0; b < nb_; ++b) qdot[robot_.walking_q[static_cast<size_t>(b)]] += qdot_b_filt_[b];
+}
+
+}  // namespace sca::control

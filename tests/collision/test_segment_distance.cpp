@@ -1,0 +1,221 @@
+// Segment-segment and capsule distances of the ssl backend (segment_distance.hpp)
+// against independent oracles (segment_oracle.hpp), plus the degenerate cases by name.
+#include <gtest/gtest.h>
+#include <sca/collision/segment_distance.hpp>
+
+#include <array>
+#include <cstdio>
+
+#include "random_segments.hpp"
+#include "segment_oracle.hpp"
+
+namespace sca::collision {
+namespace {
+
+using test::SegCase;
+
+double distToSegment(const Vec3& x, const Vec3& a, const Vec3& b) {
+  return (x - closestPointOnSegment(x, a, b)).norm();
+}
+
+TEST(SegmentSegment, MatchesActiveSetOracleOn140kRandomPairs) {
+  test::SegmentPairGenerator gen(12345);
+  constexpr int kPerCase = 20000;
+  std::array<double, static_cast<int>(SegCase::Count)> max_err{}, max_sym{}, max_on{};
+  for (int c = 0; c < static_cast<int>(SegCase::Count); ++c) {
+    const auto kind = static_cast<SegCase>(c);
+    for (int i = 0; i < kPerCase; ++i) {
+      const test::SegPair sp = gen.make(kind);
+      const SegmentClosest r = closestSegmentSegment(sp.p0, sp.p1, sp.q0, sp.q1);
+      const double d = std::sqrt(r.dist2);
+      const auto oracle = test::activeSetOracle(sp.p0, sp.p1, sp.q0, sp.q1);
+      const double err = std::abs(d - static_cast<double>(oracle.dist));
+      max_err[c] = std::max(max_err[c], err);
+      ASSERT_LT(err, 1e-9) << segCaseName(kind) << " pair " << i;
+      // reported points: consistent with the distance, on both segments
+      ASSERT_NEAR((r.c_p - r.c_q).norm(), d, 1e-15 + 1e-15 * d);
+      const double on = std::max(distToSegment(r.c_p, sp.p0, sp.p1), distToSegment(r.c_q, sp.q0, sp.q1));
+      max_on[c] = std::max(max_on[c], on);
+      ASSERT_LT(on, 1e-12);
+      // symmetry under swapping the pair
+      const SegmentClosest w = closestSegmentSegment(sp.q0, sp.q1, sp.p0, sp.p1);
+      ASSERT_NEAR(std::sqrt(w.dist2), d, 1e-12);
+      if (kind != SegCase::NearParallel) {  // near-parallel minimisers are not unique
+        const double sym = std::max((w.c_p - r.c_q).norm(), (w.c_q - r.c_p).norm());
+        max_sym[c] = std::max(max_sym[c], sym);
+        // a unique minimiser up to the conditioning of the 2x2 system
+        ASSERT_LT(sym, 1e-7) << segCaseName(kind) << " pair " << i;
+      }
+    }
+  }
+  for (int c = 0; c < static_cast<int>(SegCase::Count); ++c) {
+    std::printf("[ ssl vs oracle ] %-13s max |d - d_oracle| = %.3g m, max off-segment %.3g m, max swap asymmetry %.3g m\n",
+                segCaseName(static_cast<SegCase>(c)), max_err[c], max_on[c], max_sym[c]);
+  }
+}
+
+TEST(SegmentSegment, NeverWorseThanGoldenSectionOracle) {
+  test::SegmentPairGenerator gen(777);
+  double worst = -1;
+  for (int c = 0; c < static_cast<int>(SegCase::Count); ++c) {
+    for (int i = 0; i < 2000; ++i) {
+      const test::SegPair sp = gen.make(static_cast<SegCase>(c));
+      const double d = std::sqrt(closestSegmentSegment(sp.p0, sp.p1, sp.q0, sp.q1).dist2);
+      const double g = test::goldenOracle(sp.p0, sp.p1, sp.q0, sp.q1);
+      // the golden oracle evaluates feasible points: an upper bound on the minimum
+      ASSERT_LE(d, g + 1e-12);
+      worst = std::max(worst, d - g);
+    }
+  }
+  std::printf("[ ssl vs golden ] max (d_ssl - d_golden) = %.3g m\n", worst);
+}
+
+TEST(SegmentSegment, BothZeroLength) {
+  const SegmentClosest r = closestSegmentSegment(Vec3(1, 2, 3), Vec3(1, 2, 3), Vec3(1, 2, 4), Vec3(1, 2, 4));
+  EXPECT_DOUBLE_EQ(std::sqrt(r.dist2), 1.0);
+  EXPECT_EQ(r.c_p, Vec3(1, 2, 3));
+  EXPECT_EQ(r.c_q, Vec3(1, 2, 4));
+}
+
+TEST(SegmentSegment, PointAgainstSegmentInterior) {
+  const SegmentClosest r = closestSegmentSegment(Vec3(0.5, 1, 0), Vec3(0.5, 1, 0), Vec3(0, 0, 0), Vec3(1, 0, 0));
+  EXPECT_DOUBLE_EQ(std::sqrt(r.dist2), 1.0);
+  EXPECT_DOUBLE_EQ(r.t, 0.5);
+  EXPECT_TRUE(r.c_q.isApprox(Vec3(0.5, 0, 0)));
+}
+
+TEST(SegmentSegment, ParallelOverlappingAnswersMiddleOfOverlap) {
+  // P on [0,2] x, Q on [1,3] x lifted by 1 in z: overlap [1,2], middle 1.5
+  const SegmentClosest r = closestSegmentSegment(Vec3(0, 0, 0), Vec3(2, 0, 0), Vec3(1, 0, 1), Vec3(3, 0, 1));
+  EXPECT_NEAR(std::sqrt(r.dist2), 1.0, 1e-15);
+  EXPECT_NEAR((r.c_p - Vec3(1.5, 0, 0)).norm(), 0.0, 1e-15);
+  EXPECT_NEAR((r.c_q - Vec3(1.5, 0, 1)).norm(), 0.0, 1e-15);
+  // swapped, and with Q reversed: the same points
+  const SegmentClosest w = closestSegmentSegment(Vec3(3, 0, 1), Vec3(1, 0, 1), Vec3(0, 0, 0), Vec3(2, 0, 0));
+  EXPECT_NEAR((w.c_p - r.c_q).norm(), 0.0, 1e-15);
+  EXPECT_NEAR((w.c_q - r.c_p).norm(), 0.0, 1e-15);
+}
+
+TEST(SegmentSegment, ParallelContainedAnswersMiddleOfShorter) {
+  const SegmentClosest r = closestSegmentSegment(Vec3(0, 0, 0), Vec3(4, 0, 0), Vec3(1, 2, 0), Vec3(2, 2, 0));
+  EXPECT_NEAR((r.c_p - Vec3(1.5, 0, 0)).norm(), 0.0, 1e-15);
+  EXPECT_NEAR(std::sqrt(r.dist2), 2.0, 1e-15);
+}
+
+TEST(SegmentSegment, ParallelDisjointUsesEndPoints) {
+  const SegmentClosest r = closestSegmentSegment(Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(2, 1, 0), Vec3(3, 1, 0));
+  EXPECT_NEAR(std::sqrt(r.dist2), std::sqrt(2.0), 1e-15);
+  EXPECT_EQ(r.c_p, Vec3(1, 0, 0));
+  EXPECT_EQ(r.c_q, Vec3(2, 1, 0));
+}
+
+TEST(SegmentSegment, CollinearOverlappingHasZeroDistanceInTheMiddle) {
+  const SegmentClosest r = closestSegmentSegment(Vec3(0, 0, 0), Vec3(0, 0, 1), Vec3(0, 0, 0.5), Vec3(0, 0, 2));
+  EXPECT_EQ(r.dist2, 0.0);
+  EXPECT_NEAR(r.c_p.z(), 0.75, 1e-15);
+}
+
+TEST(SegmentSegment, CrossingAxes) {
+  const SegmentClosest r = closestSegmentSegment(Vec3(-1, 0, 0), Vec3(1, 0, 0), Vec3(0, -1, 0), Vec3(0, 1, 0));
+  EXPECT_EQ(r.dist2, 0.0);
+  EXPECT_NEAR(r.c_p.norm(), 0.0, 1e-15);
+}
+
+TEST(SegmentSegment, CoincidentEndPoints) {
+  const SegmentClosest r = closestSegmentSegment(Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(1, 0, 0), Vec3(1, 1, 1));
+  EXPECT_EQ(r.dist2, 0.0);
+  EXPECT_EQ(r.c_p, Vec3(1, 0, 0));
+}
+
+TEST(SegmentSegment, NearParallelStaysExact) {
+  // the case where the clamped method loses ~1e-7 m: a long, nearly parallel pair
+  for (double angle : {1e-4, 1e-6, 1e-8, 1e-10, 1e-12, 1e-14}) {
+    const Vec3 p0(0, 0, 0), p1(1, 0, 0);
+    const Vec3 q0(0.3, 0.01, 0.0), q1 = q0 + 2.0 * Vec3(std::cos(angle), std::sin(angle), 0);
+    const double d = std::sqrt(closestSegmentSegment(p0, p1, q0, q1).dist2);
+    const double o = static_cast<double>(test::activeSetOracle(p0, p1, q0, q1).dist);
+    // below sin = 1e-12 the pair counts as parallel and answers in the middle
+    // of the overlap, which is off by at most sin * length
+    EXPECT_NEAR(d, o, std::max(1e-15, 2.0 * angle)) << "angle " << angle;
+  }
+}
+
+TEST(CapsuleDistance, SeparatedSignedDistanceAndSurfacePoints) {
+  Vec3 pa, pb, n;
+  const double d = capsuleDistance(Vec3(0, 0, 0), Vec3(1, 0, 0), 0.1, Vec3(0.5, 1, -1), Vec3(0.5, 1, 1), 0.2, pa, pb, n);
+  EXPECT_NEAR(d, 0.7, 1e-15);
+  EXPECT_TRUE(n.isApprox(Vec3(0, 1, 0)));
+  EXPECT_TRUE(pa.isApprox(Vec3(0.5, 0.1, 0)));
+  EXPECT_TRUE(pb.isApprox(Vec3(0.5, 0.8, 0)));
+  EXPECT_NEAR((pb - pa).norm(), d, 1e-15);
+}
+
+TEST(CapsuleDistance, PenetrationIsNegativeDepth) {
+  Vec3 pa, pb, n;
+  const double d = capsuleDistance(Vec3(0, 0, 0), Vec3(0, 0, 0), 0.3, Vec3(0.4, 0, 0), Vec3(0.4, 0, 0), 0.2, pa, pb, n);
+  EXPECT_NEAR(d, -0.1, 1e-15);
+  EXPECT_TRUE(n.isApprox(Vec3(1, 0, 0)));
+  EXPECT_TRUE(pa.isApprox(Vec3(0.3, 0, 0)));  // deepest points
+  EXPECT_TRUE(pb.isApprox(Vec3(0.2, 0, 0)));
+}
+
+TEST(CapsuleDistance, CrossingAxesTakeTheCrossProductNormal) {
+  Vec3 pa, pb, n;
+  const double d = capsuleDistance(Vec3(-1, 0, 0), Vec3(1, 0, 0), 0.1, Vec3(0, -1, 0), Vec3(0, 1, 0), 0.1, pa, pb, n);
+  EXPECT_NEAR(d, -0.2, 1e-15);
+  EXPECT_NEAR(std::abs(n.z()), 1.0, 1e-15);
+  // swapping the pair flips the normal
+  Vec3 qa, qb, m;
+  capsuleDistance(Vec3(0, -1, 0), Vec3(0, 1, 0), 0.1, Vec3(-1, 0, 0), Vec3(1, 0, 0), 0.1, qa, qb, m);
+  EXPECT_NEAR(std::abs(m.z()), 1.0, 1e-15);
+  // oriented from a's centre to b's when the centres differ
+  capsuleDistance(Vec3(-1, 0, -0.5), Vec3(1, 0, 0.5), 0.1, Vec3(0, -1, 0.2), Vec3(0, 1, -0.2), 0.1, qa, qb, m);
+  EXPECT_NEAR(m.norm(), 1.0, 1e-15);
+}
+
+TEST(CapsuleDistance, CoincidentSpheresAndCollinearAxesGiveAUnitNormal) {
+  Vec3 pa, pb, n;
+  double d = capsuleDistance(Vec3(1, 1, 1), Vec3(1, 1, 1), 0.1, Vec3(1, 1, 1), Vec3(1, 1, 1), 0.2, pa, pb, n);
+  EXPECT_NEAR(d, -0.3, 1e-15);
+  EXPECT_NEAR(n.norm(), 1.0, 1e-15);
+  d = capsuleDistance(Vec3(0, 0, 0), Vec3(0, 0, 1), 0.1, Vec3(0, 0, 0.5), Vec3(0, 0, 2), 0.1, pa, pb, n);
+  EXPECT_NEAR(d, -0.2, 1e-15);
+  EXPECT_NEAR(n.norm(), 1.0, 1e-15);
+  EXPECT_NEAR(n.z(), 0.0, 1e-15);  // perpendicular to the common axis
+  d = capsuleDistance(Vec3(0, 0, 0), Vec3(0, 0, 0), 0.1, Vec3(0, 0, -1), Vec3(0, 0, 1), 0.1, pa, pb, n);
+  EXPECT_NEAR(n.norm(), 1.0, 1e-15);
+  EXPECT_NEAR(n.z(), 0.0, 1e-15);
+}
+
+TEST(CapsuleDistance, NormalIsUnitAndPointsFromAToBOnRandomPairs) {
+  test::SegmentPairGenerator gen(99);
+  for (int c = 0; c < static_cast<int>(SegCase::Count); ++c) {
+    for (int i = 0; i < 3000; ++i) {
+      const test::SegPair sp = gen.make(static_cast<SegCase>(c));
+      const double ra = gen.uni(0, 0.1), rb = gen.uni(0, 0.1);
+      Vec3 pa, pb, n;
+      const double d = capsuleDistance(sp.p0, sp.p1, ra, sp.q0, sp.q1, rb, pa, pb, n);
+      ASSERT_NEAR(n.norm(), 1.0, 1e-12);
+      const double axis = static_cast<double>(test::activeSetOracle(sp.p0, sp.p1, sp.q0, sp.q1).dist);
+      ASSERT_NEAR(d, axis - ra - rb, 1e-9);
+      ASSERT_NEAR((pb - pa).dot(n), d, 1e-9);  // p_b - p_a = d n
+      ASSERT_NEAR((pb - pa - d * n).norm(), 0.0, 1e-9);
+    }
+  }
+}
+
+TEST(CapsuleDistance, Deterministic) {
+  test::SegmentPairGenerator gen(5);
+  for (int i = 0; i < 1000; ++i) {
+    const test::SegPair sp = gen.make(static_cast<SegCase>(i % static_cast<int>(SegCase::Count)));
+    Vec3 a1, b1, n1, a2, b2, n2;
+    const double d1 = capsuleDistance(sp.p0, sp.p1, 0.05, sp.q0, sp.q1, 0.07, a1, b1, n1);
+    const double d2 = capsuleDistance(sp.p0, sp.p1, 0.05, sp.q0, sp.q1, 0.07, a2, b2, n2);
+    ASSERT_EQ(d1, d2);
+    ASSERT_EQ(a1, a2);
+    ASSERT_EQ(n1, n2);
+  }
+}
+
+}  // namespace
+}  // namespace sca::collision

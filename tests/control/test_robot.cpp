@@ -1,0 +1,188 @@
+// loadRobot: the manifest robot.yaml, resolved paths, and every bad input
+// rejected with one line "file:line: problem".
+#include <sca/collision/sidecar.hpp>
+#include <sca/control/robot.hpp>
+
+#include "urdf_fixtures.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+#include <sys/stat.h>
+
+namespace sca::control {
+namespace {
+
+const std::string kAsimo = std::string(SCA_SOURCE_DIR) + "/models/asimo";
+
+std::string readFile(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const std::size_t pos = text.find(from);
+  EXPECT_NE(pos, std::string::npos) << "fixture text not found: " << from;
+  if (pos != std::string::npos) text.replace(pos, from.size(), to);
+  return text;
+}
+
+/// A copy of models/asimo in a fresh folder; `edit` changes one of its files.
+struct ModelCopy {
+  std::string folder = test::tempPath("model");
+  std::string manifest = readFile(kAsimo + "/robot.yaml");
+  std::string sidecar = readFile(kAsimo + "/asimo.collision.yaml");
+  std::string urdf = readFile(kAsimo + "/asimo.urdf");
+  std::string write() const {
+    ::mkdir(folder.c_str(), 0755);
+    test::writeFile(folder + "/robot.yaml", manifest);
+    test::writeFile(folder + "/asimo.collision.yaml", sidecar);
+    test::writeFile(folder + "/asimo.urdf", urdf);
+    return folder;
+  }
+};
+
+/// Line (1-based) of the first line of `text` containing `needle`.
+int lineOf(const std::string& text, const std::string& needle) {
+  std::istringstream in(text);
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n)
+    if (line.find(needle) != std::string::npos) return n;
+  return 0;
+}
+
+void expectLoadError(const ModelCopy& copy, const std::string& file, int line, const std::string& needle) {
+  const std::string folder = copy.write();
+  try {
+    loadRobot(folder);
+    FAIL() << "accepted, expected " << needle;
+  } catch (const std::exception& e) {  // ModelError or collision::LoadError
+    const std::string msg = e.what();
+    std::cout << "  message: " << msg << "\n";
+    EXPECT_EQ(msg.find('\n'), std::string::npos);
+    const std::string where = folder + "/" + file + (line > 0 ? ":" + std::to_string(line) : std::string()) + ":";
+    EXPECT_EQ(msg.rfind(where, 0), 0u) << "expected to start with " << where << ", got " << msg;
+    EXPECT_NE(msg.find(needle), std::string::npos) << msg;
+  }
+}
+
+TEST(LoadRobot, AsimoFromFolderAndFromManifest) {
+  const RobotDescription a = loadRobot(kAsimo);
+  const RobotDescription b = loadRobot(kAsimo + "/robot.yaml");
+  EXPECT_EQ(a.name, "asimo");
+  EXPECT_EQ(a.folder, kAsimo);
+  EXPECT_EQ(a.kin.q_names, b.kin.q_names);
+  ASSERT_EQ(a.effector_links.size(), 2u);
+  EXPECT_EQ(a.kin.link_names[static_cast<std::size_t>(a.effector_links[0])], "l_hand");
+  EXPECT_EQ(a.kin.link_names[static_cast<std::size_t>(a.effector_links[1])], "r_hand");
+  ASSERT_EQ(a.walking_q.size(), 3u);
+  EXPECT_EQ(a.kin.q_names[static_cast<std::size_t>(a.walking_q[2])], "base_yaw");
+  EXPECT_EQ(a.upper_body_q.size(), 13u);
+  EXPECT_DOUBLE_EQ(a.q_rest[a.kin.qIndex("l_elbow_pitch")], -0.6);
+  EXPECT_DOUBLE_EQ(a.q_rest[a.kin.qIndex("neck_yaw")], 0.0);
+  EXPECT_DOUBLE_EQ(a.w_diag[a.kin.qIndex("base_x")], 10.0);
+  EXPECT_DOUBLE_EQ(a.w_diag[a.kin.qIndex("l_wrist_yaw")], 1.0);
+  EXPECT_EQ(a.collision.link_names, a.kin.link_names);
+  EXPECT_FALSE(a.collision.allowed_pairs.empty());
+}
+
+TEST(LoadRobot, MissingManifest) {
+  const std::string folder = test::tempPath("empty");
+  ::mkdir(folder.c_str(), 0755);
+  try {
+    loadRobot(folder);
+    FAIL();
+  } catch (const ModelError& e) {
+    EXPECT_EQ(std::string(e.what()), folder + "/robot.yaml: cannot open file");
+  }
+}
+
+TEST(LoadRobotBadInput, UnknownKey) {
+  ModelCopy c;
+  c.manifest += "colour: blue\n";
+  expectLoadError(c, "robot.yaml", lineOf(c.manifest, "colour"), "unknown key 'colour'");
+}
+
+TEST(LoadRobotBadInput, MissingKey) {
+  ModelCopy c;
+  c.manifest = replaced(c.manifest, "collision: asimo.collision.yaml\n", "");
+  expectLoadError(c, "robot.yaml", 0, "missing key 'collision'");
+}
+
+TEST(LoadRobotBadInput, YamlSyntaxError) {
+  ModelCopy c;
+  c.manifest = replaced(c.manifest, "effectors: [l_hand, r_hand]", "effectors: [l_hand, r_hand");
+  expectLoadError(c, "robot.yaml", 0, "");
+}
+
+TEST(LoadRobotBadInput, UnknownLinkInEffectors) {
+  ModelCopy c;
+  c.manifest = replaced(c.manifest, "effectors: [l_hand, r_hand]", "effectors: [l_hand, r_paw]");
+  expectLoadError(c, "robot.yaml", lineOf(c.manifest, "r_paw"), "effector 'r_paw' is not a link");
+}
+
+TEST(LoadRobotBadInput, UnknownJointInWalkingJoints) {
+  ModelCopy c;
+  c.manifest = replaced(c.manifest, "[base_x, base_y, base_yaw]", "[base_x, base_y, base_spin]");
+  expectLoadError(c, "robot.yaml", lineOf(c.manifest, "base_spin"), "'base_spin' is not a joint");
+}
+
+TEST(LoadRobotBadInput, NaNInRestPosture) {
+  ModelCopy c;
+  c.manifest = replaced(c.manifest, "l_elbow_pitch: -0.6", "l_elbow_pitch: .nan");
+  expectLoadError(c, "robot.yaml", lineOf(c.manifest, ".nan"), "not a finite number");
+}
+
+TEST(LoadRobotBadInput, TextInRestPosture) {
+  ModelCopy c;
+  c.manifest = replaced(c.manifest, "l_elbow_pitch: -0.6", "l_elbow_pitch: bent");
+  expectLoadError(c, "robot.yaml", lineOf(c.manifest, "pitch: bent"), "not a number");
+}
+
+TEST(LoadRobotBadInput, RestPostureOutsideLimits) {
+  ModelCopy c;
+  c.manifest = replaced(c.manifest, "l_elbow_pitch: -0.6", "l_elbow_pitch: 0.6");
+  expectLoadError(c, "robot.yaml", lineOf(c.manifest, "l_elbow_pitch: 0.6"), "outside the joint limits");
+}
+
+TEST(LoadRobotBadInput, NonPositiveWeight) {
+  ModelCopy c;
+  c.manifest = replaced(c.manifest, "waist_yaw: 2}", "waist_yaw: 0}");
+  expectLoadError(c, "robot.yaml", lineOf(c.manifest, "waist_yaw: 0}"), "must be > 0");
+}
+
+TEST(LoadRobotBadInput, SidecarNamesAnUnknownLink) {
+  ModelCopy c;
+  c.sidecar = replaced(c.sidecar, "  l_thigh:\n", "  l_tail:\n");
+  expectLoadError(c, "asimo.collision.yaml", lineOf(c.sidecar, "l_tail"), "unknown link 'l_tail'");
+}
+
+TEST(LoadRobotBadInput, NegativeRadius) {
+  ModelCopy c;
+  c.sidecar = replaced(c.sidecar, "radius: 0.12}", "radius: -0.12}");
+  expectLoadError(c, "asimo.collision.yaml", lineOf(c.sidecar, "-0.12"), "radius");
+}
+
+TEST(LoadRobotBadInput, NaNInSidecar) {
+  ModelCopy c;
+  c.sidecar = replaced(c.sidecar, "center: [0, 0, 0.045]", "center: [0, .nan, 0.045]");
+  expectLoadError(c, "asimo.collision.yaml", lineOf(c.sidecar, ".nan"), "finite");
+}
+
+TEST(LoadRobotBadInput, BrokenUrdf) {
+  ModelCopy c;
+  c.urdf = replaced(c.urdf, "type=\"prismatic\"", "type=\"telescopic\"");
+  expectLoadError(c, "asimo.urdf", lineOf(c.urdf, "telescopic"), "no known type [telescopic]");
+}
+
+TEST(LoadRobotBadInput, MissingSrdf) {
+  ModelCopy c;
+  c.manifest += "srdf: nowhere.srdf\n";
+  expectLoadError(c, "nowhere.srdf", 0, "cannot open");
+}
+
+}  // namespace
+}  // namespace sca::control
