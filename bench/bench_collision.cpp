@@ -91,11 +91,12 @@ BENCHMARK(BM_SphereCapsule_fcl);
 const char* const kBackends[] = {"ssl", "fcl-broadphase", "fcl-allpairs"};
 
 /// update() + query() of one backend over 64 precomputed random configurations.
-void wholeQuery(benchmark::State& state, const CollisionModel& model) {
+void wholeQuery(benchmark::State& state, const CollisionModel& model, const test::SyntheticRobot* posture = nullptr) {
   auto backend = makeBackend(kBackends[state.range(0)], model);
   std::mt19937 rng(11);
   std::vector<std::vector<Pose>> configs;
-  for (int i = 0; i < 64; ++i) configs.push_back(test::randomLinkPoses(model.numLinks(), rng));
+  for (int i = 0; i < 64; ++i)
+    configs.push_back(posture ? test::humanoidPoses(*posture, rng) : test::randomLinkPoses(model.numLinks(), rng));
   ProximityReport report;
   const QueryOptions opt;
   std::size_t i = 0;
@@ -122,6 +123,17 @@ void BM_WholeQuery_Synthetic(benchmark::State& state) {
   wholeQuery(state, model);
 }
 BENCHMARK(BM_WholeQuery_Synthetic)->DenseRange(0, 2)->Unit(benchmark::kMicrosecond);
+
+/// The synthetic humanoid in plausible postures (forward kinematics with random joints).
+void BM_WholeQuery_SyntheticPosture(benchmark::State& state) {
+  static const test::SyntheticRobot rb = [] {
+    auto r = test::syntheticHumanoid();
+    finalizeModel(r.model, r.parent, {});
+    return r;
+  }();
+  wholeQuery(state, rb.model, &rb);
+}
+BENCHMARK(BM_WholeQuery_SyntheticPosture)->DenseRange(0, 2)->Unit(benchmark::kMicrosecond);
 
 void BM_WholeQuery_AsimoSidecar(benchmark::State& state) {
   const std::string path = std::string(SCA_SOURCE_DIR) + "/models/asimo/asimo.collision.yaml";

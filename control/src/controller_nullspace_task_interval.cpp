@@ -10,6 +10,10 @@
 
 namespace sca::control {
 
+namespace {
+constexpr double kBlendBand = 0.2;  // centre blend band above the yellow zone, fraction of d_yz
+}  // namespace
+
 NullspaceTaskIntervalController::NullspaceTaskIntervalController(const RobotDescription& robot,
                                                                  const ControllerParams& params)
     : core_(robot, params) {
@@ -58,10 +62,24 @@ void NullspaceTaskIntervalController::step(const StepInput& in, VecX& qdot, Diag
   // otherwise it is the rest posture. The centre used in H (eq. 4) follows
   // that target through a low-pass (tau_centre), so switching avoidance on and
   // off never makes the nullspace term jump.
+  //
+  // Deviation: a hard switch at d = d_yz (q + dq inside, q_rest outside)
+  // makes the posture chatter across the yellow border whenever the rest
+  // posture pulls into it (the centre target jumps from q to q_rest), and the
+  // chatter keeps the task interval open so the target is never reached. We
+  // blend over a band of kBlendBand * d_yz above the yellow zone:
+  //   target = beta (q + dq) + (1 - beta) q_rest, beta = 1 inside the yellow
+  //   zone, falling linearly to 0 at the top of the band,
+  // which is continuous in d, so the posture settles on the border instead.
+  double beta = 0.0;
+  if (pair_.valid) {
+    const double band = kBlendBand * P.yellow_zone;
+    beta = pair_.d < P.yellow_zone ? 1.0 : std::max(0.0, 1.0 - (pair_.d - P.yellow_zone) / band);
+  }
   const double ac = lowPassGain(in.dt, P.tau_centre);
   const VecX& q = core_.q();
   for (int i = 0; i < core_.nq(); ++i) {
-    centre_target_[i] = avoid ? q[i] + dq_[i] : robot.q_rest[i];
+    centre_target_[i] = beta * (q[i] + dq_[i]) + (1.0 - beta) * robot.q_rest[i];
     q_centre_[i] = lowPass(q_centre_[i], centre_target_[i], ac);
   }
   for (int i : robot.walking_q) q_centre_[i] = q[i];

@@ -16,6 +16,8 @@ namespace {
 constexpr double kStallRate = 0.01;  // [m/s]
 constexpr double kStallTime = 0.3;   // [s]
 constexpr int kLimitPasses = 4;     // joint-limit re-solves per step
+constexpr double kVelocityRef = 1.0;  // [rad/s or m/s]
+constexpr double kLimitMargin = 0.1; // fraction of a joint's range where its task share fades out
 
 void capNorm(Vec3& v, double vmax) noexcept {
   const double n = v.norm();
@@ -82,6 +84,7 @@ WholeBodyCore::WholeBodyCore(const RobotDescription& robot, const ControllerPara
   q_.setZero(nq_);
   w_ = robot.w_diag;
   w_inv_.resize(nq_);
+  w_inv_eff_.setOnes(nq_);
   for (int i = 0; i < nq_; ++i) {
     if (!(w_[i] > 0.0)) throw std::invalid_argument(robot.name + ": W must be positive (w_diag)");
     w_inv_[i] = 1.0 / w_[i];
@@ -90,6 +93,8 @@ WholeBodyCore::WholeBodyCore(const RobotDescription& robot, const ControllerPara
   xdot_.setZero(m);
   xdot_f_.setZero(m);
   xdot_arm_.setZero(m);
+  leak_.setZero(m);
+  qnull_.setZero(nq_);
   qdot_b_.setZero(nb_);
   qdot_b_filt_.setZero(nb_);
   xdot_b_.setZero(m);
@@ -151,7 +156,25 @@ void WholeBodyCore::begin(const StepInput& in) noexcept {
     J_.col(i).setZero();
   }
   updateWalking(in.dt);
-  pinv_.compute(J_, w_inv_, params_.damping);
+  // Joint-limit weighting of W^-1 in J#: a joint closer to a limit than
+  // kLimitMargin of its range takes a proportionally smaller share of the
+  // task, down to none at the limit. Continuous in q, so the task smoothly
+  // moves to the other joints instead of jumping when a joint saturates; the
+  // nullspace criterion (eq. 4) still pulls the joint back towards its centre.
+  for (int i = 0; i < nq_; ++i) {
+    const double lo = robot_.kin.q_lower[i], hi = robot_.kin.q_upper[i];
+    double g = 1.0;
+    if (std::isfinite(lo) && std::isfinite(hi) && hi > lo) {
+      const double margin = kLimitMargin * (hi - lo);
+      g = std::clamp(std::min(q_[i] - lo, hi - q_[i]) / margin, 0.0, 1.0);
+    }
+    // Slow joints (velocity limit below kVelocityRef) take a smaller share as
+    // well, so that one of them rarely forces the velocity scaling of the
+    // whole qdot (safety.hpp) to slow every other joint down.
+    const double v = std::min(1.0, robot_.kin.qdot_max[i] / kVelocityRef);
+    w_inv_eff_[i] = w_inv_[i] * g * v * v;
+  }
+  pinv_.compute(J_, w_inv_eff_, params_.damping);
   xi_.setZero();
 }
 
@@ -236,6 +259,19 @@ void WholeBodyCore::walkingCommand() noexcept {
   for (int b = 0; b < nb_; ++b) qdot_b_filt_[b] = lowPass(qdot_b_filt_[b], qdot_b_[b], a);
 }
 
+void WholeBodyCore::nullspaceStep(VecX& qdot) noexcept {
+  // Eq. (1) with the damped J#: N = I - J# J is then not an exact projector,
+  // the nullspace term leaks into the task by J N xi = lambda^2 (J W^-1 J^T +
+  // lambda^2)^-1 J xi, which near a singularity leaves a steady task error of
+  // several mm. One correction pass removes the leak to second order:
+  //   qdot = N xi + J# (xdot - J N xi).
+  qnull_.noalias() = pinv_.N() * xi_;
+  leak_ = xdot_arm_;
+  leak_.noalias() -= J_ * qnull_;
+  qdot.noalias() = pinv_.pinv() * leak_;
+  qdot += qnull_;
+}
+
 void WholeBodyCore::solve(VecX& qdot) noexcept {
   // Section IV trajectory: "low pass filtering the difference between the
   // target and the actual position": xdot = (x_ref - x) / tau_task, capped at
@@ -267,8 +303,7 @@ void WholeBodyCore::solve(VecX& qdot) noexcept {
   // final per-joint clamp silently dropping it. A few passes suffice; the
   // safety stage stays the last-resort guard.
   for (int pass = 0; pass < kLimitPasses; ++pass) {
-    qdot.noalias() = pinv_.pinv() * xdot_arm_;
-    qdot.noalias() += pinv_.N() * xi_;
+    nullspaceStep(qdot);
     bool locked = false;
     for (int i = 0; i < nq_; ++i) {
       if (walking_mask_[static_cast<size_t>(i)]) continue;
@@ -280,11 +315,8 @@ void WholeBodyCore::solve(VecX& qdot) noexcept {
       }
     }
     if (!locked) break;
-    pinv_.compute(J_, w_inv_, params_.damping);
-    if (pass + 1 == kLimitPasses) {
-      qdot.noalias() = pinv_.pinv() * xdot_arm_;
-      qdot.noalias() += pinv_.N() * xi_;
-    }
+    pinv_.compute(J_, w_inv_eff_, params_.damping);
+    if (pass + 1 == kLimitPasses) nullspaceStep(qdot);
   }
   for (int b = 0; b < nb_; ++b) qdot[robot_.walking_q[static_cast<size_t>(b)]] += qdot_b_filt_[b];
 }

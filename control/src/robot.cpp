@@ -129,9 +129,11 @@ RobotDescription loadRobot(const std::string& path, const std::string& srdf) {
   static const std::set<std::string> known{"name",      "urdf",           "collision",
                                            "srdf",      "effectors",      "walking_joints",
                                            "upper_body_joints", "rest_posture", "weights"};
+  std::set<std::string> seen;
   for (const auto& kv : root) {
     const std::string key = kv.first.Scalar();
     if (!known.count(key)) mf.fail(kv.first, "unknown key '" + key + "'");
+    if (!seen.insert(key).second) mf.fail(kv.first, "duplicate key '" + key + "'");
   }
   for (const char* required : {"urdf", "collision", "effectors"})
     if (!root[required]) mf.fail(root, std::string("missing key '") + required + "'");

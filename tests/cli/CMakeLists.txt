@@ -1,1 +1,9 @@
-# tests for cli
+# tests for cli: the sca binary on real files (good and bad input), and the
+# runner library's readers/writers.
+sca_add_test(test_cli_target_file test_target_file.cpp)
+target_link_libraries(test_cli_target_file PRIVATE yaml-cpp)
+sca_add_test(test_cli_bad_input test_bad_input.cpp)
+add_dependencies(test_cli_bad_input sca)
+sca_add_test(test_cli_commands test_commands.cpp)
+target_link_libraries(test_cli_commands PRIVATE yaml-cpp)
+add_dependencies(test_cli_commands sca)

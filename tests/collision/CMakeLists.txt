@@ -2,3 +2,7 @@
 sca_add_test(test_collision_segment test_segment_distance.cpp)
 sca_add_test(test_collision_model test_model.cpp)
 sca_add_test(test_collision_sidecar test_sidecar.cpp)
+sca_add_test(test_collision_fcl test_fcl.cpp)
+target_link_libraries(test_collision_fcl PRIVATE fcl)
+sca_add_test(test_collision_backends test_backends.cpp)
+target_link_libraries(test_collision_backends PRIVATE yaml-cpp)

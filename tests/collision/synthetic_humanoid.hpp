@@ -14,6 +14,7 @@ namespace sca::collision::test {
 struct SyntheticRobot {
   CollisionModel model;
   std::vector<int> parent;
+  std::vector<Vec3> origin;  ///< joint position in the parent link frame (standing pose)
 };
 
 inline Primitive makePrim(int link, Layer layer, Vec3 p0, Vec3 p1, double r, std::string name = {}) {
@@ -31,10 +32,11 @@ inline Primitive makePrim(int link, Layer layer, Vec3 p0, Vec3 p1, double r, std
 /// primitives: capsules/spheres whose axes lie within `off` of the coarse axis
 /// and whose radius r satisfies off + r <= R (so the fine one is inside).
 inline void addLink(SyntheticRobot& rb, const std::string& name, int parent, Vec3 p0, Vec3 p1, double R,
-                    int n_fine) {
+                    int n_fine, Vec3 origin = Vec3::Zero()) {
   const int id = rb.model.numLinks();
   rb.model.link_names.push_back(name);
   rb.parent.push_back(parent);
+  rb.origin.push_back(origin);
   if (R <= 0) return;  // a link without geometry
   rb.model.coarse.push_back(makePrim(id, Layer::Coarse, p0, p1, R));
   const Vec3 side = (p1 - p0).norm() > 0 ? (p1 - p0).unitOrthogonal() : Vec3::UnitX();
@@ -53,21 +55,22 @@ inline void addLink(SyntheticRobot& rb, const std::string& name, int parent, Vec
 inline SyntheticRobot syntheticHumanoid() {
   SyntheticRobot rb;
   const Vec3 z = Vec3::UnitZ();
-  addLink(rb, "pelvis", -1, Vec3(0, -0.06, 0), Vec3(0, 0.06, 0), 0.11, 2);
-  addLink(rb, "torso", 0, Vec3(0, 0, 0.1), Vec3(0, 0, 0.35), 0.16, 4);
-  addLink(rb, "head", 1, 0.1 * z, 0.1 * z, 0.11, 0);
+  addLink(rb, "pelvis", -1, Vec3(0, -0.06, 0), Vec3(0, 0.06, 0), 0.11, 2, Vec3(0, 0, 0.9));
+  addLink(rb, "torso", 0, Vec3(0, 0, 0.1), Vec3(0, 0, 0.35), 0.16, 4, Vec3(0, 0, 0.05));
+  addLink(rb, "head", 1, 0.1 * z, 0.1 * z, 0.11, 0, Vec3(0, 0, 0.55));
   for (int side = 0; side < 2; ++side) {
     const std::string s = side == 0 ? "l_" : "r_";
+    const double y = side == 0 ? 1.0 : -1.0;
     const int torso = 1;
     const int ua = rb.model.numLinks();
-    addLink(rb, s + "upper_arm", torso, Vec3(0, 0, -0.03), Vec3(0, 0, -0.25), 0.05, 2);
-    addLink(rb, s + "forearm", ua, Vec3(0, 0, 0), Vec3(0, 0, -0.22), 0.045, 2);
-    addLink(rb, s + "hand", ua + 1, Vec3(0, 0, 0.03), Vec3(0, 0, -0.07), 0.04, 3);
+    addLink(rb, s + "upper_arm", torso, Vec3(0, 0, -0.03), Vec3(0, 0, -0.25), 0.05, 2, Vec3(0, 0.24 * y, 0.4));
+    addLink(rb, s + "forearm", ua, Vec3(0, 0, 0), Vec3(0, 0, -0.22), 0.045, 2, Vec3(0, 0, -0.28));
+    addLink(rb, s + "hand", ua + 1, Vec3(0, 0, 0.03), Vec3(0, 0, -0.07), 0.04, 3, Vec3(0, 0, -0.29));
     const int hip = rb.model.numLinks();
-    addLink(rb, s + "hip_yaw", 0, Vec3::Zero(), Vec3::Zero(), 0.0, 0);  // no geometry
+    addLink(rb, s + "hip_yaw", 0, Vec3::Zero(), Vec3::Zero(), 0.0, 0, Vec3(0, 0.1 * y, -0.08));  // no geometry
     addLink(rb, s + "thigh", hip, Vec3(0, 0, -0.03), Vec3(0, 0, -0.33), 0.075, 2);
-    addLink(rb, s + "shin", hip + 1, Vec3(0, 0, -0.03), Vec3(0, 0, -0.33), 0.065, 2);
-    addLink(rb, s + "foot", hip + 2, Vec3(-0.04, 0, -0.05), Vec3(0.13, 0, -0.05), 0.045, 0);
+    addLink(rb, s + "shin", hip + 1, Vec3(0, 0, -0.03), Vec3(0, 0, -0.33), 0.065, 2, Vec3(0, 0, -0.37));
+    addLink(rb, s + "foot", hip + 2, Vec3(-0.04, 0, -0.05), Vec3(0.13, 0, -0.05), 0.045, 0, Vec3(0, 0, -0.37));
   }
   return rb;
 }
@@ -98,6 +101,23 @@ inline std::vector<Pose> randomLinkPoses(int n_links, std::mt19937& rng, int den
     q.normalize();
     x.linear() = q.toRotationMatrix();
     x.translation() = Vec3(ux(rng), uy(rng), uz(rng));
+  }
+  return X;
+}
+
+/// Link poses of a plausible posture: forward kinematics down the tree, each
+/// joint at its standing-pose origin rotated by a random angle (up to
+/// max_angle) about a random axis. Arms swing widely, so pairs come close.
+inline std::vector<Pose> humanoidPoses(const SyntheticRobot& rb, std::mt19937& rng, double max_angle = 1.2) {
+  std::normal_distribution<double> g(0, 1);
+  std::uniform_real_distribution<double> ang(-max_angle, max_angle);
+  std::vector<Pose> X(rb.parent.size(), Pose::Identity());
+  for (std::size_t i = 0; i < rb.parent.size(); ++i) {  // parents come first
+    Pose joint = Pose::Identity();
+    joint.translation() = rb.origin[i];
+    const Vec3 axis = Vec3(g(rng), g(rng), g(rng)).normalized();
+    joint.linear() = Eigen::AngleAxisd(rb.parent[i] < 0 ? 0.0 : ang(rng), axis).toRotationMatrix();
+    X[i] = rb.parent[i] < 0 ? joint : X[static_cast<std::size_t>(rb.parent[i])] * joint;
   }
   return X;
 }

@@ -106,6 +106,12 @@ TEST(LoadRobotBadInput, UnknownKey) {
   expectLoadError(c, "robot.yaml", lineOf(c.manifest, "colour"), "unknown key 'colour'");
 }
 
+TEST(LoadRobotBadInput, DuplicateKey) {
+  ModelCopy c;
+  c.manifest += "name: asimo2\n";
+  expectLoadError(c, "robot.yaml", lineOf(c.manifest, "asimo2"), "duplicate key 'name'");
+}
+
 TEST(LoadRobotBadInput, MissingKey) {
   ModelCopy c;
   c.manifest = replaced(c.manifest, "collision: asimo.collision.yaml\n", "");

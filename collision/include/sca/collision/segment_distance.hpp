@@ -14,6 +14,7 @@
 #include <sca/collision/primitives.hpp>
 
 #include <cmath>
+#include <limits>
 
 namespace sca::collision {
 
@@ -38,9 +39,6 @@ inline double pointSegmentParam(const Vec3& x, const Vec3& a, const Vec3& d, dou
 /// Squared sine of the angle below which two segments count as parallel: the
 /// distance varies by at most sin * length along an overlap, 1e-12 m per metre.
 constexpr double kParallelSin2 = 1e-24;
-/// Squared sine above which the interior stationary point is trusted without
-/// checking the edges (the 2x2 system is then well conditioned).
-constexpr double kWellConditionedSin2 = 1e-6;
 /// Axis distance below which the axes count as touching: the normal cannot be
 /// taken from the difference of the closest points [m].
 constexpr double kTouchDistance = 1e-12;
@@ -85,28 +83,11 @@ inline SegmentClosest closestSegmentSegment(const Vec3& p0, const Vec3& p1, cons
   const double b = d1.dot(d2);
   const double f = d1.dot(r);
   // det = a c - b^2 = |d1 x d2|^2, computed from the cross product: no cancellation.
-  const double det = d1.cross(d2).squaredNorm();
+  const Vec3 n = d1.cross(d2);
+  const double det = n.squaredNorm();
   const double ac = a * c;
 
-  bool have = false;
-  if (det > detail::kParallelSin2 * ac) {
-    // Interior stationary point of f(s,t), the solution of [a -b; b -c] [s; t] = [-f; -e],
-    // in the cross-product form s = ((q0 - p0) x d2).n / |n|^2, t = ((q0 - p0) x d1).n / |n|^2
-    // with n = d1 x d2: its rounding error grows like 1/sin(angle), where Cramer's
-    // rule (b e - c f) / det cancels catastrophically and grows like 1/sin^2.
-    const Vec3 n = d1.cross(d2);
-    const double s = (-r).cross(d2).dot(n) / det;
-    const double t = (-r).cross(d1).dot(n) / det;
-    if (s >= 0.0 && s <= 1.0 && t >= 0.0 && t <= 1.0) {
-      out.s = s;
-      out.t = t;
-      out.c_p = p0 + s * d1;
-      out.c_q = q0 + t * d2;
-      out.dist2 = (out.c_p - out.c_q).squaredNorm();
-      if (det > detail::kWellConditionedSin2 * ac) return out;  // the unique minimum
-      have = true;  // near-parallel: still compare with the edges below
-    }
-  } else {
+  if (det <= detail::kParallelSin2 * ac) {
     // Parallel: project q0, q1 onto P's line; if they overlap P, take the
     // middle of the overlap on P and its foot point on Q.
     const double sq0 = -f / a;
@@ -123,24 +104,37 @@ inline SegmentClosest closestSegmentSegment(const Vec3& p0, const Vec3& p1, cons
     }
   }
 
-  // The four edges of [0,1]^2, each a point-to-segment problem.
-  auto consider = [&](double s, double t) {
-    const Vec3 cp = p0 + s * d1;
-    const Vec3 cq = q0 + t * d2;
-    const double d2n = (cp - cq).squaredNorm();
-    if (!have || d2n < out.dist2) {
-      out.s = s;
-      out.t = t;
-      out.c_p = cp;
-      out.c_q = cq;
-      out.dist2 = d2n;
-      have = true;
-    }
-  };
-  consider(0.0, pointSegmentParam(p0, q0, d2, c));
-  consider(1.0, pointSegmentParam(p1, q0, d2, c));
-  consider(pointSegmentParam(q0, p0, d1, a), 0.0);
-  consider(pointSegmentParam(q1, p0, d1, a), 1.0);
+  // Five candidates, evaluated without branches (the choice is a select):
+  // (0) the interior stationary point of f(s,t), the solution of
+  //     [a -b; b -c] [s; t] = [-f; -e], in the cross-product form
+  //     s = ((q0 - p0) x d2).n / |n|^2, t = ((q0 - p0) x d1).n / |n|^2, n = d1 x d2,
+  //     whose rounding error grows like 1/sin(angle) where Cramer's rule
+  //     (b e - c f) / det cancels catastrophically and grows like 1/sin^2;
+  //     it counts only inside [0,1]^2 and when not parallel;
+  // (1-4) the four edges of [0,1]^2, each a point-to-segment problem whose
+  //     foot parameter reuses the dot products (e = d2.r, f = d1.r, b = d1.d2).
+  using detail::clamp01;
+  const double e = d2.dot(r);
+  const double inv_a = 1.0 / a, inv_c = 1.0 / c;
+  const bool parallel = det <= detail::kParallelSin2 * ac;
+  const double inv_det = parallel ? 0.0 : 1.0 / det;
+  const double si = (-r).cross(d2).dot(n) * inv_det;
+  const double ti = (-r).cross(d1).dot(n) * inv_det;
+  const bool inside = !parallel && si >= 0.0 && si <= 1.0 && ti >= 0.0 && ti <= 1.0;
+  const double cs[5] = {si, 0.0, 1.0, clamp01(-f * inv_a), clamp01((b - f) * inv_a)};
+  const double ct[5] = {ti, clamp01(e * inv_c), clamp01((e + b) * inv_c), 0.0, 1.0};
+  double best2 = inside ? (r + si * d1 - ti * d2).squaredNorm() : std::numeric_limits<double>::infinity();
+  int best = 0;
+  for (int k = 1; k < 5; ++k) {
+    const double d2n = (r + cs[k] * d1 - ct[k] * d2).squaredNorm();
+    best = d2n < best2 ? k : best;
+    best2 = d2n < best2 ? d2n : best2;
+  }
+  out.s = cs[best];
+  out.t = ct[best];
+  out.c_p = p0 + out.s * d1;
+  out.c_q = q0 + out.t * d2;
+  out.dist2 = (out.c_p - out.c_q).squaredNorm();
   return out;
 }
 

@@ -84,12 +84,13 @@ class WholeBodyCore {
  private:
   void updateWalking(double dt) noexcept;
   void walkingCommand() noexcept;
+  void nullspaceStep(VecX& qdot) noexcept;
 
   const RobotDescription& robot_;
   ControllerParams params_;
   int nq_ = 0, ne_ = 0, nb_ = 0;
   double dt_ = 0.005;
-  VecX q_, w_, w_inv_, xi_, xdot_, xdot_f_, xdot_arm_, qdot_b_, qdot_b_filt_, xdot_b_;
+  VecX q_, w_, w_inv_, w_inv_eff_, xi_, xdot_, xdot_f_, xdot_arm_, leak_, qnull_, qdot_b_, qdot_b_filt_, xdot_b_;
   std::vector<char> active_, walking_mask_;
   std::vector<Vec3> x_, x_task_, x_ref_;
   Eigen::MatrixXd J_, Jb_;   // task Jacobian (walking locked), walking columns

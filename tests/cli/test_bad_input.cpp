@@ -1,0 +1,195 @@
+// Bad input through the real binary: exit code 2, one line on stderr naming
+// file:line:col and the problem, and no output folder created. The expected
+// line:col is found independently by searching the file text for the
+// offending token.
+#include "cli_test_util.hpp"
+
+#include <regex>
+
+namespace sca::testing {
+namespace {
+
+struct BadFile {
+  const char* name;
+  const char* text;     ///< ROBOT is replaced by the ASIMO model folder
+  const char* needle;   ///< where the error must point ("" only checks the file:line:col form)
+  const char* problem;  ///< substring of the message
+};
+
+// Every case starts from a valid file and breaks one thing.
+const BadFile kBadFiles[] = {
+    {"unknown_top_key", "robot: ROBOT\ndtt: 0.005\nepisodes: []\n", "dtt", "unknown key 'dtt'"},
+    {"wrong_type_dt", "robot: ROBOT\ndt: fast\nepisodes: []\n", "fast", "expected a number"},
+    {"dt_is_a_list", "robot: ROBOT\ndt: [0.005]\nepisodes: []\n", "[0.005]", "expected a number"},
+    {"nan_dt", "robot: ROBOT\ndt: .nan\nepisodes: []\n", ".nan", "finite"},
+    {"inf_position",
+     "robot: ROBOT\nepisodes:\n  - targets:\n      - {t: 0.0, effector: l_hand, position: [0.3, .inf, 0.9]}\n", ".inf",
+     "finite"},
+    {"unknown_effector",
+     "robot: ROBOT\nepisodes:\n  - targets:\n      - {t: 0.0, effector: l_foot, position: [0.3, 0.2, 0.9]}\n",
+     "l_foot", "unknown effector 'l_foot'"},
+    {"unknown_joint",
+     "robot: ROBOT\nepisodes:\n  - name: a\n    start: {l_knee_twist: 0.1}\n    targets: []\n", "l_knee_twist",
+     "unknown joint 'l_knee_twist'"},
+    {"start_outside_limits",
+     "robot: ROBOT\nepisodes:\n  - name: a\n    start: {l_elbow_pitch: 1.5}\n", "1.5", "outside the joint limits"},
+    {"negative_time",
+     "robot: ROBOT\nepisodes:\n  - targets:\n      - {t: -0.5, effector: l_hand, position: [0.3, 0.2, 0.9]}\n", "-0.5",
+     "negative time"},
+    {"targets_out_of_order",
+     "robot: ROBOT\nduration: 3\nepisodes:\n  - targets:\n"
+     "      - {t: 1.0, effector: l_hand, position: [0.3, 0.2, 0.9]}\n"
+     "      - {t: 0.5, effector: r_hand, position: [0.3, -0.2, 0.9]}\n",
+     "0.5, effector", "out of order"},
+    {"target_after_end",
+     "robot: ROBOT\nduration: 2\nepisodes:\n  - targets:\n      - {t: 9, effector: l_hand, position: [0.3, 0.2, 0.9]}\n",
+     "9, effector", "not before the end"},
+    {"dt_zero", "robot: ROBOT\ndt: 0\nepisodes: []\n", "0\n", "must be > 0"},
+    {"dt_negative", "robot: ROBOT\ndt: -0.001\nepisodes: []\n", "-0.001", "must be > 0"},
+    {"dt_absurd", "robot: ROBOT\ndt: 5\nepisodes: []\n", "5\n", "absurd"},
+    {"duration_absurd", "robot: ROBOT\nduration: 1e9\nepisodes: []\n", "1e9", "absurd"},
+    {"duration_quoted", "robot: ROBOT\nduration: \"6.0\"\nepisodes: []\n", "\"6.0\"", "quoted string"},
+    {"missing_robot", "dt: 0.005\nepisodes: []\n", "dt", "missing key 'robot'"},
+    {"robot_not_found", "robot: /nonexistent/sca-model\nepisodes: []\n", "/nonexistent", "does not exist"},
+    {"srdf_not_found", "robot: ROBOT\nsrdf: missing.srdf\nepisodes: []\n", "missing.srdf", "not a file"},
+    {"unknown_controller", "robot: ROBOT\ncontroller: magic\nepisodes: []\n", "magic", "unknown controller 'magic'"},
+    {"unknown_backend", "robot: ROBOT\nbackend: bullet\nepisodes: []\n", "bullet", "unknown backend 'bullet'"},
+    {"bad_yaml_syntax", "robot: ROBOT\nepisodes: [ {t: 0.0\n", "", "YAML syntax error"},
+    {"tab_indentation", "robot: ROBOT\nepisodes:\n\t- name: a\n", "", "YAML syntax error"},
+    {"position_too_short",
+     "robot: ROBOT\nepisodes:\n  - targets:\n      - {t: 0.0, effector: l_hand, position: [0.3, 0.2]}\n", "[0.3, 0.2]",
+     "expected [x, y, z]"},
+    {"target_missing_effector", "robot: ROBOT\nepisodes:\n  - targets:\n      - {t: 0.0, position: [0.3, 0.2, 0.9]}\n",
+     "{t: 0.0", "missing key 'effector'"},
+    {"target_is_a_list", "robot: ROBOT\nepisodes:\n  - targets:\n      - [0.0, l_hand]\n", "[0.0, l_hand]",
+     "expected a map"},
+    {"unknown_episode_key", "robot: ROBOT\nepisodes:\n  - name: a\n    tragets: []\n", "tragets", "unknown key 'tragets'"},
+    {"episodes_not_a_list", "robot: ROBOT\nepisodes: 5\n", "5\n", "expected a list"},
+    {"unknown_param", "robot: ROBOT\nparams: {yelow_zone: 0.05}\nepisodes: []\n", "yelow_zone", "unknown key 'yelow_zone'"},
+    {"param_nan", "robot: ROBOT\nparams: {k: .NaN}\nepisodes: []\n", ".NaN", "finite"},
+    {"zones_out_of_order", "robot: ROBOT\nparams: {red_zone: 0.06}\nepisodes: []\n", "{red_zone", "red_zone must be smaller"},
+    {"duplicate_key", "robot: ROBOT\ndt: 0.005\ndt: 0.01\nepisodes: []\n", "dt: 0.01", "duplicate key 'dt'"},
+    {"random_n_zero", "robot: ROBOT\nrandom: {n: 0, seed: 1}\n", "0, seed", "random.n"},
+    {"random_n_not_integer", "robot: ROBOT\nrandom: {n: 2.5}\n", "2.5", "expected an integer"},
+    {"no_episodes", "robot: ROBOT\ndt: 0.005\n", "robot", "needs 'episodes', 'random' or both"},
+    {"empty_file", "", "", "empty target file"},
+};
+
+std::pair<int, int> lineCol(const std::string& text, const std::string& needle) {
+  const auto at = text.find(needle);
+  if (at == std::string::npos) return {-1, -1};
+  const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
+  const auto nl = text.rfind('\n', at == 0 ? 0 : at - 1);
+  const int col = static_cast<int>(at == 0 || nl == std::string::npos ? at + 1 : at - nl);
+  return {line, col};
+}
+
+void expectOneLine(const Result& r) {
+  ASSERT_FALSE(r.err.empty());
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_EQ(r.err.back(), '\n');
+}
+
+class BadTargetFile : public ::testing::TestWithParam<BadFile> {};
+
+TEST_P(BadTargetFile, ExitsTwoWithFileLineColAndCreatesNothing) {
+  const BadFile& c = GetParam();
+  Scratch s;
+  std::string text = c.text;
+  for (auto p = text.find("ROBOT"); p != std::string::npos; p = text.find("ROBOT")) text.replace(p, 5, asimoDir());
+  const std::string file = (s / (std::string(c.name) + ".yaml")).string();
+  writeText(file, text);
+  for (const char* cmd : {"run", "batch"}) {
+    SCOPED_TRACE(cmd);
+    const std::string out = (s / "out").string();
+    const Result r = s.sca({cmd, file, "--out", out});
+    EXPECT_EQ(r.code, 2) << r.err;
+    expectOneLine(r);
+    EXPECT_NE(r.err.find(c.problem), std::string::npos) << "message: " << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+    if (*c.needle) {
+      const auto [line, col] = lineCol(text, c.needle);
+      ASSERT_GT(line, 0) << "needle not in the test text";
+      const std::string where = file + ":" + std::to_string(line) + ":" + std::to_string(col) + ": ";
+      EXPECT_EQ(r.err.rfind(where, 0), 0u) << "expected to start with " << where << "\ngot " << r.err;
+    } else {
+      EXPECT_TRUE(std::regex_search(r.err, std::regex("^" + std::regex_replace(file, std::regex(R"([.^$|()\[\]{}*+?\\])"),
+                                                                                 R"(\$&)") +
+                                                        R"(:[0-9]+:[0-9]+: )")))
+          << r.err;
+    }
+    EXPECT_FALSE(fs::exists(out)) << "output folder created for bad input";
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Table, BadTargetFile, ::testing::ValuesIn(kBadFiles),
+                         [](const ::testing::TestParamInfo<BadFile>& i) { return std::string(i.param.name); });
+
+TEST(BadTargetFileTable, HasAtLeastFifteenCases) { EXPECT_GE(sizeof(kBadFiles) / sizeof(kBadFiles[0]), 15u); }
+
+// ---- bad flags and arguments ----
+
+struct BadArgs {
+  const char* name;
+  std::vector<std::string> args;  ///< GOOD is the valid target file, OUT the output folder, DIR the scratch folder
+  const char* problem;
+};
+
+const char* kGoodFile =
+    "robot: ROBOT\nduration: 1.0\nepisodes:\n  - name: a\n    targets:\n"
+    "      - {t: 0.0, effector: l_hand, position: [0.3, 0.2, 0.9]}\n";
+
+class BadArguments : public ::testing::TestWithParam<BadArgs> {};
+
+TEST_P(BadArguments, ExitTwoOneLineNoOutput) {
+  const BadArgs& c = GetParam();
+  Scratch s;
+  std::string text = kGoodFile;
+  text.replace(text.find("ROBOT"), 5, asimoDir());
+  const std::string good = (s / "good.yaml").string(), out = (s / "out").string();
+  writeText(good, text);
+  writeText(s / "a-file", "x");
+  std::vector<std::string> args;
+  for (std::string a : c.args) {
+    if (a == "GOOD") a = good;
+    if (a == "OUT") a = out;
+    if (a == "MODEL" || a == "ROBOT") a = asimoDir();
+    if (a.rfind("DIR/", 0) == 0) a = (s / a.substr(4)).string();
+    args.push_back(a);
+  }
+  const Result r = s.sca(args);
+  EXPECT_EQ(r.code, 2) << r.err;
+  expectOneLine(r);
+  EXPECT_NE(r.err.find(c.problem), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_TRUE(fs::is_regular_file(s / "a-file"));
+}
+
+const BadArgs kBadArgs[] = {
+    {"episode_out_of_range", {"run", "GOOD", "--episode", "7", "--out", "OUT"}, "--episode"},
+    {"episode_negative", {"run", "GOOD", "--episode", "-1", "--out", "OUT"}, "--episode"},
+    {"controller_override", {"run", "GOOD", "--controller", "magic", "--out", "OUT"}, "unknown controller 'magic'"},
+    {"backend_override", {"run", "GOOD", "--backend", "bullet", "--out", "OUT"}, "unknown backend 'bullet'"},
+    {"missing_file", {"run", "DIR/nope.yaml", "--out", "OUT"}, "nope.yaml:1:1:"},
+    {"missing_out", {"run", "GOOD"}, "--out"},
+    {"unknown_flag", {"run", "GOOD", "--frobnicate", "--out", "OUT"}, "frobnicate"},
+    {"out_is_a_file", {"run", "GOOD", "--out", "DIR/a-file"}, "not a folder"},
+    {"no_subcommand", {}, "subcommand"},
+    {"shard_bad", {"batch", "GOOD", "--shard", "2/2", "--out", "OUT"}, "--shard"},
+    {"shard_text", {"batch", "GOOD", "--shard", "half", "--out", "OUT"}, "--shard"},
+    {"batch_file_and_robot", {"batch", "GOOD", "--robot", "ROBOT", "--random", "3", "--out", "OUT"}, "either"},
+    {"batch_random_zero", {"batch", "--robot", "MODEL", "--random", "0", "--out", "OUT"}, "--random"},
+    {"batch_threads_text", {"batch", "GOOD", "--threads", "many", "--out", "OUT"}, "threads"},
+    {"batch_robot_missing", {"batch", "--robot", "DIR/no-model", "--random", "3", "--out", "OUT"}, "does not exist"},
+    {"compare_robot_missing", {"compare-distance", "--robot", "DIR/no-model", "--samples", "3"}, "does not exist"},
+    {"compare_json_folder_missing", {"compare-distance", "--robot", "MODEL", "--json", "DIR/x/y.json"}, "--json"},
+    {"plot_not_a_run", {"plot", "DIR/"}, "not a run folder"},
+    {"merge_not_batch", {"merge", "DIR/", "--out", "OUT"}, "not a batch output folder"},
+    {"model_missing", {"model", "DIR/no-model"}, "does not exist"},
+};
+
+INSTANTIATE_TEST_SUITE_P(Table, BadArguments, ::testing::ValuesIn(kBadArgs),
+                         [](const ::testing::TestParamInfo<BadArgs>& i) { return std::string(i.param.name); });
+
+}  // namespace
+}  // namespace sca::testing
