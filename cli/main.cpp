@@ -40,7 +40,10 @@ int main(int argc, char** argv) {
   c_batch->add_option("--threads", batch.threads, "Worker threads (default: all cores)");
   c_batch->add_flag("--quiet,-q", batch.quiet, "No progress bar, no table");
   c_batch->add_option("--out", batch.out, "Output folder")->required();
-  c_batch->callback([&] { action = [&] { return batchCommand(batch, std::cout); }; });
+  c_batch->callback([&] {
+    batch.seed_given = c_batch->count("--seed") > 0;
+    action = [&] { return batchCommand(batch, std::cout); };
+  });
 
   MergeOptions merge;
   auto* c_merge = app.add_subcommand("merge", "Combine the output folders of `batch --shard` into one");

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -35,7 +36,8 @@ int batchCommand(const BatchOptions& o, std::ostream& out) {
   control::RobotDescription robot;
   std::vector<Episode> episodes;
   if (!o.file.empty()) {
-    if (o.random > 0) throw InputError("--random: only with --robot (a target file has its own 'random' key)");
+    if (o.random > 0 || o.seed_given)
+      throw InputError("--random/--seed: only with --robot (a target file has its own 'random' key)");
     if (o.duration > 0.0 || o.clearance >= 0.0)
       throw InputError("--duration/--clearance: only with --robot (set them in the target file)");
     TargetFile tf = readTargetFile(o.file);
@@ -51,8 +53,9 @@ int batchCommand(const BatchOptions& o, std::ostream& out) {
     info.random_duration = tf.random.duration;
   } else {
     if (o.random < 1 || o.random > 10'000'000) throw InputError("--random: must be in [1, 10000000]");
-    if (o.clearance > 1.0) throw InputError("--clearance: must be in [0, 1] m");
-    if (o.duration > 3600.0) throw InputError("--duration: must be in (0, 3600] s");
+    if (!std::isfinite(o.clearance) || o.clearance > 1.0) throw InputError("--clearance: must be in [0, 1] m");
+    if (!std::isfinite(o.duration) || o.duration < 0.0 || o.duration > 3600.0)
+      throw InputError("--duration: must be in (0, 3600] s");
     robot = loadRobotOrThrow(o.robot, "--robot");
     if (o.duration > 0.0) config.duration = o.duration;
     info.robot = o.robot;

@@ -6,6 +6,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -281,9 +282,9 @@ SummaryHeader readSummaryHeader(const std::string& path) {
   i.episode = integer(in, "episode");
   i.episode_name = str(in, "episode_name");
   i.random_n = integer(in, "random_n");
-  long seed = 0;
-  if (!parseLong(str(in, "seed"), seed) || seed < 0) throw InputError(at(in) + "summary: bad seed");
-  i.seed = static_cast<std::uint64_t>(seed);
+  const std::string seed = str(in, "seed");
+  const auto sr = std::from_chars(seed.data(), seed.data() + seed.size(), i.seed);
+  if (sr.ec != std::errc() || sr.ptr != seed.data() + seed.size()) throw InputError(at(in) + "summary: bad seed");
   i.clearance = num(in, "clearance_m");
   i.random_duration = num(in, "random_duration_s");
   const std::string shard = str(root, "shard");

@@ -76,7 +76,7 @@ std::vector<double> niceTicks(double lo, double hi, int target) {
 }
 
 std::string render(const std::vector<Panel>& panels, const std::string& title, double width, double panel_height) {
-  const double left = 78, right = 24, top = 34, gap_top = 26, bottom = 44;
+  const double left = 78, right = 24, top = 34, gap_top = 44, bottom = 44;
   const double height = top + static_cast<double>(panels.size()) * (panel_height + gap_top + bottom);
   std::string s;
   s += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
@@ -125,7 +125,7 @@ std::string render(const std::vector<Panel>& panels, const std::string& title, d
     const std::string clip = "clip" + std::to_string(pi);
     s += "<defs><clipPath id=\"" + clip + "\"><rect x=\"" + num(b.x0) + "\" y=\"" + num(b.y0) + "\" width=\"" +
          num(b.w) + "\" height=\"" + num(b.h) + "\"/></clipPath></defs>\n";
-    s += "<text x=\"" + num(b.x0) + "\" y=\"" + num(b.y0 - 8) + "\" font-size=\"13\">" + escape(p.title) + "</text>\n";
+    s += "<text x=\"" + num(b.x0) + "\" y=\"" + num(b.y0 - 28) + "\" font-size=\"13\">" + escape(p.title) + "</text>\n";
     // Grid and ticks.
     const auto xt = niceTicks(xlo, xhi), yt = niceTicks(ylo, yhi);
     const double xstep = xt.size() > 1 ? xt[1] - xt[0] : 1.0, ystep = yt.size() > 1 ? yt[1] - yt[0] : 1.0;
@@ -192,27 +192,21 @@ std::string render(const std::vector<Panel>& panels, const std::string& title, d
            "\" stroke-linejoin=\"round\"" + (se.dashed ? " stroke-dasharray=\"5 3\"" : "") + "/>\n";
     }
     s += "</g>\n";
-    // Legend (top right).
+    // Legend: one row above the panel, right-aligned, so it never hides data.
     std::vector<const Series*> entries;
     for (const auto& se : p.series)
       if (!se.label.empty()) entries.push_back(&se);
-    if (!entries.empty()) {
-      std::size_t longest = 0;
-      for (const auto* e : entries) longest = std::max(longest, e->label.size());
-      const double lw = 40 + 6.2 * static_cast<double>(longest), lh = 8 + 16 * static_cast<double>(entries.size());
-      const double lx = b.x0 + b.w - lw - 6, ly = b.y0 + 6;
-      s += "<rect x=\"" + num(lx) + "\" y=\"" + num(ly) + "\" width=\"" + num(lw) + "\" height=\"" + num(lh) +
-           "\" fill=\"white\" fill-opacity=\"0.85\" stroke=\"#999999\"/>\n";
-      for (std::size_t i = 0; i < entries.size(); ++i) {
-        const double y = ly + 12 + 16 * static_cast<double>(i);
-        const Series& e = *entries[i];
-        if (e.markers)
-          s += "<circle cx=\"" + num(lx + 17) + "\" cy=\"" + num(y) + "\" r=\"4\" fill=\"" + e.color + "\"/>\n";
-        else
-          s += "<line x1=\"" + num(lx + 6) + "\" y1=\"" + num(y) + "\" x2=\"" + num(lx + 28) + "\" y2=\"" + num(y) +
-               "\" stroke=\"" + e.color + "\" stroke-width=\"2\"" + (e.dashed ? " stroke-dasharray=\"5 3\"" : "") + "/>\n";
-        s += "<text x=\"" + num(lx + 34) + "\" y=\"" + num(y + 4) + "\" font-size=\"11\">" + escape(e.label) + "</text>\n";
-      }
+    double lx = b.x0 + b.w;
+    for (auto it = entries.rbegin(); it != entries.rend(); ++it) {
+      const Series& e = **it;
+      lx -= 34 + 5.6 * static_cast<double>(e.label.size()) + 12;
+      const double y = b.y0 - 12;
+      if (e.markers)
+        s += "<circle cx=\"" + num(lx + 14) + "\" cy=\"" + num(y) + "\" r=\"4\" fill=\"" + e.color + "\"/>\n";
+      else
+        s += "<line x1=\"" + num(lx + 2) + "\" y1=\"" + num(y) + "\" x2=\"" + num(lx + 26) + "\" y2=\"" + num(y) +
+             "\" stroke=\"" + e.color + "\" stroke-width=\"2\"" + (e.dashed ? " stroke-dasharray=\"5 3\"" : "") + "/>\n";
+      s += "<text x=\"" + num(lx + 31) + "\" y=\"" + num(y + 4) + "\" font-size=\"11\">" + escape(e.label) + "</text>\n";
     }
   }
   s += "</svg>\n";

@@ -109,8 +109,7 @@ void NullspaceTaskIntervalController::step(const StepInput& in, VecX& qdot, Diag
     // (dx_virtual -> 0 at the yellow border), so rising without lag does not
     // make the interval jump, and a hand that enters the yellow zone fast is
     // caught by the interval before it reaches the red zone.
-    for (int k = 0; k < 3; ++k)
-      hw_[se][k] = std::max(std::abs(x_disp_[se][k]), lowPass(hw_[se][k], std::abs(x_disp_[se][k]), ai));
+    for (int k = 0; k < 3; ++k) hw_[se][k] = lowPass(hw_[se][k], std::abs(x_disp_[se][k]), ai);
     // Reference: the displaced position clipped to the interval around the
     // target. Inside the box the hand follows the avoidance displacement
     // instead of fighting it; once avoidance stops (dx_disp = 0) the hand stays
@@ -118,7 +117,7 @@ void NullspaceTaskIntervalController::step(const StepInput& in, VecX& qdot, Diag
     // then carried by the border to the exact target.
     const Vec3 lo = core_.xTask(e) - hw_[se];
     const Vec3 hi = core_.xTask(e) + hw_[se];
-    core_.xRef(e) = (core_.x(e) + x_disp_[se]).cwiseMax(lo).cwiseMin(hi);
+    core_.xRef(e) = (core_.xTask(e) + x_disp_[se]).cwiseMax(lo).cwiseMin(hi);
   }
 
   core_.solve(qdot);  // eq. (1)

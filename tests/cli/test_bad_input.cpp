@@ -178,6 +178,8 @@ const BadArgs kBadArgs[] = {
     {"shard_bad", {"batch", "GOOD", "--shard", "2/2", "--out", "OUT"}, "--shard"},
     {"shard_text", {"batch", "GOOD", "--shard", "half", "--out", "OUT"}, "--shard"},
     {"batch_file_and_robot", {"batch", "GOOD", "--robot", "ROBOT", "--random", "3", "--out", "OUT"}, "either"},
+    {"batch_file_with_seed", {"batch", "GOOD", "--seed", "3", "--out", "OUT"}, "--seed"},
+    {"batch_duration_nan", {"batch", "--robot", "MODEL", "--random", "2", "--duration", "nan", "--out", "OUT"}, "--duration"},
     {"batch_random_zero", {"batch", "--robot", "MODEL", "--random", "0", "--out", "OUT"}, "--random"},
     {"batch_threads_text", {"batch", "GOOD", "--threads", "many", "--out", "OUT"}, "threads"},
     {"batch_robot_missing", {"batch", "--robot", "DIR/no-model", "--random", "3", "--out", "OUT"}, "does not exist"},

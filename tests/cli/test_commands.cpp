@@ -122,6 +122,21 @@ TEST(Run, WritesTraceWithEveryColumnAndSummaryWithEveryContractKey) {
   }
 }
 
+TEST(Run, AnUnreachableTargetIsNoInputErrorButAnUnreachableEpisode) {
+  Scratch s;
+  // 3 m above the ground: beyond the arm from any stance (walking does not lift the base).
+  writeText(s / "u.yaml", "robot: " + asimoDir() +
+                              "\nduration: 1.0\nepisodes:\n  - targets:\n"
+                              "      - {t: 0.0, effector: r_hand, position: [0.3, -0.2, 3.0]}\n");
+  const Result r = s.sca({"run", (s / "u.yaml").string(), "--out", (s / "run").string()});
+  ASSERT_TRUE(r.code == 0 || r.code == 1) << r.err;
+  const YAML::Node sum = YAML::LoadFile((s / "run/summary.json").string());
+  EXPECT_EQ(sum["unreachable"].as<long>(), 1);
+  EXPECT_EQ(sum["targets_reached"].as<long>(), 0);
+  EXPECT_GT(sum["max_final_error_m"].as<double>(), 0.5);
+  EXPECT_NE(r.out.find("unreachable"), std::string::npos) << r.out;
+}
+
 TEST(Batch, OutputDoesNotDependOnTheThreadCount) {
   Scratch s;
   const std::vector<std::string> base = {"batch", "--robot", asimoDir(), "--random", "6", "--seed", "3",
@@ -311,6 +326,25 @@ TEST(BundledFiles, RandomHundredIsValidAndHasOneHundredEpisodes) {
   EXPECT_EQ(sum["episodes"].as<long>(), 2);
   EXPECT_EQ(sum["controller"].as<std::string>(), "nullspace-task-interval");
   EXPECT_EQ(sum["targets_total"].as<long>(), 4);  // both hands
+}
+
+}  // namespace
+}  // namespace sca::testing
+
+namespace sca::testing {
+namespace {
+
+TEST(BundledFiles, PaperScenariosAreValidAndRun) {
+  Scratch s;
+  for (const char* name : {"fig6", "fig7"}) {
+    const std::string file = std::string(SCA_SOURCE_DIR) + "/models/asimo/" + name + ".yaml";
+    if (!fs::exists(file)) GTEST_SKIP() << file << " not written yet";
+    const Result r = s.sca({"run", file, "--out", (s / name).string()});
+    ASSERT_TRUE(r.code == 0 || r.code == 1) << name << ": " << r.err;
+    const YAML::Node sum = YAML::LoadFile((s / name / "summary.json").string());
+    EXPECT_EQ(sum["episodes"].as<long>(), 1) << name;
+    EXPECT_EQ(sum["input"]["episode_name"].as<std::string>(), name);
+  }
 }
 
 }  // namespace

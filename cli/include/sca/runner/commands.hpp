@@ -22,6 +22,7 @@ struct BatchOptions {
   std::string robot;                ///< a model with --random N --seed S
   long random = 0;
   std::uint64_t seed = 1;
+  bool seed_given = false;          ///< --seed was on the command line
   double clearance = -1.0;          ///< < 0: the yellow zone
   double duration = 0.0;            ///< <= 0: the default
   std::string controller, backend;

@@ -18,19 +18,19 @@ struct ControllerParams {
   double warning_zone = 0.100;  ///< [m] coarse -> fine model
   double yellow_zone = 0.050;   ///< [m] avoidance acts (d_yz of eq. 5)
   double red_zone = 0.003;      ///< [m] emergency freeze
-  double k = 1.0;               ///< spring constant of eq. 6
+  double k = 20.0;              ///< spring constant of eq. 6 (tuned on ASIMO, see tests/control)
   double compliance = 1.0;      ///< C = compliance * I (eq. 8)
-  double alpha = 1.0;           ///< convergence step width of eq. 10
-  double nullspace_gain = 1.0;  ///< scale of the nullspace gradient term of eq. 3
+  double alpha = 20.0;          ///< convergence step width of eq. 10 (tuned on ASIMO)
+  double nullspace_gain = 0.5;  ///< scale of the nullspace gradient term of eq. 3
   double tau_task = 0.15;       ///< [s] low-pass time constant of the task trajectory (section IV)
-  double tau_interval = 0.3;    ///< [s] low-pass time constant of the task interval
+  double tau_interval = 0.1;    ///< [s] low-pass time constant of the task interval
   double tau_centre = 0.1;      ///< [s] low-pass time constant of the joint centre shift
   double max_task_speed = 0.5;  ///< [m/s] cap of the effector speed command
   double walking_threshold = 0.05;  ///< [m] position error that starts walking
   double walking_speed = 0.3;   ///< [m/s] translational speed limit of the base
   double walking_yaw_rate = 0.5;///< [rad/s] yaw-rate limit of the base
   double damping = 0.01;        ///< damped least squares lambda of J#
-  double repulsive_gain = 1.0;  ///< gain of the baselines' avoidance terms
+  double repulsive_gain = 10.0; ///< gain of the baselines' avoidance terms
 };
 
 struct Target {

@@ -1,0 +1,72 @@
+#pragma once
+// Fitting sphere-swept lines (capsules) to point sets: the coarse and fine
+// layers of section II of the paper, made from a robot's collision meshes
+// instead of by hand. Pure geometry: points in, capsules out.
+//
+// Enclosure holds by construction: whatever the optimiser returns, the final
+// radius is the largest distance of any point (and any required capsule's
+// surface) to the segment, so every input lies inside.
+#include <sca/collision/primitives.hpp>
+
+#include <cstdint>
+#include <vector>
+
+namespace sca::collision {
+
+/// A capsule without a link: segment [p0, p1] swept by radius (p0 == p1 is a sphere).
+struct Capsule {
+  Vec3 p0 = Vec3::Zero();
+  Vec3 p1 = Vec3::Zero();
+  double radius = 0.0;
+  double volume() const;  ///< pi r^2 L + 4/3 pi r^3
+};
+
+/// Distance of x to the segment [c.p0, c.p1].
+double segmentDistance(const Capsule& c, const Vec3& x);
+/// True when x lies inside c (distance to the segment <= radius + tol).
+bool contains(const Capsule& c, const Vec3& x, double tol = 1e-9);
+/// True when capsule b lies inside capsule a: dist(b.p_i, seg a) + r_b <= r_a
+/// at both ends of b (the distance to a segment is convex along b's segment).
+bool contains(const Capsule& a, const Capsule& b, double tol = 1e-9);
+/// Smallest radius r' >= c.radius with contains({c.p0, c.p1, r'}, b).
+double radiusToEnclose(const Capsule& c, const Capsule& b);
+
+/// What must be enclosed: points, plus capsules/spheres taken over exactly
+/// from URDF primitives (a sphere, a cylinder's enclosing capsule).
+struct FitInput {
+  std::vector<Vec3> points;
+  std::vector<Capsule> capsules;
+  bool empty() const { return points.empty() && capsules.empty(); }
+};
+
+struct FitOptions {
+  int max_fine = 4;              ///< K: at most this many fine primitives
+  int max_fit_points = 1500;     ///< the optimiser sees a subsample of this size
+  std::uint64_t seed = 1;        ///< subsample / k-means seeding (deterministic)
+};
+
+/// Enclosing capsule of the input, near minimum volume: start from the
+/// principal axes, Nelder-Mead over axis direction, axis offset and radius on a
+/// subsample, then the exact radius over every point and capsule.
+Capsule fitCapsule(const FitInput& in, const FitOptions& options = {});
+
+struct LayerFit {
+  Capsule coarse;
+  std::vector<Capsule> fine;     ///< together they enclose every input; each inside coarse
+};
+
+/// Coarse capsule plus up to K fine ones (k-means clusters of the points, the
+/// required capsules as they are). Picks the number of clusters k <= K with the
+/// smallest summed fine volume. The coarse radius grows until it encloses
+/// every fine primitive (DESIGN.md: a coarse distance never exceeds the fine one).
+LayerFit fitLayers(const FitInput& in, const FitOptions& options = {});
+
+/// Monte-Carlo estimate of the volume of a union of capsules (deterministic
+/// for a given seed; `samples` points in the bounding box of the union).
+double unionVolume(const std::vector<Capsule>& capsules, std::uint64_t seed = 1, int samples = 6000);
+
+/// Volume of the convex hull of `points` (incremental 3-D hull, our own code;
+/// 0 for fewer than 4 points or a flat set).
+double convexHullVolume(const std::vector<Vec3>& points);
+
+}  // namespace sca::collision

@@ -1,0 +1,433 @@
+// readUrdfGeometry (see urdf_geometry.hpp): the <collision> elements of every
+// link, read with tinyxml2 (line numbers, names, Pinocchio's annotation) and
+// cross-checked against urdfdom's count; meshes through assimp.
+#include <sca/control/urdf_geometry.hpp>
+
+#include <assimp/Importer.hpp>
+#include <assimp/config.h>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+#include <console_bridge/console.h>
+#include <tinyxml2.h>
+#include <urdf_model/model.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <sys/stat.h>
+
+namespace sca::control {
+namespace {
+
+bool isFile(const std::string& p) {
+  struct stat st {};
+  return ::stat(p.c_str(), &st) == 0 && S_ISREG(st.st_mode);
+}
+
+std::string folderOf(const std::string& file) {
+  const std::size_t slash = file.find_last_of('/');
+  return slash == std::string::npos ? std::string(".") : file.substr(0, slash == 0 ? 1 : slash);
+}
+
+std::string baseName(std::string p) {
+  while (p.size() > 1 && p.back() == '/') p.pop_back();
+  const std::size_t slash = p.find_last_of('/');
+  return slash == std::string::npos ? p : p.substr(slash + 1);
+}
+
+class Fail {
+ public:
+  explicit Fail(std::string file) : file_(std::move(file)) {}
+  [[noreturn]] void operator()(int line, const std::string& problem) const {
+    throw GeometryError(file_ + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " + problem);
+  }
+
+ private:
+  std::string file_;
+};
+
+/// Numbers of an attribute ("1 2 3"); exactly `n` finite values or an error.
+std::vector<double> numbers(const tinyxml2::XMLElement* e, const char* attr, std::size_t n, const Fail& fail,
+                            const std::string& what, bool allow_one = false) {
+  const char* text = e->Attribute(attr);
+  if (!text) fail(e->GetLineNum(), what + ": attribute '" + attr + "' missing");
+  std::istringstream is(text);
+  std::vector<double> v;
+  std::string tok;
+  while (is >> tok) {
+    char* end = nullptr;
+    const double x = std::strtod(tok.c_str(), &end);
+    if (end != tok.c_str() + tok.size() || !std::isfinite(x))
+      fail(e->GetLineNum(), what + ": " + attr + "='" + text + "' is not a list of finite numbers");
+    v.push_back(x);
+  }
+  if (allow_one && v.size() == 1) v.assign(n, v[0]);
+  if (v.size() != n)
+    fail(e->GetLineNum(), what + ": " + attr + "='" + text + "' needs " + std::to_string(n) + " numbers");
+  return v;
+}
+
+double positive(const tinyxml2::XMLElement* e, const char* attr, const Fail& fail, const std::string& what) {
+  const double v = numbers(e, attr, 1, fail, what)[0];
+  if (!(v > 0)) fail(e->GetLineNum(), what + ": " + attr + " must be > 0");
+  return v;
+}
+
+/// URDF <origin xyz rpy>: R = Rz(yaw) Ry(pitch) Rx(roll).
+Pose origin(const tinyxml2::XMLElement* parent, const Fail& fail, const std::string& what) {
+  Pose X = Pose::Identity();
+  const tinyxml2::XMLElement* o = parent->FirstChildElement("origin");
+  if (!o) return X;
+  if (o->Attribute("xyz")) {
+    const auto p = numbers(o, "xyz", 3, fail, what + " origin");
+    X.translation() = Vec3(p[0], p[1], p[2]);
+  }
+  if (o->Attribute("rpy")) {
+    const auto r = numbers(o, "rpy", 3, fail, what + " origin");
+    X.linear() = (Eigen::AngleAxisd(r[2], Vec3::UnitZ()) * Eigen::AngleAxisd(r[1], Vec3::UnitY()) *
+                  Eigen::AngleAxisd(r[0], Vec3::UnitX()))
+                     .toRotationMatrix();
+  }
+  return X;
+}
+
+/// urdfdom's count of collision elements per link (console output captured).
+std::map<std::string, std::size_t> urdfdomCollisionCounts(const std::string& xml) {
+  class Quiet : public console_bridge::OutputHandler {
+   public:
+    void log(const std::string&, console_bridge::LogLevel, const char*, int) override {}
+  };
+  static std::mutex mutex;
+  std::lock_guard<std::mutex> lock(mutex);
+  Quiet quiet;
+  console_bridge::OutputHandler* previous = console_bridge::getOutputHandler();
+  console_bridge::useOutputHandler(&quiet);
+  urdf::ModelInterfaceSharedPtr model;
+  try {
+    model = urdf::parseURDF(xml);
+  } catch (const std::exception&) {
+    model.reset();
+  }
+  console_bridge::useOutputHandler(previous);
+  std::map<std::string, std::size_t> counts;
+  if (model)
+    for (const auto& kv : model->links_) counts[kv.first] = kv.second->collision_array.size();
+  return counts;
+}
+
+std::string colladaUpAxis(const std::string& path) {
+  std::ifstream in(path);
+  std::string head(8192, '\0');
+  in.read(&head[0], static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<std::size_t>(in.gcount()));
+  const std::size_t a = head.find("<up_axis>");
+  if (a == std::string::npos) return "Y_UP";  // the COLLADA default
+  const std::size_t b = head.find("</up_axis>", a);
+  std::string v = head.substr(a + 9, b == std::string::npos ? 0 : b - a - 9);
+  while (!v.empty() && std::isspace(static_cast<unsigned char>(v.back()))) v.pop_back();
+  while (!v.empty() && std::isspace(static_cast<unsigned char>(v.front()))) v.erase(v.begin());
+  return v;
+}
+
+void collectNode(const aiScene* scene, const aiNode* node, const aiMatrix4x4& parent, std::vector<Vec3>& out) {
+  const aiMatrix4x4 X = parent * node->mTransformation;
+  for (unsigned m = 0; m < node->mNumMeshes; ++m) {
+    const aiMesh* mesh = scene->mMeshes[node->mMeshes[m]];
+    for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
+      const aiVector3D p = X * mesh->mVertices[v];
+      out.emplace_back(p.x, p.y, p.z);
+    }
+  }
+  for (unsigned c = 0; c < node->mNumChildren; ++c) collectNode(scene, node->mChildren[c], X, out);
+}
+
+/// Sampled surface of a capsule (hemispheres and side) or cylinder for the hull.
+void sampleSurface(const Vec3& p0, const Vec3& p1, double r, bool caps, std::vector<Vec3>& out) {
+  Vec3 d = p1 - p0;
+  const double L = d.norm();
+  d = L > 0 ? Vec3(d / L) : Vec3(Vec3::UnitZ());
+  const Vec3 u = d.unitOrthogonal(), v = d.cross(u);
+  const int n = 24;
+  for (int i = 0; i < n; ++i) {
+    const double a = 2 * M_PI * i / n;
+    const Vec3 w = std::cos(a) * u + std::sin(a) * v;
+    out.push_back(p0 + r * w);
+    out.push_back(p1 + r * w);
+    if (!caps) continue;
+    for (int j = 1; j < 6; ++j) {
+      const double b = 0.5 * M_PI * j / 6;
+      out.push_back(p0 + r * (std::cos(b) * w - std::sin(b) * d));
+      out.push_back(p1 + r * (std::cos(b) * w + std::sin(b) * d));
+    }
+  }
+  if (caps) out.push_back(p0 - r * d), out.push_back(p1 + r * d);
+}
+
+std::string oneLineOf(std::string s) {
+  for (char& c : s)
+    if (c == '\n' || c == '\r') c = ' ';
+  return s;
+}
+
+struct MeshRef {
+  std::size_t link, element;
+  std::vector<Vec3> vertices_M;  // mesh frame, assimp node transforms applied
+};
+
+}  // namespace
+
+Eigen::Matrix3d upAxisToZ(const std::string& up_axis) {
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  if (up_axis == "Y_UP") R << 1, 0, 0, 0, 0, -1, 0, 1, 0;        // (x, y, z) -> (x, -z, y)
+  else if (up_axis == "X_UP") R << 0, 0, -1, 0, 1, 0, 1, 0, 0;   // (x, y, z) -> (-z, y, x)
+  return R;
+}
+
+std::string resolveMeshUri(const std::string& uri, const std::string& urdf_dir,
+                           const std::vector<std::string>& roots, std::vector<std::string>* tried) {
+  auto check = [&](const std::string& p) {
+    if (tried) tried->push_back(p);
+    return isFile(p);
+  };
+  if (uri.rfind("package://", 0) == 0) {
+    const std::string rest = uri.substr(10);
+    const std::size_t slash = rest.find('/');
+    const std::string pkg = rest.substr(0, slash);
+    const std::string sub = slash == std::string::npos ? std::string() : rest.substr(slash + 1);
+    std::vector<std::string> all = roots;
+    // Any ancestor of the URDF named like the package is its root.
+    for (std::string d = urdf_dir; d.size() > 1 && d != "."; d = folderOf(d)) {
+      if (baseName(d) == pkg) all.push_back(folderOf(d));
+      if (folderOf(d) == d) break;
+    }
+    for (const std::string& root : all) {
+      if (check(root + "/" + pkg + "/" + sub)) return root + "/" + pkg + "/" + sub;
+      if (baseName(root) == pkg && check(root + "/" + sub)) return root + "/" + sub;
+    }
+    return "";
+  }
+  std::string p = uri.rfind("file://", 0) == 0 ? uri.substr(7) : uri;
+  if (p.empty()) return "";
+  if (p[0] != '/') p = urdf_dir + "/" + p;
+  return check(p) ? p : "";
+}
+
+std::vector<Vec3> loadMeshVertices(const std::string& path, std::string* up_axis) {
+  Assimp::Importer importer;
+  importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
+  const aiScene* scene = importer.ReadFile(path, aiProcess_JoinIdenticalVertices);
+  if (!scene || !scene->mRootNode)
+    throw GeometryError(path + ": cannot read mesh: " + oneLineOf(importer.GetErrorString()));
+  std::vector<Vec3> out;
+  collectNode(scene, scene->mRootNode, aiMatrix4x4(), out);
+  if (out.empty()) throw GeometryError(path + ": mesh has no vertices");
+  for (const Vec3& p : out)
+    if (!p.allFinite()) throw GeometryError(path + ": mesh has a vertex that is not finite");
+  std::string ext = path.substr(path.find_last_of('.') + 1);
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (up_axis) *up_axis = ext == "dae" ? colladaUpAxis(path) : std::string();
+  return out;
+}
+
+UrdfGeometry readUrdfGeometry(const std::string& urdf_path, const KinematicModel& kin, const GeometryOptions& options) {
+  const Fail fail(urdf_path);
+  std::ifstream in(urdf_path, std::ios::binary);
+  if (!in) fail(0, "cannot open file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  const std::string xml = ss.str();
+  tinyxml2::XMLDocument doc;
+  if (doc.Parse(xml.c_str(), xml.size()) != tinyxml2::XML_SUCCESS)
+    fail(doc.ErrorLineNum(), std::string("malformed XML: ") + tinyxml2::XMLDocument::ErrorIDToName(doc.ErrorID()));
+  const tinyxml2::XMLElement* robot = doc.RootElement();
+  if (!robot || std::strcmp(robot->Name(), "robot") != 0) fail(1, "root element must be <robot>");
+
+  std::vector<std::string> roots = options.package_paths;
+  if (options.use_ros_package_path) {
+    if (const char* env = std::getenv("ROS_PACKAGE_PATH")) {
+      std::istringstream is(env);
+      std::string r;
+      while (std::getline(is, r, ':'))
+        if (!r.empty()) roots.push_back(r);
+    }
+  }
+  const std::string dir = folderOf(urdf_path);
+  const std::map<std::string, std::size_t> urdfdom_counts = urdfdomCollisionCounts(xml);
+
+  UrdfGeometry out;
+  out.urdf_path = urdf_path;
+  std::vector<MeshRef> meshes;
+  for (const tinyxml2::XMLElement* le = robot->FirstChildElement("link"); le; le = le->NextSiblingElement("link")) {
+    const char* lname = le->Attribute("name");
+    if (!lname) fail(le->GetLineNum(), "<link> without a name");
+    LinkGeometry lg;
+    lg.link = lname;
+    lg.line = le->GetLineNum();
+    std::set<std::string> capsule_names;  // Pinocchio: <collision_checking><capsule name="..."/>
+    for (const tinyxml2::XMLElement* cc = le->FirstChildElement("collision_checking"); cc;
+         cc = cc->NextSiblingElement("collision_checking"))
+      for (const tinyxml2::XMLElement* c = cc->FirstChildElement("capsule"); c; c = c->NextSiblingElement("capsule"))
+        if (const char* n = c->Attribute("name")) capsule_names.insert(n);
+
+    std::size_t count = 0;
+    for (const tinyxml2::XMLElement* ce = le->FirstChildElement("collision"); ce;
+         ce = ce->NextSiblingElement("collision"))
+      ++count;
+    const auto it = urdfdom_counts.find(lg.link);
+    if (it != urdfdom_counts.end() && it->second != count) {
+      // Find the tag urdfdom choked on, to name it.
+      std::string culprit;
+      int culprit_line = lg.line;
+      for (const tinyxml2::XMLElement* ce = le->FirstChildElement("collision"); ce && culprit.empty();
+           ce = ce->NextSiblingElement("collision")) {
+        const tinyxml2::XMLElement* g = ce->FirstChildElement("geometry");
+        const tinyxml2::XMLElement* s = g ? g->FirstChildElement() : nullptr;
+        if (!s) culprit = "<collision> without geometry", culprit_line = ce->GetLineNum();
+        else if (std::strcmp(s->Name(), "sphere") && std::strcmp(s->Name(), "cylinder") &&
+                 std::strcmp(s->Name(), "box") && std::strcmp(s->Name(), "mesh"))
+          culprit = std::string("unknown geometry <") + s->Name() + ">", culprit_line = s->GetLineNum();
+      }
+      fail(culprit_line, "link '" + lg.link + "' has " + std::to_string(count) + " <collision> elements but urdfdom keeps " +
+                             std::to_string(it->second) + (culprit.empty() ? "" : " (" + culprit + ")") +
+                             ": the rest would be silently dropped; use sphere, cylinder, box or mesh "
+                             "(a capsule: a cylinder with <collision_checking><capsule name=\"...\"/>)");
+    }
+
+    for (const tinyxml2::XMLElement* ce = le->FirstChildElement("collision"); ce;
+         ce = ce->NextSiblingElement("collision")) {
+      CollisionElement el;
+      el.line = ce->GetLineNum();
+      if (const char* n = ce->Attribute("name")) el.name = n;
+      const std::string what = "link '" + lg.link + "' <collision>";
+      el.X_LG = origin(ce, fail, what);
+      const tinyxml2::XMLElement* g = ce->FirstChildElement("geometry");
+      const tinyxml2::XMLElement* s = g ? g->FirstChildElement() : nullptr;
+      if (!s) fail(el.line, what + " has no geometry");
+      const std::string tag = s->Name();
+      const Pose& X = el.X_LG;
+      if (tag == "sphere") {
+        el.type = GeometryType::Sphere;
+        el.radius = positive(s, "radius", fail, what + " sphere");
+        const Vec3 c = X.translation();
+        lg.enclose_L.capsules.push_back({c, c, el.radius});
+        sampleSurface(c, c, el.radius, true, lg.hull_points_L);
+      } else if (tag == "cylinder") {
+        el.type = GeometryType::Cylinder;
+        el.radius = positive(s, "radius", fail, what + " cylinder");
+        el.length = positive(s, "length", fail, what + " cylinder");
+        el.capsule = !el.name.empty() && capsule_names.count(el.name) > 0;
+        // A cylinder lies inside the capsule on its axis with its radius; the
+        // annotated cylinder IS that capsule (Pinocchio reads it so).
+        const Vec3 p0 = X * Vec3(0, 0, -0.5 * el.length), p1 = X * Vec3(0, 0, 0.5 * el.length);
+        lg.enclose_L.capsules.push_back({p0, p1, el.radius});
+        sampleSurface(p0, p1, el.radius, el.capsule, lg.hull_points_L);
+      } else if (tag == "box") {
+        el.type = GeometryType::Box;
+        const auto sz = numbers(s, "size", 3, fail, what + " box");
+        el.size = Vec3(sz[0], sz[1], sz[2]);
+        for (int i = 0; i < 8; ++i) {
+          const Vec3 c(((i & 1) ? 0.5 : -0.5) * el.size.x(), ((i & 2) ? 0.5 : -0.5) * el.size.y(),
+                       ((i & 4) ? 0.5 : -0.5) * el.size.z());
+          lg.enclose_L.points.push_back(X * c);
+          lg.hull_points_L.push_back(X * c);
+        }
+      } else if (tag == "mesh") {
+        el.type = GeometryType::Mesh;
+        const char* fn = s->Attribute("filename");
+        if (!fn || !*fn) fail(s->GetLineNum(), what + ": <mesh> without filename");
+        el.uri = fn;
+        if (s->Attribute("scale")) {
+          const auto sc = numbers(s, "scale", 3, fail, what + " mesh", true);
+          el.scale = Vec3(sc[0], sc[1], sc[2]);
+          if (el.scale.cwiseAbs().minCoeff() == 0) fail(s->GetLineNum(), what + ": mesh scale has a zero component");
+        }
+        std::vector<std::string> tried;
+        el.path = resolveMeshUri(el.uri, dir, roots, &tried);
+        if (el.path.empty()) {
+          std::string looked;
+          for (std::size_t i = 0; i < tried.size() && i < 4; ++i) looked += (i ? ", " : "") + tried[i];
+          fail(s->GetLineNum(), "link '" + lg.link + "': collision mesh '" + el.uri + "' not found" +
+                                    (looked.empty() ? std::string(" (no package root: give --package-path)")
+                                                    : " (looked at " + looked + ")"));
+        }
+        MeshRef ref{out.links.size(), lg.elements.size(), {}};
+        try {
+          ref.vertices_M = loadMeshVertices(el.path, &el.up_axis);
+        } catch (const GeometryError& e) {
+          fail(s->GetLineNum(), "link '" + lg.link + "': " + e.what());
+        }
+        el.vertex_count = ref.vertices_M.size();
+        meshes.push_back(std::move(ref));
+      } else {
+        fail(s->GetLineNum(), what + ": unknown geometry <" + tag + ">");
+      }
+      lg.elements.push_back(el);
+    }
+    if (!lg.elements.empty()) out.links.push_back(std::move(lg));
+  }
+
+  // COLLADA up axis: candidate rules, scored by how many movable joints'
+  // origins lie within 2 cm of the bounding box of their parent's or child's meshes.
+  bool any_up = false;
+  for (const MeshRef& m : meshes) {
+    const std::string& up = out.links[m.link].elements[m.element].up_axis;
+    any_up = any_up || (!up.empty() && up != "Z_UP");
+  }
+  auto meshPoints = [&](bool convert) {
+    std::vector<std::vector<Vec3>> per_link(out.links.size());
+    for (const MeshRef& m : meshes) {
+      const CollisionElement& el = out.links[m.link].elements[m.element];
+      const Eigen::Matrix3d U = convert ? upAxisToZ(el.up_axis) : Eigen::Matrix3d::Identity();
+      for (const Vec3& p : m.vertices_M) per_link[m.link].push_back(el.X_LG * (el.scale.cwiseProduct(U * p)));
+    }
+    return per_link;
+  };
+  bool convert = options.collada_up_axis == UpAxis::Honour;
+  if (any_up && options.collada_up_axis == UpAxis::Auto) {
+    auto score = [&](const std::vector<std::vector<Vec3>>& pts) {
+      std::map<std::string, std::pair<Vec3, Vec3>> box;
+      for (std::size_t l = 0; l < pts.size(); ++l) {
+        if (pts[l].empty()) continue;
+        Vec3 lo = pts[l][0], hi = pts[l][0];
+        for (const Vec3& p : pts[l]) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+        box[out.links[l].link] = {lo - Vec3::Constant(0.02), hi + Vec3::Constant(0.02)};
+      }
+      auto inside = [&](const std::string& link, const Vec3& p) {
+        const auto b = box.find(link);
+        return b != box.end() && (p.array() >= b->second.first.array()).all() &&
+               (p.array() <= b->second.second.array()).all();
+      };
+      int n = 0;
+      for (const Joint& j : kin.joints) {
+        if (j.q_index < 0) continue;
+        const std::string& parent = kin.link_names[static_cast<std::size_t>(j.parent_link)];
+        const std::string& child = kin.link_names[static_cast<std::size_t>(j.child_link)];
+        if (inside(parent, j.X_PJ.translation()) || inside(child, Vec3::Zero())) ++n;
+      }
+      return n;
+    };
+    const int with = score(meshPoints(true)), without = score(meshPoints(false));
+    convert = with >= without;
+    std::ostringstream os;
+    os << "COLLADA meshes declare a non-Z up axis: " << (convert ? "converted to Z up" : "up axis ignored") << " ("
+       << with << " movable joint origins within 2 cm of their links' meshes with the conversion, " << without
+       << " without)";
+    out.notes.push_back(os.str());
+  }
+  out.collada_converted = convert && any_up;
+  const auto pts = meshPoints(convert);
+  for (std::size_t l = 0; l < pts.size(); ++l) {
+    auto& lg = out.links[l];
+    lg.enclose_L.points.insert(lg.enclose_L.points.end(), pts[l].begin(), pts[l].end());
+    lg.hull_points_L.insert(lg.hull_points_L.end(), pts[l].begin(), pts[l].end());
+  }
+  return out;
+}
+
+}  // namespace sca::control

@@ -1,0 +1,118 @@
+// The paper's results on the ASIMO model: Fig. 6 (a move crossing the yellow
+// zone), Figs. 5/7 (a target inside the body, walking) and the random test of
+// section V against every baseline.
+#include "controller_fixtures.hpp"
+
+#include <sca/control/kinematics.hpp>
+
+#include <algorithm>
+#include <cstdio>
+
+using namespace sca;
+using sca::test::asimo;
+
+namespace {
+// Left-hand target over the head to the back: found by the random test (seed
+// 42, episode 8): the straight task-space path from the rest posture brings
+// the forearm into the yellow zone of the torso and the head, while start and
+// target postures are outside it.
+const control::Vec3 kFig6Target(-0.1526, 0.0615, 1.3824);
+// Fig. 7: a left-hand target inside the torso.
+const control::Vec3 kFig7Target(0.0, 0.1, 1.0);
+}  // namespace
+
+TEST(Fig6, NullspaceTaskIntervalCrossesTheYellowZoneAndReachesTheTarget) {
+  const auto& robot = asimo();
+  runner::EpisodeRunner run(robot, test::config("nullspace-task-interval"));
+  test::Recorder rec;
+  const auto res = run.run(test::oneTarget("fig6", 0, kFig6Target, 6.0), &rec);
+  const double yz = control::ControllerParams{}.yellow_zone, rz = control::ControllerParams{}.red_zone;
+  EXPECT_GE(res.min_distance, rz);
+  EXPECT_FALSE(res.red_zone_entered);
+  EXPECT_EQ(res.status, "reached");
+  EXPECT_LT(res.final_error, 1e-3);
+  EXPECT_FALSE(res.walked);  // as in the paper's Fig. 6
+  // Start outside the yellow zone, crossing inside it, virtual force and
+  // interval non-zero only around the crossing.
+  ASSERT_GT(rec.d.size(), 10u);
+  EXPECT_GT(rec.d.front(), yz);
+  EXPECT_LT(*std::min_element(rec.d.begin(), rec.d.end()), yz);
+  const double fmax = *std::max_element(rec.f.begin(), rec.f.end());
+  const double hmax = *std::max_element(rec.hw.begin(), rec.hw.end());
+  EXPECT_GT(fmax, 0.0);
+  EXPECT_GT(hmax, 0.0);
+  EXPECT_EQ(rec.f.front(), 0.0);
+  EXPECT_EQ(rec.hw.front(), 0.0);
+  EXPECT_LT(rec.f.back(), 0.01 * fmax);
+  EXPECT_LT(rec.hw.back(), 1e-3);
+  std::printf("fig6 nullspace-task-interval: min distance %.4f m, final error %.2e m, peak |f| %.3f, peak interval %.3f m\n",
+              res.min_distance, res.final_error, fmax, hmax);
+}
+
+TEST(Fig6, NoneOnTheSameMoveEntersTheRedZone) {
+  runner::EpisodeRunner run(asimo(), test::config("none"));
+  const auto res = run.run(test::oneTarget("fig6", 0, kFig6Target, 6.0));
+  EXPECT_LT(res.min_distance, control::ControllerParams{}.red_zone);
+  EXPECT_TRUE(res.red_zone_entered);
+  std::printf("fig6 none: min distance %.4f m\n", res.min_distance);
+}
+
+TEST(Fig7, TargetInsideTheBodyHoldsOutsideRedAndWalks) {
+  runner::EpisodeRunner run(asimo(), test::config("nullspace-task-interval"));
+  const auto res = run.run(test::oneTarget("fig7", 0, kFig7Target, 10.0));
+  EXPECT_FALSE(res.red_zone_entered);
+  EXPECT_GE(res.min_distance, control::ControllerParams{}.red_zone);
+  EXPECT_TRUE(res.walked);
+  EXPECT_FALSE(res.emergency_stop);
+  // Outcome on this model: walking moves the body away, the error ends bounded
+  // (a few mm), below the walking threshold; the exact target is not reached.
+  EXPECT_LT(res.final_error, control::ControllerParams{}.walking_threshold);
+  std::printf("fig7: status %s, final error %.4f m, min distance %.4f m, walked %d\n", res.status.c_str(),
+              res.final_error, res.min_distance, res.walked ? 1 : 0);
+}
+
+TEST(RandomTargets, HundredBothArmsAllControllers) {
+  const auto& robot = asimo();
+  const auto episodes = runner::randomEpisodes(robot, 100, 42, control::ControllerParams{}.yellow_zone, 6.0);
+  ASSERT_EQ(episodes.size(), 100u);
+  std::printf("%-26s %11s %10s %14s %13s %12s %6s %6s\n", "controller", "red entries", "reach rate",
+              "mean t reach", "min distance", "peak jerk", "NaN", "limits");
+  for (const auto& name : control::controllerNames()) {
+    runner::EpisodeRunner run(robot, test::config(name));
+    int red = 0, reached = 0, targets = 0;
+    long nan = 0, lim = 0;
+    double ttr = 0.0, mind = 1e9, jerk = 0.0;
+    int with_reach = 0;
+    for (const auto& ep : episodes) {
+      const auto r = run.run(ep);
+      red += r.red_zone_entered ? 1 : 0;
+      reached += r.targets_reached;
+      targets += r.targets_total;
+      nan += r.nan_count;
+      lim += r.joint_limit_violations;
+      mind = std::min(mind, r.min_distance);
+      jerk = std::max(jerk, r.peak_jerk);
+      if (r.targets_reached > 0) {
+        ttr += r.mean_time_to_reach;
+        ++with_reach;
+      }
+    }
+    const double rate = static_cast<double>(reached) / targets;
+    std::printf("%-26s %11d %9.1f%% %12.3f s %11.4f m %12.0f %6ld %6ld\n", name.c_str(), red, 100.0 * rate,
+                with_reach ? ttr / with_reach : 0.0, mind, jerk, nan, lim);
+    EXPECT_EQ(nan, 0) << name;
+    EXPECT_EQ(lim, 0) << name;
+    if (name == "nullspace-task-interval") {
+      EXPECT_EQ(red, 0);
+      EXPECT_GE(mind, control::ControllerParams{}.red_zone);
+      // The paper reports every target reached. Here the random targets whose
+      // IK solution from the rest posture sits at the yellow border, or at a
+      // joint-limit local minimum, stay a few mm to cm away: the floor below is
+      // what this implementation achieves (see the report), not the paper's 100%.
+      EXPECT_GE(rate, 0.85);
+    }
+    if (name == "none") {
+      EXPECT_GT(red, 0) << "the avoidance should matter on some targets";
+    }
+  }
+}
