@@ -220,13 +220,13 @@ Capsule fitCapsule(const FitInput& in, const FitOptions& options) {
     };
     auto volume = [&](const V5& x) { return shape(x).volume(); };
     const double r0 = capsuleOnLine(pts, Line{mean, e}, 0.0).radius;
-    for (double scale : {1.0, 1.4}) {
+    for (double scale : {1.0}) {
       V5 x0;
       x0 << 0, 0, 0, 0, r0 * scale;
       V5 step;
       step << 0.25, 0.25, 0.1 * extent, 0.1 * extent, 0.2 * r0 + 1e-3 * extent;
-      V5 x = nelderMead<5>(volume, x0, step, 400);
-      x = nelderMead<5>(volume, x, 0.2 * step, 200);  // restart: Nelder-Mead stalls on kinks
+      V5 x = nelderMead<5>(volume, x0, step, 300);
+      x = nelderMead<5>(volume, x, 0.2 * step, 150);  // restart: Nelder-Mead stalls on kinks
       Capsule c = shape(x);
       encloseAll(c, in);
       const double vol = c.volume();
@@ -310,17 +310,34 @@ LayerFit fitLayers(const FitInput& in, const FitOptions& options) {
   if (in.points.empty() && static_cast<int>(in.capsules.size()) <= K) {
     out.fine = in.capsules;  // URDF primitives map exactly
   } else {
+    // Objective: fine union volume plus the coarse volume once grown to
+    // enclose the fine pieces (a fine piece bulging out of the coarse capsule
+    // costs there), so neither layer is bought at the other's expense.
+    auto cost = [&](const std::vector<Capsule>& fine) {
+      Capsule grown = out.coarse;
+      for (const Capsule& f : fine) grown.radius = radiusToEnclose(grown, f);
+      return unionVolume(fine, options.seed) + grown.volume();
+    };
     std::vector<Capsule> best{out.coarse};
-    double best_volume = unionVolume(best, options.seed);
+    double best_cost = cost(best);
     for (int k = 2; k <= K; ++k) {
       std::vector<Capsule> fine;
       for (const FitInput& part : cluster(in, out.coarse, k, options)) fine.push_back(fitCapsule(part, options));
-      const double v = unionVolume(fine, options.seed);
-      if (v < 0.95 * best_volume) best_volume = v, best = fine;  // more pieces only when clearly tighter
+      const double c = cost(fine);
+      if (c < 0.95 * best_cost) best_cost = c, best = fine;  // more pieces only when clearly tighter
     }
     out.fine = best;
   }
-  for (const Capsule& f : out.fine) out.coarse.radius = radiusToEnclose(out.coarse, f);
+  // The coarse capsule must enclose the fine ones: refit it to the points
+  // plus the fine capsules (exact enclosure of each) and keep the smaller of
+  // that and the first coarse capsule grown to enclose them.
+  Capsule grown = out.coarse;
+  for (const Capsule& f : out.fine) grown.radius = radiusToEnclose(grown, f);
+  FitInput with_fine = in;
+  with_fine.capsules.insert(with_fine.capsules.end(), out.fine.begin(), out.fine.end());
+  Capsule refit = fitCapsule(with_fine, options);
+  for (const Capsule& f : out.fine) refit.radius = radiusToEnclose(refit, f);  // no-op unless rounding
+  out.coarse = refit.volume() < grown.volume() ? refit : grown;
   return out;
 }
 

@@ -55,7 +55,7 @@ ModelFit fitGeometry(const UrdfGeometry& geometry, const FitUrdfOptions& options
   for (const LinkGeometry& lg : geometry.links) {
     LinkFit lf;
     lf.link = lg.link;
-    lf.vertices = lg.enclose_L.points.size();
+    lf.vertices = lg.enclose_L.points.size();  // vertices + surface samples
     lf.primitives = lg.enclose_L.capsules.size();
     lf.layers = collision::fitLayers(lg.enclose_L, options.fit);
     // A lone sphere or capsule-annotated cylinder is its own hull; a lone
@@ -70,7 +70,8 @@ ModelFit fitGeometry(const UrdfGeometry& geometry, const FitUrdfOptions& options
       lf.hull_volume = collision::convexHullVolume(hullSample(lg.hull_points_L, options.max_hull_points));
     }
     lf.coarse_volume = lf.layers.coarse.volume();
-    lf.fine_volume = collision::unionVolume(lf.layers.fine, options.fit.seed);
+    lf.fine_volume = lf.layers.fine.size() == 1 ? lf.layers.fine[0].volume()
+                                                 : collision::unionVolume(lf.layers.fine, options.fit.seed);
     out.links.push_back(std::move(lf));
   }
   return out;

@@ -135,16 +135,34 @@ std::string colladaUpAxis(const std::string& path) {
   return v;
 }
 
-void collectNode(const aiScene* scene, const aiNode* node, const aiMatrix4x4& parent, std::vector<Vec3>& out) {
+void collectNode(const aiScene* scene, const aiNode* node, const aiMatrix4x4& parent, std::vector<Vec3>& out,
+                 std::vector<Vec3>* surface, double spacing) {
   const aiMatrix4x4 X = parent * node->mTransformation;
   for (unsigned m = 0; m < node->mNumMeshes; ++m) {
     const aiMesh* mesh = scene->mMeshes[node->mMeshes[m]];
+    const std::size_t first = out.size();
     for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
       const aiVector3D p = X * mesh->mVertices[v];
       out.emplace_back(p.x, p.y, p.z);
     }
+    if (!surface) continue;
+    // Large triangles get points on a barycentric grid: the fine layer splits
+    // a link, and a triangle spanning two pieces must be covered in between.
+    for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
+      const aiFace& face = mesh->mFaces[f];
+      if (face.mNumIndices != 3) continue;
+      const Vec3 &a = out[first + face.mIndices[0]], &b = out[first + face.mIndices[1]], &c = out[first + face.mIndices[2]];
+      const double longest = std::max({(a - b).norm(), (b - c).norm(), (c - a).norm()});
+      const int n = static_cast<int>(std::ceil(longest / spacing));
+      if (n < 2) continue;
+      for (int i = 0; i <= n; ++i)
+        for (int j = 0; i + j <= n; ++j) {
+          if ((i == 0 && j == 0) || (i == n) || (j == n)) continue;  // the corners are vertices
+          surface->push_back(a + (b - a) * (double(i) / n) + (c - a) * (double(j) / n));
+        }
+    }
   }
-  for (unsigned c = 0; c < node->mNumChildren; ++c) collectNode(scene, node->mChildren[c], X, out);
+  for (unsigned c = 0; c < node->mNumChildren; ++c) collectNode(scene, node->mChildren[c], X, out, surface, spacing);
 }
 
 /// Sampled surface of a capsule (hemispheres and side) or cylinder for the hull.
@@ -178,6 +196,7 @@ std::string oneLineOf(std::string s) {
 struct MeshRef {
   std::size_t link, element;
   std::vector<Vec3> vertices_M;  // mesh frame, assimp node transforms applied
+  std::vector<Vec3> surface_M;   // extra points inside large triangles
 };
 
 }  // namespace
@@ -218,14 +237,15 @@ std::string resolveMeshUri(const std::string& uri, const std::string& urdf_dir,
   return check(p) ? p : "";
 }
 
-std::vector<Vec3> loadMeshVertices(const std::string& path, std::string* up_axis) {
+std::vector<Vec3> loadMeshVertices(const std::string& path, std::string* up_axis, std::vector<Vec3>* surface,
+                                   double spacing) {
   Assimp::Importer importer;
   importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
-  const aiScene* scene = importer.ReadFile(path, aiProcess_JoinIdenticalVertices);
+  const aiScene* scene = importer.ReadFile(path, aiProcess_JoinIdenticalVertices | aiProcess_Triangulate);
   if (!scene || !scene->mRootNode)
     throw GeometryError(path + ": cannot read mesh: " + oneLineOf(importer.GetErrorString()));
   std::vector<Vec3> out;
-  collectNode(scene, scene->mRootNode, aiMatrix4x4(), out);
+  collectNode(scene, scene->mRootNode, aiMatrix4x4(), out, surface, spacing);
   if (out.empty()) throw GeometryError(path + ": mesh has no vertices");
   for (const Vec3& p : out)
     if (!p.allFinite()) throw GeometryError(path + ": mesh has a vertex that is not finite");
@@ -322,8 +342,9 @@ UrdfGeometry readUrdfGeometry(const std::string& urdf_path, const KinematicModel
         el.radius = positive(s, "radius", fail, what + " cylinder");
         el.length = positive(s, "length", fail, what + " cylinder");
         el.capsule = !el.name.empty() && capsule_names.count(el.name) > 0;
-        // A cylinder lies inside the capsule on its axis with its radius; the
-        // annotated cylinder IS that capsule (Pinocchio reads it so).
+        // A cylinder lies inside the capsule on its axis with its radius (the
+        // exact map the issue asks for); the annotated cylinder IS that capsule
+        // (Pinocchio reads it so).
         const Vec3 p0 = X * Vec3(0, 0, -0.5 * el.length), p1 = X * Vec3(0, 0, 0.5 * el.length);
         lg.enclose_L.capsules.push_back({p0, p1, el.radius});
         sampleSurface(p0, p1, el.radius, el.capsule, lg.hull_points_L);
@@ -331,12 +352,18 @@ UrdfGeometry readUrdfGeometry(const std::string& urdf_path, const KinematicModel
         el.type = GeometryType::Box;
         const auto sz = numbers(s, "size", 3, fail, what + " box");
         el.size = Vec3(sz[0], sz[1], sz[2]);
-        for (int i = 0; i < 8; ++i) {
-          const Vec3 c(((i & 1) ? 0.5 : -0.5) * el.size.x(), ((i & 2) ? 0.5 : -0.5) * el.size.y(),
-                       ((i & 4) ? 0.5 : -0.5) * el.size.z());
-          lg.enclose_L.points.push_back(X * c);
-          lg.hull_points_L.push_back(X * c);
-        }
+        // Corners (the coarse capsule encloses the box through them) and a
+        // grid on the faces (the fine capsules, which split the box, need it).
+        const int n = 6;
+        for (int i = 0; i <= n; ++i)
+          for (int j = 0; j <= n; ++j)
+            for (int k = 0; k <= n; ++k) {
+              if (i % n && j % n && k % n) continue;  // interior
+              const Vec3 c((i / double(n) - 0.5) * el.size.x(), (j / double(n) - 0.5) * el.size.y(),
+                           (k / double(n) - 0.5) * el.size.z());
+              lg.enclose_L.points.push_back(X * c);
+              lg.hull_points_L.push_back(X * c);
+            }
       } else if (tag == "mesh") {
         el.type = GeometryType::Mesh;
         const char* fn = s->Attribute("filename");
@@ -356,9 +383,9 @@ UrdfGeometry readUrdfGeometry(const std::string& urdf_path, const KinematicModel
                                     (looked.empty() ? std::string(" (no package root: give --package-path)")
                                                     : " (looked at " + looked + ")"));
         }
-        MeshRef ref{out.links.size(), lg.elements.size(), {}};
+        MeshRef ref{out.links.size(), lg.elements.size(), {}, {}};
         try {
-          ref.vertices_M = loadMeshVertices(el.path, &el.up_axis);
+          ref.vertices_M = loadMeshVertices(el.path, &el.up_axis, &ref.surface_M, 0.01);
         } catch (const GeometryError& e) {
           fail(s->GetLineNum(), "link '" + lg.link + "': " + e.what());
         }
@@ -379,12 +406,13 @@ UrdfGeometry readUrdfGeometry(const std::string& urdf_path, const KinematicModel
     const std::string& up = out.links[m.link].elements[m.element].up_axis;
     any_up = any_up || (!up.empty() && up != "Z_UP");
   }
-  auto meshPoints = [&](bool convert) {
+  auto meshPoints = [&](bool convert, bool surface) {
     std::vector<std::vector<Vec3>> per_link(out.links.size());
     for (const MeshRef& m : meshes) {
       const CollisionElement& el = out.links[m.link].elements[m.element];
       const Eigen::Matrix3d U = convert ? upAxisToZ(el.up_axis) : Eigen::Matrix3d::Identity();
-      for (const Vec3& p : m.vertices_M) per_link[m.link].push_back(el.X_LG * (el.scale.cwiseProduct(U * p)));
+      for (const Vec3& p : surface ? m.surface_M : m.vertices_M)
+        per_link[m.link].push_back(el.X_LG * (el.scale.cwiseProduct(U * p)));
     }
     return per_link;
   };
@@ -412,7 +440,7 @@ UrdfGeometry readUrdfGeometry(const std::string& urdf_path, const KinematicModel
       }
       return n;
     };
-    const int with = score(meshPoints(true)), without = score(meshPoints(false));
+    const int with = score(meshPoints(true, false)), without = score(meshPoints(false, false));
     convert = with >= without;
     std::ostringstream os;
     os << "COLLADA meshes declare a non-Z up axis: " << (convert ? "converted to Z up" : "up axis ignored") << " ("
@@ -421,10 +449,12 @@ UrdfGeometry readUrdfGeometry(const std::string& urdf_path, const KinematicModel
     out.notes.push_back(os.str());
   }
   out.collada_converted = convert && any_up;
-  const auto pts = meshPoints(convert);
+  const auto pts = meshPoints(convert, false), extra = meshPoints(convert, true);
   for (std::size_t l = 0; l < pts.size(); ++l) {
     auto& lg = out.links[l];
+    lg.vertex_count = pts[l].size();
     lg.enclose_L.points.insert(lg.enclose_L.points.end(), pts[l].begin(), pts[l].end());
+    lg.enclose_L.points.insert(lg.enclose_L.points.end(), extra[l].begin(), extra[l].end());
     lg.hull_points_L.insert(lg.hull_points_L.end(), pts[l].begin(), pts[l].end());
   }
   return out;

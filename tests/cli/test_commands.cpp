@@ -338,7 +338,7 @@ TEST(BundledFiles, PaperScenariosAreValidAndRun) {
   Scratch s;
   for (const char* name : {"fig6", "fig7"}) {
     const std::string file = std::string(SCA_SOURCE_DIR) + "/models/asimo/" + name + ".yaml";
-    if (!fs::exists(file)) GTEST_SKIP() << file << " not written yet";
+    ASSERT_TRUE(fs::exists(file)) << file;
     const Result r = s.sca({"run", file, "--out", (s / name).string()});
     ASSERT_TRUE(r.code == 0 || r.code == 1) << name << ": " << r.err;
     const YAML::Node sum = YAML::LoadFile((s / name / "summary.json").string());

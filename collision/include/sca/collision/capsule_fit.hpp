@@ -41,7 +41,7 @@ struct FitInput {
 
 struct FitOptions {
   int max_fine = 4;              ///< K: at most this many fine primitives
-  int max_fit_points = 1500;     ///< the optimiser sees a subsample of this size
+  int max_fit_points = 500;      ///< the optimiser sees a subsample of this size
   std::uint64_t seed = 1;        ///< subsample / k-means seeding (deterministic)
 };
 

@@ -54,12 +54,14 @@ struct LinkGeometry {
   std::string link;
   int line = 0;                                ///< line of <link>
   std::vector<CollisionElement> elements;
-  /// What the capsules must enclose, link frame: every mesh vertex and box
-  /// corner; spheres and cylinders (as their enclosing capsule) exactly.
+  /// What the capsules must enclose, link frame: every mesh vertex, points on
+  /// large mesh triangles (1 cm grid) and on box faces; spheres and cylinders
+  /// (as their enclosing capsule) exactly.
   collision::FitInput enclose_L;
   /// Points on the true surface (meshes, box corners, sampled primitive
   /// surfaces) for the convex-hull volume of the report.
   std::vector<Vec3> hull_points_L;
+  std::size_t vertex_count = 0;   ///< mesh vertices (in enclose_L.points, after box points)
 };
 
 struct GeometryOptions {
@@ -86,9 +88,11 @@ std::string resolveMeshUri(const std::string& uri, const std::string& urdf_dir,
                            const std::vector<std::string>& roots, std::vector<std::string>* tried = nullptr);
 
 /// Vertices of a mesh file in its own frame (assimp node transforms applied,
-/// COLLADA up axis NOT applied). `up_axis` receives the COLLADA <up_axis>.
-/// Throws GeometryError naming the file.
-std::vector<Vec3> loadMeshVertices(const std::string& path, std::string* up_axis = nullptr);
+/// COLLADA up axis NOT applied). `up_axis` receives the COLLADA <up_axis>;
+/// `surface` (optional) points on a grid of `spacing` inside triangles longer
+/// than that. Throws GeometryError naming the file.
+std::vector<Vec3> loadMeshVertices(const std::string& path, std::string* up_axis = nullptr,
+                                   std::vector<Vec3>* surface = nullptr, double spacing = 0.01);
 
 /// Rotation taking a COLLADA up axis ("X_UP", "Y_UP", "Z_UP") to Z up.
 Eigen::Matrix3d upAxisToZ(const std::string& up_axis);
