@@ -14,6 +14,25 @@ option(SCA_WERROR "Treat warnings of our own code as errors" OFF)
 option(SCA_BUILD_TESTS "Build the tests" ON)
 option(SCA_BUILD_BENCH "Build the benchmarks" ON)
 
+option(SCA_FUZZ "Build the libFuzzer harnesses in tests/fuzz (needs clang)" OFF)
+set(SCA_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,undefined (empty: none)")
+if(SCA_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "sca: SCA_FUZZ=ON needs clang (CXX=clang++; scripts/fuzz.sh sets it up)")
+  endif()
+  if(NOT SCA_SANITIZE)
+    set(SCA_SANITIZE address,undefined)
+  endif()
+  # Coverage instrumentation everywhere; the fuzz_* executables add the libFuzzer main.
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+if(SCA_SANITIZE)
+  # Whole build (our code, tests, sca) instrumented; third-party libraries are not.
+  # UBSan findings abort (no recovery) so ctest sees them as failures.
+  add_compile_options(-fsanitize=${SCA_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all -g1)
+  add_link_options(-fsanitize=${SCA_SANITIZE})
+endif()
+
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(ScaDependencies)
 include(GNUInstallDirs)

@@ -4,21 +4,22 @@
 #include <benchmark/benchmark.h>
 #include <sca/collision/backend.hpp>
 #include <sca/collision/segment_distance.hpp>
-#include <sca/collision/sidecar.hpp>
 
 #include <fcl/geometry/shape/capsule.h>
 #include <fcl/narrowphase/collision_object.h>
 #include <fcl/narrowphase/distance.h>
 
 #include <filesystem>
-#include <fstream>
+#include <cstdio>
 #include <memory>
 #include <random>
 
+#include "bench_common.hpp"
 #include "synthetic_humanoid.hpp"
 
 namespace sca::collision {
 namespace {
+
 
 constexpr int kPairs = 1024;
 
@@ -27,9 +28,11 @@ struct Cap {
   double r;
 };
 
+enum class Kind { CapsuleCapsule, SphereCapsule, SphereSphere };
+
 /// Random humanoid-scale capsule pairs (segments 5-30 cm, radius 3-10 cm,
-/// centres within 40 cm); `sphere_a` makes the first one a sphere.
-std::vector<std::pair<Cap, Cap>> randomPairs(bool sphere_a, unsigned seed) {
+/// centres within 40 cm); `kind` makes the first one / both spheres.
+std::vector<std::pair<Cap, Cap>> randomPairs(Kind kind, unsigned seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-1, 1), len(0.05, 0.3), rad(0.03, 0.1);
   auto cap = [&](bool sphere) {
@@ -38,11 +41,14 @@ std::vector<std::pair<Cap, Cap>> randomPairs(bool sphere_a, unsigned seed) {
     return Cap{c - 0.5 * d, c + 0.5 * d, rad(rng)};
   };
   std::vector<std::pair<Cap, Cap>> v;
-  for (int i = 0; i < kPairs; ++i) v.emplace_back(cap(sphere_a), cap(false));
+  for (int i = 0; i < kPairs; ++i) {
+    const Cap a = cap(kind != Kind::CapsuleCapsule);
+    v.emplace_back(a, cap(kind == Kind::SphereSphere));
+  }
   return v;
 }
 
-void sslPair(benchmark::State& state, bool sphere) {
+void sslPair(benchmark::State& state, Kind sphere) {
   const auto pairs = randomPairs(sphere, 1);
   std::size_t i = 0;
   Vec3 pa, pb, n;
@@ -63,7 +69,7 @@ std::unique_ptr<fcl::CollisionObjectd> fclCapsule(const Cap& c) {
   return std::make_unique<fcl::CollisionObjectd>(std::make_shared<fcl::Capsuled>(c.r, len), X);
 }
 
-void fclPair(benchmark::State& state, bool sphere) {
+void fclPair(benchmark::State& state, Kind sphere) {
   const auto pairs = randomPairs(sphere, 1);
   std::vector<std::pair<std::unique_ptr<fcl::CollisionObjectd>, std::unique_ptr<fcl::CollisionObjectd>>> objs;
   for (const auto& [a, b] : pairs) objs.emplace_back(fclCapsule(a), fclCapsule(b));
@@ -79,14 +85,18 @@ void fclPair(benchmark::State& state, bool sphere) {
   }
 }
 
-void BM_CapsuleCapsule_ssl(benchmark::State& s) { sslPair(s, false); }
-void BM_CapsuleCapsule_fcl(benchmark::State& s) { fclPair(s, false); }
-void BM_SphereCapsule_ssl(benchmark::State& s) { sslPair(s, true); }
-void BM_SphereCapsule_fcl(benchmark::State& s) { fclPair(s, true); }
+void BM_CapsuleCapsule_ssl(benchmark::State& s) { sslPair(s, Kind::CapsuleCapsule); }
+void BM_CapsuleCapsule_fcl(benchmark::State& s) { fclPair(s, Kind::CapsuleCapsule); }
+void BM_SphereCapsule_ssl(benchmark::State& s) { sslPair(s, Kind::SphereCapsule); }
+void BM_SphereCapsule_fcl(benchmark::State& s) { fclPair(s, Kind::SphereCapsule); }
+void BM_SphereSphere_ssl(benchmark::State& s) { sslPair(s, Kind::SphereSphere); }
+void BM_SphereSphere_fcl(benchmark::State& s) { fclPair(s, Kind::SphereSphere); }
 BENCHMARK(BM_CapsuleCapsule_ssl);
 BENCHMARK(BM_CapsuleCapsule_fcl);
 BENCHMARK(BM_SphereCapsule_ssl);
 BENCHMARK(BM_SphereCapsule_fcl);
+BENCHMARK(BM_SphereSphere_ssl);
+BENCHMARK(BM_SphereSphere_fcl);
 
 const char* const kBackends[] = {"ssl", "fcl-broadphase", "fcl-allpairs"};
 
@@ -135,33 +145,32 @@ void BM_WholeQuery_SyntheticPosture(benchmark::State& state) {
 }
 BENCHMARK(BM_WholeQuery_SyntheticPosture)->DenseRange(0, 2)->Unit(benchmark::kMicrosecond);
 
-void BM_WholeQuery_AsimoSidecar(benchmark::State& state) {
-  const std::string path = std::string(SCA_SOURCE_DIR) + "/models/asimo/asimo.collision.yaml";
-  if (!std::filesystem::exists(path)) {
-    state.SkipWithError("models/asimo/asimo.collision.yaml not present");
-    return;
+/// update() + query() on a robot model over 256 random in-limit postures
+/// (forward kinematics done up front), as a control loop sees them.
+void robotQuery(benchmark::State& state, const control::RobotDescription& robot) {
+  auto backend = makeBackend(kBackends[state.range(0)], robot.collision);
+  const auto configs = bench::randomLinkPoses(robot, 256, 7);
+  ProximityReport report;
+  const QueryOptions opt;
+  std::size_t i = 0;
+  double entries = 0, coarse = 0, fine = 0;
+  for (auto _ : state) {
+    backend->update(configs[i++ & 255]);
+    backend->query(opt, report);
+    entries += static_cast<double>(report.entries.size());
+    coarse += report.coarse_pairs_checked;
+    fine += report.fine_pairs_checked;
+    benchmark::DoNotOptimize(report.min.distance);
   }
-  static const CollisionModel model = [&] {
-    // link names in the sidecar's order; flat tree, so only the listed exclusions apply
-    // the link names: the keys two spaces deep under `links:`
-    std::vector<std::string> names;
-    std::ifstream in(path);
-    std::string line;
-    bool in_links = false;
-    while (std::getline(in, line)) {
-      if (line.rfind("links:", 0) == 0) in_links = true;
-      else if (!line.empty() && line[0] != ' ' && line[0] != '#') in_links = false;
-      else if (in_links && line.size() > 3 && line[0] == ' ' && line[1] == ' ' && line[2] != ' ' && line.back() == ':')
-        names.push_back(line.substr(2, line.size() - 3));
-    }
-    PairExclusions ex;
-    CollisionModel m = readSidecar(path, names, ex);
-    finalizeModel(m, std::vector<int>(names.size(), -1), ex);
-    return m;
-  }();
-  wholeQuery(state, model);
+  state.SetLabel(backend->name());
+  state.counters["pairs"] = static_cast<double>(robot.collision.allowed_pairs.size());
+  state.counters["entries"] = benchmark::Counter(entries, benchmark::Counter::kAvgIterations);
+  state.counters["coarse_checked"] = benchmark::Counter(coarse, benchmark::Counter::kAvgIterations);
+  state.counters["fine_checked"] = benchmark::Counter(fine, benchmark::Counter::kAvgIterations);
 }
-BENCHMARK(BM_WholeQuery_AsimoSidecar)->DenseRange(0, 2)->Unit(benchmark::kMicrosecond);
+
+void BM_WholeQuery_Asimo(benchmark::State& state) { robotQuery(state, bench::asimo()); }
+BENCHMARK(BM_WholeQuery_Asimo)->DenseRange(0, 2)->Unit(benchmark::kMicrosecond);
 
 void BM_Scaling(benchmark::State& state) {
   const int n = static_cast<int>(state.range(1));
@@ -176,4 +185,20 @@ BENCHMARK(BM_Scaling)
 }  // namespace
 }  // namespace sca::collision
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  // Whole-robot queries on the public robots whose collision model exists.
+  std::vector<std::string> skipped;
+  for (const auto& m : sca::bench::fittedPublicRobots(&skipped)) {
+    auto* robot = new sca::control::RobotDescription(sca::control::loadRobot(m.path));  // lives until exit
+    benchmark::RegisterBenchmark(("BM_WholeQuery_" + m.name).c_str(),
+                                 [robot](benchmark::State& s) { sca::collision::robotQuery(s, *robot); })
+        ->DenseRange(0, 2)
+        ->Unit(benchmark::kMicrosecond);
+  }
+  for (const auto& s : skipped) std::fprintf(stderr, "bench_collision: skipping %s\n", s.c_str());
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

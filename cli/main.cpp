@@ -1,8 +1,10 @@
 // sca: the command-line driver. Only flag parsing lives here; the commands are
 // in sca_runner (cli/src/cmd_*.cpp). Exit codes: 0 success, 1 the run finished
 // with safety failures, 2 bad input (one line on stderr, nothing written).
+#include <sca/runner/cmd_realrobot.hpp>
 #include <sca/runner/commands.hpp>
 #include <sca/runner/input_error.hpp>
+#include <sca/runner/view.hpp>
 
 #include <CLI/CLI.hpp>
 
@@ -23,7 +25,31 @@ int main(int argc, char** argv) {
   c_run->add_option("--controller", run.controller, "Override the file's controller");
   c_run->add_option("--backend", run.backend, "Override the file's distance backend (ssl|fcl)");
   c_run->add_option("--out", run.out, "Output folder")->required();
-  c_run->callback([&] { action = [&] { return runCommand(run, std::cout); }; });
+  bool run_html = false;
+  c_run->add_flag("--html", run_html, "Also write DIR/run.html (the `sca view` replay)");
+  c_run->callback([&] {
+    action = [&] {
+      if (run_html) readThreeJs("");  // a missing three.js fails before the run
+      const int code = runCommand(run, std::cout);
+      if (run_html) {
+        ViewOptions v;
+        v.dirs = {run.out};
+        v.out = run.out + "/run.html";
+        viewCommand(v, std::cout);
+      }
+      return code;
+    };
+  });
+
+  ViewOptions view;
+  auto* c_view = app.add_subcommand("view", "A self-contained HTML page replaying one or two `sca run` folders in 3-D");
+  c_view->add_option("DIR", view.dirs, "Output folder(s) of `sca run` (two: side by side)")->required()->expected(1, 2);
+  c_view->add_option("-o,--out", view.out, "HTML file to write")->required();
+  c_view->add_option("--compare", view.compare, "Also rerun the episode with this controller (e.g. none)");
+  c_view->add_option("--three", view.three_js, std::string("three.js to inline (default: $SCA_THREE_JS, else ") +
+                                                   kDefaultThreeJs + ")");
+  c_view->add_option("--max-frames", view.max_frames, "Playback frames per run (the trace is strided to fit)");
+  c_view->callback([&] { action = [&] { return viewCommand(view, std::cout); }; });
 
   BatchOptions batch;
   auto* c_batch = app.add_subcommand(
@@ -31,7 +57,8 @@ int main(int argc, char** argv) {
   c_batch->add_option("FILE", batch.file, "Target file (YAML); or use --robot with --random");
   c_batch->add_option("--robot", batch.robot, "Robot model (folder or robot.yaml) for a random set");
   c_batch->add_option("--random", batch.random, "Number of random episodes (with --robot)");
-  c_batch->add_option("--seed", batch.seed, "Seed of the random set (with --robot)");
+  c_batch->add_option("--seed", batch.seed, "Seed of the random set (with --robot)")
+      ->check(CLI::NonNegativeNumber);  // CLI11 would wrap -1 to 2^64-1
   c_batch->add_option("--clearance", batch.clearance, "Minimum distance of random target postures [m] (default: yellow zone)");
   c_batch->add_option("--duration", batch.duration, "Episode duration [s] (with --robot)");
   c_batch->add_option("--controller", batch.controller, "Override the controller");
@@ -74,6 +101,9 @@ int main(int argc, char** argv) {
   c_model->add_option("MODEL", model.model, "Model folder or robot.yaml")->required();
   c_model->add_option("--svg", model.svg, "Draw the rest posture (front and side views)");
   c_model->callback([&] { action = [&] { return modelCommand(model, std::cout); }; });
+
+  addFitCommand(app, action);
+  addPairsCommand(app, action);
 
   try {
     app.parse(argc, argv);

@@ -96,20 +96,29 @@ int batchCommand(const BatchOptions& o, std::ostream& out) {
   csv.stream() << episodesCsvHeader() << '\n';
   SummaryTotals totals;
   ProgressBar bar(static_cast<long>(indices.size()), !o.quiet);
-  runEpisodesOrdered(robot, config, episodes, indices, threads, [&](long k, const EpisodeResult& r) {
-    csv.stream() << episodeCsvRow(indices[static_cast<std::size_t>(k)], r);
-    totals.add(r);
-    bar.update(k + 1);
-  });
+  {
+    // SIGINT: finish the episodes under way, keep their rows, say so in the summary.
+    clearStopRequest();
+    StopOnSigint on_sigint;
+    info.interrupted = runEpisodesOrdered(robot, config, episodes, indices, threads, [&](long k, const EpisodeResult& r) {
+      csv.stream() << episodeCsvRow(indices[static_cast<std::size_t>(k)], r);
+      totals.add(r);
+      bar.update(k + 1);
+    });
+  }
   bar.finish();
   csv.commit();
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   writeFileAtomic((fs::path(o.out) / "summary.json").string(), summaryJson(totals, config, info, wall_s));
+  if (info.interrupted)
+    std::fprintf(stderr, "sca batch: interrupted after %ld of %zu episodes; %s holds their rows\n", totals.episodes,
+                 indices.size(), (fs::path(o.out) / "episodes.csv").string().c_str());
   if (!o.quiet) {
     out << summaryTable(totals, config, wall_s);
     out << "wrote " << (fs::path(o.out) / "episodes.csv").string() << ", "
         << (fs::path(o.out) / "summary.json").string() << " (" << threads << " threads)\n";
   }
+  if (info.interrupted) return 130;  // 128 + SIGINT, the shell's convention
   return totals.safetyFailure() ? 1 : 0;
 }
 

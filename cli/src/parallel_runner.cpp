@@ -1,8 +1,10 @@
 #include <sca/runner/parallel_runner.hpp>
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
@@ -13,7 +15,35 @@
 
 namespace sca::runner {
 
-void runEpisodesOrdered(const control::RobotDescription& robot, const RunConfig& config,
+namespace {
+// The stop flag of an interrupted batch. std::atomic rather than a bare
+// volatile sig_atomic_t because worker threads read it; being lock-free makes
+// the store in the signal handler async-signal-safe.
+std::atomic<int> g_stop{0};
+static_assert(std::atomic<int>::is_always_lock_free, "the SIGINT flag must be lock-free");
+
+struct sigaction g_previous_sigint;
+
+extern "C" void onSigint(int) {
+  g_stop.store(1, std::memory_order_relaxed);
+  signal(SIGINT, SIG_DFL);  // a second Ctrl-C ends the process
+}
+}  // namespace
+
+void requestStop() noexcept { g_stop.store(1, std::memory_order_relaxed); }
+bool stopRequested() noexcept { return g_stop.load(std::memory_order_relaxed) != 0; }
+void clearStopRequest() noexcept { g_stop.store(0, std::memory_order_relaxed); }
+
+StopOnSigint::StopOnSigint() {
+  struct sigaction sa {};
+  sa.sa_handler = onSigint;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = 0;
+  sigaction(SIGINT, &sa, &g_previous_sigint);
+}
+StopOnSigint::~StopOnSigint() { sigaction(SIGINT, &g_previous_sigint, nullptr); }
+
+bool runEpisodesOrdered(const control::RobotDescription& robot, const RunConfig& config,
                         const std::vector<Episode>& episodes, const std::vector<long>& indices, int threads,
                         const std::function<void(long, const EpisodeResult&)>& emit) {
   const long total = static_cast<long>(indices.size());
@@ -33,8 +63,11 @@ void runEpisodesOrdered(const control::RobotDescription& robot, const RunConfig&
         long k;
         {
           std::unique_lock<std::mutex> lock(m);
-          cv.wait(lock, [&] { return error || next >= total || next < written + window; });
-          if (error || next >= total) return;
+          // Timed wait: a signal handler cannot notify the condition variable.
+          while (!cv.wait_for(lock, std::chrono::milliseconds(50),
+                              [&] { return error || next >= total || next < written + window || stopRequested(); })) {
+          }
+          if (error || next >= total || stopRequested()) return;
           k = next++;
         }
         EpisodeResult r = runner.run(episodes[static_cast<std::size_t>(indices[static_cast<std::size_t>(k)])]);
@@ -54,14 +87,23 @@ void runEpisodesOrdered(const control::RobotDescription& robot, const RunConfig&
   std::vector<std::thread> pool;
   pool.reserve(static_cast<std::size_t>(threads));
   for (int i = 0; i < threads; ++i) pool.emplace_back(worker);
+  bool stopped = false;
   try {
     while (written < total) {
       EpisodeResult r;
       {
         std::unique_lock<std::mutex> lock(m);
         auto& slot = slots[static_cast<std::size_t>(written % window)];
-        cv.wait(lock, [&] { return error || slot.has_value(); });
+        // After a stop request only the episodes already started (k < next) are awaited.
+        while (!cv.wait_for(lock, std::chrono::milliseconds(50), [&] {
+          return error || slot.has_value() || (stopRequested() && written >= next);
+        })) {
+        }
         if (error) break;
+        if (!slot.has_value()) {
+          stopped = true;
+          break;
+        }
         r = std::move(*slot);
         slot.reset();
       }
@@ -79,6 +121,7 @@ void runEpisodesOrdered(const control::RobotDescription& robot, const RunConfig&
   }
   for (auto& t : pool) t.join();
   if (error) std::rethrow_exception(error);
+  return stopped;
 }
 
 namespace {

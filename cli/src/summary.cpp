@@ -33,6 +33,7 @@ const ParamName kParams[] = {
     {"k", &control::ControllerParams::k},
     {"compliance", &control::ControllerParams::compliance},
     {"alpha", &control::ControllerParams::alpha},
+    {"interval_rate", &control::ControllerParams::interval_rate},
     {"nullspace_gain", &control::ControllerParams::nullspace_gain},
     {"tau_task", &control::ControllerParams::tau_task},
     {"tau_interval", &control::ControllerParams::tau_interval},
@@ -189,6 +190,7 @@ std::string summaryJson(const SummaryTotals& t, const RunConfig& config, const R
   j.endObject();
   j.value("shard", std::to_string(info.shard_k) + "/" + std::to_string(info.shard_n));
   j.value("sweep_episodes", info.sweep_episodes);
+  j.value("interrupted", info.interrupted);
   j.endObject();
   return j.str();
 }

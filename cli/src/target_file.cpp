@@ -1,5 +1,6 @@
 // Target file reader. Every check names the node's position: yaml-cpp marks
 // are 0-based, messages are 1-based ("file:line:col: problem").
+#include <sca/collision/utf8.hpp>
 #include <sca/runner/input_error.hpp>
 #include <sca/runner/target_file.hpp>
 #include <sca/runner/text_io.hpp>
@@ -12,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -150,6 +152,7 @@ const std::vector<ParamField>& paramFields() {
       {"warning_zone", &P::warning_zone, true},     {"yellow_zone", &P::yellow_zone, true},
       {"red_zone", &P::red_zone, true},             {"k", &P::k, false},
       {"compliance", &P::compliance, true},         {"alpha", &P::alpha, false},
+      {"interval_rate", &P::interval_rate, false},
       {"nullspace_gain", &P::nullspace_gain, false}, {"tau_task", &P::tau_task, false},
       {"tau_interval", &P::tau_interval, false},    {"tau_centre", &P::tau_centre, false},
       {"max_task_speed", &P::max_task_speed, true}, {"walking_threshold", &P::walking_threshold, true},
@@ -201,7 +204,6 @@ Episode readEpisode(const Ctx& c, const YAML::Node& node, int index, const contr
   const control::KinematicModel& kin = robot.kin;
   if (const Field* f = map.get("start")) {
     if (!f->value.IsMap()) fail(c, f->value.Mark(), what + ".start: expected a map joint -> value, got a " + kind(f->value));
-    std::vector<std::string> joints(kin.q_names.begin(), kin.q_names.end());
     ep.q_start = robot.q_rest;
     std::set<std::string> seen;
     for (auto it = f->value.begin(); it != f->value.end(); ++it) {
@@ -307,6 +309,8 @@ control::RobotDescription loadRobotOrThrow(const std::string& path, const std::s
 
 TargetFile parseTargetFile(const std::string& yaml, const std::string& source, const std::string& base_dir) {
   const Ctx c{source, base_dir};
+  if (const std::size_t bad = collision::invalidUtf8Offset(yaml); bad != std::string::npos)
+    throw InputError(source + ":" + collision::lineColumnOf(yaml, bad) + ": " + collision::invalidUtf8Problem(yaml, bad));
   YAML::Node root;
   try {
     root = YAML::Load(yaml);
@@ -376,9 +380,18 @@ TargetFile parseTargetFile(const std::string& yaml, const std::string& source, c
   }
 
   if (episodes) {
-    for (std::size_t i = 0; i < episodes->value.size(); ++i)
+    std::map<std::string, std::size_t> names;  // name -> first episode index
+    for (std::size_t i = 0; i < episodes->value.size(); ++i) {
       tf.episodes.push_back(
           readEpisode(c, episodes->value[i], static_cast<int>(i), tf.robot, cfg.duration, cfg.dt));
+      const auto [it, fresh] = names.emplace(tf.episodes.back().name, i);
+      if (!fresh) {
+        const YAML::Node& ep = episodes->value[i];
+        fail(c, ep.IsMap() && ep["name"] ? ep["name"].Mark() : ep.Mark(),
+             "episodes[" + std::to_string(i) + "].name: duplicate episode name '" + it->first + "' (also episodes[" +
+                 std::to_string(it->second) + "])");
+      }
+    }
   }
   tf.listed_episodes = static_cast<int>(tf.episodes.size());
   if (random) {

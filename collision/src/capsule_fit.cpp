@@ -19,7 +19,6 @@
 #include <cmath>
 #include <limits>
 #include <random>
-#include <unordered_set>
 
 namespace sca::collision {
 
@@ -341,112 +340,44 @@ LayerFit fitLayers(const FitInput& in, const FitOptions& options) {
   return out;
 }
 
-// ---- convex hull volume: incremental hull (Clarkson-Shor style, no conflict graph) ----
-
-double convexHullVolume(const std::vector<Vec3>& input) {
-  if (input.size() < 4) return 0.0;
-  std::vector<Vec3> pts = input;
-  std::mt19937_64 rng(7);
-  std::shuffle(pts.begin(), pts.end(), rng);
-  double scale = 0.0;
-  for (const Vec3& p : pts) scale = std::max(scale, (p - pts[0]).cwiseAbs().maxCoeff());
-  if (scale <= 0.0) return 0.0;
-  const double eps = 1e-10 * scale;
-
-  // Initial tetrahedron from extreme points.
-  std::size_t i0 = 0, i1 = 0, i2 = 0, i3 = 0;
-  for (std::size_t i = 0; i < pts.size(); ++i)
-    if (pts[i].x() < pts[i0].x()) i0 = i;
-  double best = 0.0;
-  for (std::size_t i = 0; i < pts.size(); ++i)
-    if ((pts[i] - pts[i0]).norm() > best) best = (pts[i] - pts[i0]).norm(), i1 = i;
-  if (best <= eps) return 0.0;
-  best = 0.0;
-  const Vec3 d01 = (pts[i1] - pts[i0]).normalized();
-  for (std::size_t i = 0; i < pts.size(); ++i) {
-    const double dist = d01.cross(pts[i] - pts[i0]).norm();
-    if (dist > best) best = dist, i2 = i;
+// ---- convex hull volume: outer polytope of support planes, Monte-Carlo volume ----
+//
+// V(hull) <= V({x : d_k . x <= max_i d_k . p_i, k = 1..D}) for any directions
+// d_k; with D = 400 near-uniform directions (Fibonacci sphere) the polytope
+// exceeds the hull by about 1 % for round shapes. Its volume is estimated with
+// a fixed-seed Monte-Carlo count in the bounding box (+-1 % at 40000 samples).
+// Chosen over an exact incremental hull because CAD meshes (thousands of
+// near-coplanar sliver triangles) break a floating-point hull, while this
+// bound cannot fail; the capsule/hull ratios it gives are slightly low.
+double convexHullVolume(const std::vector<Vec3>& pts) {
+  if (pts.size() < 4) return 0.0;
+  Vec3 lo = pts[0], hi = pts[0];
+  for (const Vec3& p : pts) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  const Vec3 ext = hi - lo;
+  if (ext.minCoeff() <= 1e-12 * std::max(1e-300, ext.maxCoeff())) return 0.0;  // flat
+  const int D = 400;
+  std::vector<Vec3> dirs;
+  std::vector<double> h;
+  const double golden = kPi * (3.0 - std::sqrt(5.0));
+  for (int k = 0; k < D; ++k) {
+    const double z = 1.0 - (k + 0.5) * 2.0 / D, r = std::sqrt(1.0 - z * z);
+    dirs.emplace_back(r * std::cos(golden * k), r * std::sin(golden * k), z);
   }
-  if (best <= eps) return 0.0;
-  const Vec3 n012 = (pts[i1] - pts[i0]).cross(pts[i2] - pts[i0]).normalized();
-  best = 0.0;
-  for (std::size_t i = 0; i < pts.size(); ++i) {
-    const double dist = std::abs(n012.dot(pts[i] - pts[i0]));
-    if (dist > best) best = dist, i3 = i;
+  for (int a = 0; a < 3; ++a) dirs.push_back(Vec3::Unit(a)), dirs.push_back(-Vec3::Unit(a));
+  h.assign(dirs.size(), -std::numeric_limits<double>::infinity());
+  for (const Vec3& p : pts)
+    for (std::size_t k = 0; k < dirs.size(); ++k) h[k] = std::max(h[k], dirs[k].dot(p));
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const int n = 40000;
+  int inside = 0;
+  for (int i = 0; i < n; ++i) {
+    const Vec3 x(lo.x() + u(rng) * ext.x(), lo.y() + u(rng) * ext.y(), lo.z() + u(rng) * ext.z());
+    bool in = true;
+    for (std::size_t k = 0; k < dirs.size() && in; ++k) in = dirs[k].dot(x) <= h[k];
+    inside += in;
   }
-  if (best <= eps) return 0.0;  // flat
-  const Vec3 interior = 0.25 * (pts[i0] + pts[i1] + pts[i2] + pts[i3]);
-
-  struct Face {
-    int a, b, c;
-    Vec3 n;
-    double off;
-  };
-  std::vector<Face> faces;
-  auto makeFace = [&](int a, int b, int c) {
-    Face f{a, b, c, Vec3::Zero(), 0.0};
-    f.n = (pts[static_cast<std::size_t>(b)] - pts[static_cast<std::size_t>(a)])
-              .cross(pts[static_cast<std::size_t>(c)] - pts[static_cast<std::size_t>(a)]);
-    const double len = f.n.norm();
-    if (len > 0) f.n /= len;
-    f.off = f.n.dot(pts[static_cast<std::size_t>(a)]);
-    if (f.n.dot(interior) - f.off > 0) {  // orient outward
-      std::swap(f.b, f.c);
-      f.n = -f.n;
-      f.off = -f.off;
-    }
-    return f;
-  };
-  const int t[4] = {static_cast<int>(i0), static_cast<int>(i1), static_cast<int>(i2), static_cast<int>(i3)};
-  faces.push_back(makeFace(t[0], t[1], t[2]));
-  faces.push_back(makeFace(t[0], t[1], t[3]));
-  faces.push_back(makeFace(t[0], t[2], t[3]));
-  faces.push_back(makeFace(t[1], t[2], t[3]));
-
-  auto key = [](int u, int v) { return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(u)) << 32) | static_cast<std::uint32_t>(v); };
-  std::vector<Face> keep;
-  std::vector<std::pair<int, int>> visible_edges;
-  std::unordered_set<std::uint64_t> edge_set;
-  for (std::size_t i = 0; i < pts.size(); ++i) {
-    const int pi = static_cast<int>(i);
-    if (pi == t[0] || pi == t[1] || pi == t[2] || pi == t[3]) continue;
-    bool any = false;
-    for (const Face& f : faces)
-      if (f.n.dot(pts[i]) - f.off > eps) {
-        any = true;
-        break;
-      }
-    if (!any) continue;
-    keep.clear();
-    visible_edges.clear();
-    edge_set.clear();
-    for (const Face& f : faces) {
-      if (f.n.dot(pts[i]) - f.off > eps) {
-        for (auto [u, v] : {std::pair<int, int>{f.a, f.b}, {f.b, f.c}, {f.c, f.a}}) {
-          visible_edges.emplace_back(u, v);
-          edge_set.insert(key(u, v));
-        }
-      } else {
-        keep.push_back(f);
-      }
-    }
-    for (auto [u, v] : visible_edges) {
-      if (edge_set.count(key(v, u))) continue;  // interior edge of the visible region
-      Face f{u, v, pi, Vec3::Zero(), 0.0};
-      f.n = (pts[static_cast<std::size_t>(v)] - pts[static_cast<std::size_t>(u)]).cross(pts[i] - pts[static_cast<std::size_t>(u)]);
-      const double len = f.n.norm();
-      if (len > 0) f.n /= len;
-      f.off = f.n.dot(pts[static_cast<std::size_t>(u)]);
-      keep.push_back(f);
-    }
-    faces.swap(keep);
-  }
-  double volume = 0.0;
-  for (const Face& f : faces)
-    volume += (pts[static_cast<std::size_t>(f.a)] - interior)
-                  .dot((pts[static_cast<std::size_t>(f.b)] - interior).cross(pts[static_cast<std::size_t>(f.c)] - interior)) /
-              6.0;
-  return std::abs(volume);
+  return ext.prod() * inside / n;
 }
 
 }  // namespace sca::collision

@@ -11,10 +11,13 @@
 //
 // Points are in the link frame [m]. Every error is one line "file:line: problem".
 #include <sca/collision/sidecar.hpp>
+#include <sca/collision/utf8.hpp>
 
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <fstream>
+#include <sstream>
 #include <set>
 #include <string>
 
@@ -122,10 +125,16 @@ CollisionModel readSidecar(const std::string& path, const std::vector<std::strin
                            PairExclusions& exclusions) {
   Reader rd(path);
   YAML::Node root;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw LoadError(path + ": cannot open file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw LoadError(path + ": cannot read file");
+  const std::string yaml = text.str();
+  if (const std::size_t bad = invalidUtf8Offset(yaml); bad != std::string::npos)
+    throw LoadError(path + ":" + std::to_string(lineOf(yaml, bad)) + ": " + invalidUtf8Problem(yaml, bad));
   try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw LoadError(path + ": cannot open file");
+    root = YAML::Load(yaml);
   } catch (const YAML::Exception& e) {
     rd.fail(e.mark, "YAML syntax error: " + e.msg);
   }

@@ -2,21 +2,28 @@
 // under the `<robot>` root. Link names are checked later by finalizeModel(),
 // because an SRDF routinely names links that carry no collision geometry here.
 #include <sca/collision/sidecar.hpp>
+#include <sca/collision/utf8.hpp>
 
 #include <tinyxml2.h>
 
 #include <cstring>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 namespace sca::collision {
 
 void readSrdfExclusions(const std::string& path, PairExclusions& exclusions) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw LoadError(path + ": cannot open file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw LoadError(path + ": cannot read file");
+  const std::string xml = text.str();
+  if (const std::size_t bad = invalidUtf8Offset(xml); bad != std::string::npos)
+    throw LoadError(path + ":" + std::to_string(lineOf(xml, bad)) + ": " + invalidUtf8Problem(xml, bad));
   tinyxml2::XMLDocument doc;
-  const tinyxml2::XMLError err = doc.LoadFile(path.c_str());
-  if (err == tinyxml2::XML_ERROR_FILE_NOT_FOUND || err == tinyxml2::XML_ERROR_FILE_COULD_NOT_BE_OPENED ||
-      err == tinyxml2::XML_ERROR_FILE_READ_ERROR) {
-    throw LoadError(path + ": cannot open file");
-  }
+  const tinyxml2::XMLError err = doc.Parse(xml.data(), xml.size());
   if (err != tinyxml2::XML_SUCCESS) {
     const int line = doc.ErrorLineNum() > 0 ? doc.ErrorLineNum() : 1;
     throw LoadError(path + ":" + std::to_string(line) + ": malformed XML: " + tinyxml2::XMLDocument::ErrorIDToName(err));

@@ -1,7 +1,5 @@
 #include "ssl_backend.hpp"
 
-#include <sca/collision/segment_distance.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -10,48 +8,83 @@
 
 namespace sca::collision::detail {
 
-SslBackend::SslBackend(const CollisionModel& model)
-    : model_(model),
-      coarse_W_(model.coarse.size()),
-      fine_W_(model.fine.size()),
-      max_entries_(maxReportEntries(model)) {
-  auto init = [](const std::vector<Primitive>& prims, std::vector<Posed>& out) {
-    for (std::size_t i = 0; i < prims.size(); ++i) {
-      out[i].w.p0_W = prims[i].p0_L;
-      out[i].w.p1_W = prims[i].p1_L;
-      out[i].w.radius = prims[i].radius;
-      out[i].centre_W = 0.5 * (prims[i].p0_L + prims[i].p1_L);
-      out[i].bound = 0.5 * (prims[i].p1_L - prims[i].p0_L).norm() + prims[i].radius;
-    }
-  };
-  init(model.coarse, coarse_W_);
-  init(model.fine, fine_W_);
-}
+namespace {
+/// Relative slack of the bounding-sphere cull: a pair is skipped only when its
+/// squared centre distance clears the threshold by more than rounding, so the
+/// cull never drops a pair the exact computation would keep.
+constexpr double kCullSlack = 1.0 + 1e-12;
+}  // namespace
 
-void SslBackend::pose(const std::vector<Primitive>& prims, const std::vector<Pose>& X_WL,
-                      std::vector<Posed>& out) const noexcept {
-  for (std::size_t i = 0; i < prims.size(); ++i) {
-    const Pose& X = X_WL[static_cast<std::size_t>(prims[i].link)];
-    Posed& p = out[i];
-    p.w.p0_W = X * prims[i].p0_L;
-    p.w.p1_W = X * prims[i].p1_L;
-    p.centre_W = 0.5 * (p.w.p0_W + p.w.p1_W);
+void SslBackend::LayerData::init(const std::vector<Primitive>& prims) {
+  const std::size_t n = prims.size();
+  link.resize(n);
+  p0_L.resize(n);
+  d_L.resize(n);
+  dd.resize(n);
+  inv_dd.resize(n);
+  radius.resize(n);
+  bound.resize(n);
+  seg_W.resize(n);
+  cx_W.resize(n);
+  cy_W.resize(n);
+  cz_W.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Primitive& p = prims[i];
+    link[i] = p.link;
+    p0_L[i] = p.p0_L;
+    // A sphere (p0 == p1) has d exactly zero, in every frame.
+    d_L[i] = p.isSphere() ? Vec3::Zero() : Vec3(p.p1_L - p.p0_L);
+    // |R d|^2 = |d|^2 for a rotation R: the squared length and its reciprocal
+    // are constants of the primitive, so posing costs no division.
+    dd[i] = d_L[i].squaredNorm();
+    inv_dd[i] = dd[i] > 0.0 ? 1.0 / dd[i] : 0.0;
+    radius[i] = p.radius;
+    bound[i] = 0.5 * std::sqrt(dd[i]) + p.radius;
+    const Vec3 c = p.p0_L + 0.5 * d_L[i];
+    seg_W[i] = Segment{p.p0_L, d_L[i], dd[i], inv_dd[i]};
+    cx_W[i] = c.x();
+    cy_W[i] = c.y();
+    cz_W[i] = c.z();
   }
 }
 
+void SslBackend::LayerData::pose(const std::vector<Pose>& X_WL) noexcept {
+  const std::size_t n = link.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Pose& X = X_WL[static_cast<std::size_t>(link[i])];
+    Segment& s = seg_W[i];
+    s.p0 = X.linear() * p0_L[i] + X.translation();  // p0_W = X_WL p0_L
+    s.d = X.linear() * d_L[i];                      // d_W = R_WL d_L
+    const Vec3 c = s.p0 + 0.5 * s.d;
+    cx_W[i] = c.x();
+    cy_W[i] = c.y();
+    cz_W[i] = c.z();
+  }
+}
+
+inline bool SslBackend::LayerData::farApart(int i, int j, double threshold) const noexcept {
+  const auto a = static_cast<std::size_t>(i), b = static_cast<std::size_t>(j);
+  const double dx = cx_W[b] - cx_W[a], dy = cy_W[b] - cy_W[a], dz = cz_W[b] - cz_W[a];
+  const double reach = threshold + bound[a] + bound[b];
+  // lower bound of the distance = |c_b - c_a| - bound_a - bound_b >= threshold,
+  // squared (no square root); reach <= 0 means every distance clears it.
+  return reach <= 0.0 || dx * dx + dy * dy + dz * dz >= reach * reach * kCullSlack;
+}
+
+SslBackend::SslBackend(const CollisionModel& model)
+    : fine_range_of_link_(model.fine_range_of_link), max_entries_(maxReportEntries(model)) {
+  coarse_.init(model.coarse);
+  fine_.init(model.fine);
+  pairs_.reserve(model.allowed_pairs.size());
+  for (const auto& [la, lb] : model.allowed_pairs)
+    pairs_.push_back({la, lb, model.coarse_of_link[static_cast<std::size_t>(la)],
+                      model.coarse_of_link[static_cast<std::size_t>(lb)]});
+}
+
 void SslBackend::update(const std::vector<Pose>& X_WL) noexcept {
-  pose(model_.coarse, X_WL, coarse_W_);
-  pose(model_.fine, X_WL, fine_W_);
+  coarse_.pose(X_WL);
+  fine_.pose(X_WL);
 }
-
-namespace {
-
-/// Lower bound of the distance of two primitives from their bounding spheres.
-inline double boundDistance(const Vec3& c_a, double r_a, const Vec3& c_b, double r_b) noexcept {
-  return (c_b - c_a).norm() - r_a - r_b;
-}
-
-}  // namespace
 
 void SslBackend::query(const QueryOptions& options, ProximityReport& report) noexcept {
   report.clear();
@@ -62,58 +95,52 @@ void SslBackend::query(const QueryOptions& options, ProximityReport& report) noe
   // warning zone (fine pass decision) and for the running minimum.
   const double cut = std::max(query_radius, warning_zone);
   double best = std::numeric_limits<double>::infinity();
-  PairDistance pd;
+  PairDistance pd, f;
+  f.layer = Layer::Fine;
 
-  for (const auto& [la, lb] : model_.allowed_pairs) {
-    const int ia = model_.coarse_of_link[static_cast<std::size_t>(la)];
-    const int ib = model_.coarse_of_link[static_cast<std::size_t>(lb)];
-    const Posed& A = coarse_W_[static_cast<std::size_t>(ia)];
-    const Posed& B = coarse_W_[static_cast<std::size_t>(ib)];
+  for (const CoarsePair& P : pairs_) {
     // Cheap cull: if even the bounding spheres are farther apart than every
     // threshold we care about, this pair cannot matter. (Relies on a coarse
     // primitive enclosing its fine ones, as the paper's two layers do.)
-    const double lower = boundDistance(A.centre_W, A.bound, B.centre_W, B.bound);
-    if (lower >= cut && lower >= best) continue;
+    if (coarse_.farApart(P.prim_a, P.prim_b, std::max(cut, best))) continue;
 
     ++report.coarse_pairs_checked;
-    pd.link_a = la;
-    pd.link_b = lb;
-    pd.prim_a = ia;
-    pd.prim_b = ib;
+    const auto ia = static_cast<std::size_t>(P.prim_a), ib = static_cast<std::size_t>(P.prim_b);
+    pd.link_a = P.link_a;
+    pd.link_b = P.link_b;
+    pd.prim_a = P.prim_a;
+    pd.prim_b = P.prim_b;
     pd.layer = Layer::Coarse;
-    pd.distance = capsuleDistance(A.w, B.w, pd.p_a_W, pd.p_b_W, pd.normal_W);
+    pd.distance = capsuleDistance(coarse_.seg_W[ia], coarse_.radius[ia], coarse_.seg_W[ib], coarse_.radius[ib],
+                                  pd.p_a_W, pd.p_b_W, pd.normal_W);
     const double coarse = pd.distance;
     if (coarse < query_radius) report.entries.push_back(pd);
 
     if (coarse < warning_zone) {
       // Fine pass (paper, section II: "the fine model is only used when a pair
       // of coarse model primitives is close enough ... (warning zone)").
-      const auto [fa0, fa1] = model_.fine_range_of_link[static_cast<std::size_t>(la)];
-      const auto [fb0, fb1] = model_.fine_range_of_link[static_cast<std::size_t>(lb)];
+      const auto [fa0, fa1] = fine_range_of_link_[static_cast<std::size_t>(P.link_a)];
+      const auto [fb0, fb1] = fine_range_of_link_[static_cast<std::size_t>(P.link_b)];
       double fine_best = std::numeric_limits<double>::infinity();
-      PairDistance fine_min;
-      PairDistance f;
-      f.link_a = la;
-      f.link_b = lb;
-      f.layer = Layer::Fine;
+      f.link_a = P.link_a;
+      f.link_b = P.link_b;
       for (int i = fa0; i < fa1; ++i) {
-        const Posed& FA = fine_W_[static_cast<std::size_t>(i)];
+        const auto fi = static_cast<std::size_t>(i);
         for (int j = fb0; j < fb1; ++j) {
-          const Posed& FB = fine_W_[static_cast<std::size_t>(j)];
-          const double fl = boundDistance(FA.centre_W, FA.bound, FB.centre_W, FB.bound);
-          if (fl >= query_radius && fl >= fine_best) continue;
+          if (fine_.farApart(i, j, std::max(query_radius, fine_best))) continue;
           ++report.fine_pairs_checked;
+          const auto fj = static_cast<std::size_t>(j);
           f.prim_a = i;
           f.prim_b = j;
-          f.distance = capsuleDistance(FA.w, FB.w, f.p_a_W, f.p_b_W, f.normal_W);
+          f.distance = capsuleDistance(fine_.seg_W[fi], fine_.radius[fi], fine_.seg_W[fj], fine_.radius[fj], f.p_a_W,
+                                       f.p_b_W, f.normal_W);
           if (f.distance < query_radius) report.entries.push_back(f);
           if (f.distance < fine_best) {
             fine_best = f.distance;
-            fine_min = f;
+            pd = f;  // the finest layer computed for this link pair (no fine primitives: coarse stands)
           }
         }
       }
-      pd = fine_min;  // the finest layer computed for this link pair
     }
     if (pd.distance < best) {
       best = pd.distance;

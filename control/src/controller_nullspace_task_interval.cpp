@@ -11,7 +11,9 @@
 namespace sca::control {
 
 namespace {
-constexpr double kBlendBand = 0.2;  // centre blend band above the yellow zone, fraction of d_yz
+constexpr double kStopFactor = 2.0;   // approach guard: d_stop = kStopFactor * red_zone
+constexpr double kBrakeTime = 0.15;   // [s] approach guard time constant
+constexpr double kHoldBand = 0.2;  // centre hold band above the yellow zone, fraction of d_yz
 }  // namespace
 
 NullspaceTaskIntervalController::NullspaceTaskIntervalController(const RobotDescription& robot,
@@ -22,10 +24,13 @@ NullspaceTaskIntervalController::NullspaceTaskIntervalController(const RobotDesc
   dq_.setZero(nq);
   q_centre_ = robot.q_rest;
   centre_target_.setZero(nq);
-  Wdq_.setZero(nq);
   xdisp_all_.setZero(3 * core_.numEffectors());
   x_disp_.assign(static_cast<size_t>(core_.numEffectors()), Vec3::Zero());
   hw_ = x_disp_;
+  x_acc_ = x_disp_;
+  Jn_.setZero(nq);
+  Ja_.setZero(3, nq);
+  Jb_.setZero(3, nq);
 }
 
 void NullspaceTaskIntervalController::reset(const VecX& q0) {
@@ -35,7 +40,34 @@ void NullspaceTaskIntervalController::reset(const VecX& q0) {
   dq_.setZero();
   std::fill(x_disp_.begin(), x_disp_.end(), Vec3::Zero());
   std::fill(hw_.begin(), hw_.end(), Vec3::Zero());
+  std::fill(x_acc_.begin(), x_acc_.end(), Vec3::Zero());
   latched_ = false;
+}
+
+void NullspaceTaskIntervalController::guardApproach(const StepInput& in, const ControllerParams& P,
+                                                     VecX& qdot) noexcept {
+  // One constraint per fine-layer pair inside the warning zone (two arms can
+  // approach the body at once, and only one of them is the minimum pair),
+  // enforced by two sweeps of successive projections.
+  const double d_stop = kStopFactor * P.red_zone;
+  for (int sweep = 0; sweep < 2; ++sweep) {
+    for (const collision::PairDistance& e : in.report->entries) {
+      if (e.layer != collision::Layer::Fine || !(e.distance < P.warning_zone)) continue;
+      pointJacobian(*in.model, *in.data, e.link_b, e.p_b_W, Jb_);
+      pointJacobian(*in.model, *in.data, e.link_a, e.p_a_W, Ja_);
+      Jb_ -= Ja_;                                      // Jp of this pair (eq. 7)
+      Jn_.noalias() = Jb_.transpose() * e.normal_W;    // (n^T Jp)^T
+      const double rate = Jn_.dot(qdot);               // d' for this qdot
+      const double rate_min = -(e.distance - d_stop) / kBrakeTime;
+      if (rate >= rate_min) continue;
+      // Minimum W-norm correction: dqdot = W^-1 Jn (rate_min - rate) / (Jn^T W^-1 Jn).
+      double denom = 0.0;
+      for (int i = 0; i < core_.nq(); ++i) denom += Jn_[i] * Jn_[i] / core_.w()[i];
+      if (!(denom > 1e-12)) continue;
+      const double s = (rate_min - rate) / denom;
+      for (int i = 0; i < core_.nq(); ++i) qdot[i] += s * Jn_[i] / core_.w()[i];
+    }
+  }
 }
 
 void NullspaceTaskIntervalController::step(const StepInput& in, VecX& qdot, Diagnostics& diag) noexcept {
@@ -58,69 +90,104 @@ void NullspaceTaskIntervalController::step(const StepInput& in, VecX& qdot, Diag
   }
 
   // Joint centre. Eq. (8) defines dq as the deviation between the actual joint
-  // vector and the joint centre, so while avoidance acts the centre is q + dq;
-  // otherwise it is the rest posture. The centre used in H (eq. 4) follows
-  // that target through a low-pass (tau_centre), so switching avoidance on and
-  // off never makes the nullspace term jump.
+  // vector and the joint centre, so while avoidance acts (inside the yellow
+  // zone) the centre target is q + dq: the nullspace criterion (eqs. 3-4)
+  // then pulls with W dq along Jp^T dx, away from the closest pair, for as
+  // long as the pair stays inside the yellow zone.
   //
-  // Deviation: a hard switch at d = d_yz (q + dq inside, q_rest outside)
-  // makes the posture chatter across the yellow border whenever the rest
-  // posture pulls into it (the centre target jumps from q to q_rest), and the
-  // chatter keeps the task interval open so the target is never reached. We
-  // blend over a band of kBlendBand * d_yz above the yellow zone:
-  //   target = beta (q + dq) + (1 - beta) q_rest, beta = 1 inside the yellow
-  //   zone, falling linearly to 0 at the top of the band,
-  // which is continuous in d, so the posture settles on the border instead.
-  double beta = 0.0;
-  if (pair_.valid) {
-    const double band = kBlendBand * P.yellow_zone;
-    beta = pair_.d < P.yellow_zone ? 1.0 : std::max(0.0, 1.0 - (pair_.d - P.yellow_zone) / band);
-  }
-  const double ac = lowPassGain(in.dt, P.tau_centre);
+  // Reading of "returns to the rest centre afterwards": a hard switch back to
+  // q_rest at d = d_yz pulls the posture straight back into the zone (the
+  // rest posture is what brought it there), so the arm chatters on the border
+  // and the target is never reached exactly. We add a hold band of
+  // kHoldBand * d_yz above the yellow zone: inside it the centre keeps its
+  // last value (no pull in either direction), and only beyond it does the
+  // centre return to the rest posture. At rest the pair then sits outside
+  // the yellow zone, dq = 0, the task interval is zero and the hand is
+  // exactly at its target (the paper's "targets outside the yellow zone are
+  // reached exactly"). The centre follows its target through a low-pass
+  // (tau_centre), so switching never makes the nullspace term jump.
   const VecX& q = core_.q();
-  for (int i = 0; i < core_.nq(); ++i) {
-    centre_target_[i] = beta * (q[i] + dq_[i]) + (1.0 - beta) * robot.q_rest[i];
-    q_centre_[i] = lowPass(q_centre_[i], centre_target_[i], ac);
+  const double ac = lowPassGain(in.dt, P.tau_centre);
+  const bool hold = pair_.valid && !avoid && pair_.d < P.yellow_zone * (1.0 + kHoldBand);
+  if (!hold) {
+    for (int i = 0; i < core_.nq(); ++i) {
+      centre_target_[i] = avoid ? q[i] + dq_[i] : robot.q_rest[i];
+      q_centre_[i] = lowPass(q_centre_[i], centre_target_[i], ac);
+    }
   }
   for (int i : robot.walking_q) q_centre_[i] = q[i];
   core_.setCentringXi(q_centre_);  // eqs. (3)-(4)
 
-  // Eq. (10): dx_disp = -alpha (J#)^T dH/dq^T. Only the avoidance part of the
-  // centre shift enters, dH_avoid/dq^T = W (q - (q + dq)) = -W dq, so the
-  // interval is exactly zero without avoidance (the rest-posture pull is the
-  // ordinary nullspace criterion and must not widen the target):
-  //   dx_disp = alpha (J#)^T W dq, one 3-vector per effector.
-  Wdq_ = core_.w().cwiseProduct(dq_);
-  xdisp_all_.noalias() = core_.Jpinv().transpose() * Wdq_;
-  xdisp_all_ *= P.alpha;
+  // Eq. (10): delta x_disp = alpha dH/dx = alpha dH/dq dq/dx. Only the
+  // avoidance part of the criterion enters (dH_avoid/dq^T = W (q - (q + dq))
+  // = -W dq), so the interval is exactly zero without avoidance: the
+  // rest-posture pull is the ordinary nullspace criterion and must not widen
+  // the target.
+  //
+  // Two readings, argued here and in the README:
+  // 1. dq/dx. Mapping the gradient with (J#)^T gives (J W^-1 J^T + lambda^2)^-1
+  //    J dq, whose inverse grows like 1/lambda^2 near a singularity
+  //    (measured: half-widths of about 1 m on ASIMO). We map the joint
+  //    displacement forward instead, J dq: the task-space motion of the
+  //    effector if the joints followed the centre shift. The two maps differ
+  //    by a positive definite matrix, so they point the same way (within 90
+  //    degrees), and J dq stays bounded everywhere.
+  // 2. "alpha is a convergence step width": delta x_disp is a step of an
+  //    iteration, so the displacement accumulates, x_disp += alpha dt J dq,
+  //    while avoidance acts (alpha in 1/s). A displacement proportional to
+  //    the penetration of the yellow zone would need an ever larger gain to
+  //    hold a hand whose target lies deep inside the body; the accumulated
+  //    one keeps growing until the pair is back at the yellow border, however
+  //    deep the target. Outside the yellow zone it decays with tau_interval,
+  //    so the hand goes on to the target (Fig. 6 after t2).
+  xdisp_all_.noalias() = core_.J() * dq_;
   const double ai = lowPassGain(in.dt, P.tau_interval);
   for (int e = 0; e < core_.numEffectors(); ++e) {
     const auto se = static_cast<size_t>(e);
     if (!core_.active(e)) {
       x_disp_[se].setZero();
+      x_acc_[se].setZero();
       hw_[se].setZero();
       continue;
     }
-    x_disp_[se] = xdisp_all_.segment<3>(3 * e);
-    // Half-widths of the box (Figs. 2-3) from |dx_disp| per axis. They follow
-    // a growing displacement at once and shrink with the low-pass tau_interval
-    // (Fig. 6 bottom: the interval appears at t1 and decays after t2). The
-    // displacement is continuous in time while the closest pair is the same
-    // (dx_virtual -> 0 at the yellow border), so rising without lag does not
-    // make the interval jump, and a hand that enters the yellow zone fast is
-    // caught by the interval before it reaches the red zone.
-    for (int k = 0; k < 3; ++k) hw_[se][k] = lowPass(hw_[se][k], std::abs(x_disp_[se][k]), ai);
-    // Reference: the displaced position clipped to the interval around the
-    // target. Inside the box the hand follows the avoidance displacement
-    // instead of fighting it; once avoidance stops (dx_disp = 0) the hand stays
-    // where it is until the shrinking border reaches it (t4 of Fig. 6) and is
-    // then carried by the border to the exact target.
+    const Vec3 step = xdisp_all_.segment<3>(3 * e);
+    if (avoid) {
+      x_acc_[se] += (P.interval_rate * P.alpha * in.dt) * step;
+    } else {
+      x_acc_[se] *= 1.0 - ai;
+    }
+    x_disp_[se] = P.alpha * step + x_acc_[se];
+    // Half-widths of the box (Figs. 2-3) from |x_disp| per axis. They open
+    // at once with a growing displacement (a hand entering the yellow zone
+    // fast must be caught before the red zone) and shrink back with the
+    // low-pass tau_interval once avoidance stops (section IV; Fig. 6 bottom:
+    // the interval appears at t1 and decays after t2).
+    for (int k = 0; k < 3; ++k)
+      hw_[se][k] = std::max(std::abs(x_disp_[se][k]), lowPass(hw_[se][k], std::abs(x_disp_[se][k]), ai));
+    // Reference: "the actual target position is changed from x_task to
+    // x_task + x_disp", clipped to the interval around the target. Inside the
+    // box the hand follows the avoidance displacement instead of fighting it.
     const Vec3 lo = core_.xTask(e) - hw_[se];
     const Vec3 hi = core_.xTask(e) + hw_[se];
     core_.xRef(e) = (core_.xTask(e) + x_disp_[se]).cwiseMax(lo).cwiseMin(hi);
   }
 
   core_.solve(qdot);  // eq. (1)
+
+  // Beyond the paper: an approach-speed guard (a velocity damper in the sense
+  // of Faverjon and Tournassoud) on the closest pair inside the yellow zone.
+  // The joint centre and the task interval act through filters and the
+  // nullspace, so a hand that enters the yellow zone at full task speed
+  // can cross the 47 mm between yellow and red before they take hold
+  // (measured on the random test set: 5 to 10 red-zone entries out of 100).
+  // The guard only bounds how fast the distance may shrink,
+  //   d' = n^T Jp qdot >= -(d - d_stop) / tau_brake,
+  // so the distance can approach d_stop (above the red zone) no faster than
+  // exponentially and never crosses it; when the bound is violated it adds
+  // the smallest W-weighted correction along Jn = n^T Jp. It never acts on a
+  // pair that is separating, so retreating motions keep their full speed.
+  // It acts from the warning zone on, where the fine model is in use.
+  if (pair_.valid && pair_.d < P.warning_zone) guardApproach(in, P, qdot);
 
   // Red zone: freeze arm and upper-body motion, emergency stop for the episode.
   if (zone == Zone::Red) latched_ = true;

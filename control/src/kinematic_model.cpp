@@ -1,6 +1,7 @@
 // URDF -> KinematicModel with urdfdom. urdfdom checks the XML and the tree;
 // we add the checks it lacks (joint types we support, zero axes, limits, NaN)
 // and keep the document's order of children, which urdfdom loses.
+#include <sca/collision/utf8.hpp>
 #include <sca/control/kinematic_model.hpp>
 
 #include "urdf_scan.hpp"
@@ -154,6 +155,22 @@ class Builder {
         stack_joint.push_back(*it);
       }
     }
+    // urdfdom accepts a joint cycle that is detached from the root (e.g. world
+    // plus a -> b -> c -> a): its links never appear in the tree walk above.
+    if (m.link_names.size() != urdf.links_.size()) {
+      std::string first;
+      int first_line = std::numeric_limits<int>::max();
+      for (const auto& kv : urdf.links_) {
+        if (std::find(m.link_names.begin(), m.link_names.end(), kv.first) != m.link_names.end()) continue;
+        const int line = linkLine(kv.first);
+        if (first.empty() || (line > 0 && line < first_line)) {
+          first = kv.first;
+          first_line = line > 0 ? line : first_line;
+        }
+      }
+      fail(linkLine(first), "link '" + first + "' is not connected to the root link '" + root->name +
+                                "' (a cycle of joints?)");
+    }
     m.root_link = 0;
     m.nq = static_cast<int>(m.q_names.size());
     m.q_lower.resize(m.nq);
@@ -271,6 +288,8 @@ class Builder {
 
 KinematicModel parseUrdf(const std::string& xml, const std::string& source) {
   Builder builder(xml, source);
+  if (const std::size_t bad = collision::invalidUtf8Offset(xml); bad != std::string::npos)
+    builder.fail(collision::lineOf(xml, bad), collision::invalidUtf8Problem(xml, bad));
   std::string error;
   const urdf::ModelInterfaceSharedPtr urdf = parseCaptured(xml, error);
   if (!urdf) {

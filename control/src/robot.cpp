@@ -2,10 +2,15 @@
 // validated strictly (unknown keys, unknown names, NaN, limits); every error is
 // one line "file:line: problem".
 #include <sca/collision/sidecar.hpp>
+#include <sca/collision/utf8.hpp>
 #include <sca/control/robot.hpp>
+
+#include "urdf_scan.hpp"
+#include <sca/control/urdf_options.hpp>
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
@@ -48,10 +53,16 @@ class Manifest {
   [[noreturn]] void fail(const std::string& problem) const { throw ModelError(file_ + ": " + problem); }
 
   YAML::Node load() const {
-    std::ifstream in(file_);
+    std::ifstream in(file_, std::ios::binary);
     if (!in) fail("cannot open file");
+    std::ostringstream text;
+    text << in.rdbuf();
+    const std::string yaml = text.str();
+    if (const std::size_t bad = collision::invalidUtf8Offset(yaml); bad != std::string::npos)
+      throw ModelError(file_ + ":" + std::to_string(collision::lineOf(yaml, bad)) + ": " +
+                       collision::invalidUtf8Problem(yaml, bad));
     try {
-      return YAML::Load(in);
+      return YAML::Load(yaml);
     } catch (const YAML::ParserException& e) {
       throw ModelError(file_ + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
     }
@@ -128,7 +139,8 @@ RobotDescription loadRobot(const std::string& path, const std::string& srdf) {
 
   static const std::set<std::string> known{"name",      "urdf",           "collision",
                                            "srdf",      "effectors",      "walking_joints",
-                                           "upper_body_joints", "rest_posture", "weights"};
+                                           "upper_body_joints", "rest_posture", "weights",
+                                           "floating_root", "virtual_base", "chains", "movable_joints"};
   std::set<std::string> seen;
   for (const auto& kv : root) {
     const std::string key = kv.first.Scalar();
@@ -140,7 +152,21 @@ RobotDescription loadRobot(const std::string& path, const std::string& srdf) {
 
   RobotDescription robot;
   robot.folder = folderOf(file);
-  robot.kin = loadUrdf(resolve(robot.folder, mf.str(root["urdf"], "urdf")));
+  UrdfOptions urdf_options;
+  if (const YAML::Node fr = root["floating_root"]) {
+    const std::string v = mf.str(fr, "floating_root");
+    if (v != "fixed" && v != "error") mf.fail(fr, "floating_root must be 'fixed' or 'error', got '" + v + "'");
+    urdf_options.floating_root_as_fixed = v == "fixed";
+  }
+  if (const YAML::Node vb = root["virtual_base"]) {
+    const std::string v = mf.str(vb, "virtual_base");
+    if (v != "true" && v != "false") mf.fail(vb, "virtual_base must be true or false, got '" + v + "'");
+    urdf_options.virtual_base = v == "true";
+  }
+  if (urdf_options.floating_root_as_fixed || urdf_options.virtual_base)
+    robot.kin = loadUrdf(resolve(robot.folder, mf.str(root["urdf"], "urdf")), urdf_options, &robot.notes);
+  else
+    robot.kin = loadUrdf(resolve(robot.folder, mf.str(root["urdf"], "urdf")));
   const KinematicModel& kin = robot.kin;
   robot.name = root["name"] ? mf.str(root["name"], "name") : kin.name;
 
@@ -149,12 +175,35 @@ RobotDescription loadRobot(const std::string& path, const std::string& srdf) {
     const std::string name = mf.str(e, "effector");
     const int link = kin.linkIndex(name);
     if (link < 0) mf.fail(e, "effector '" + name + "' is not a link of the URDF");
+    if (std::find(robot.effector_links.begin(), robot.effector_links.end(), link) != robot.effector_links.end())
+      mf.fail(e, "effector '" + name + "' listed twice");
     robot.effector_names.push_back(name);
     robot.effector_links.push_back(link);
   }
   if (robot.effector_links.empty()) mf.fail(root["effectors"], "effectors: the list is empty");
 
   if (root["walking_joints"]) robot.walking_q = jointList(mf, kin, root["walking_joints"], "walking_joints");
+  else if (urdf_options.virtual_base)
+    for (const std::string& j : virtualBaseJoints()) robot.walking_q.push_back(kin.qIndex(j));
+
+  // Movable joints: the chains and/or the list; everything else is locked.
+  if (root["chains"] || root["movable_joints"]) {
+    std::vector<char> movable(static_cast<std::size_t>(kin.nq), 0);
+    if (const YAML::Node ch = root["chains"]) {
+      if (!ch.IsMap()) mf.fail(ch, "chains must be a map name: [joints]");
+      for (const auto& kv : ch) {
+        const std::string name = mf.str(kv.first, "chain name");
+        std::vector<int> q = jointList(mf, kin, kv.second, "chains." + name);
+        for (int i : q) movable[static_cast<std::size_t>(i)] = 1;
+        robot.chains.emplace_back(name, std::move(q));
+      }
+    }
+    if (const YAML::Node mj = root["movable_joints"])
+      for (int i : jointList(mf, kin, mj, "movable_joints")) movable[static_cast<std::size_t>(i)] = 1;
+    for (int i : robot.walking_q) movable[static_cast<std::size_t>(i)] = 1;
+    for (int i = 0; i < kin.nq; ++i)
+      if (!movable[static_cast<std::size_t>(i)]) robot.locked_q.push_back(i);
+  }
   if (root["upper_body_joints"])
     robot.upper_body_q = jointList(mf, kin, root["upper_body_joints"], "upper_body_joints");
 
@@ -201,10 +250,23 @@ RobotDescription loadRobot(const std::string& path, const std::string& srdf) {
     srdf_path = srdf;  // the caller's SRDF overrides the manifest's
   else if (root["srdf"])
     srdf_path = resolve(robot.folder, mf.str(root["srdf"], "srdf"));
+  const std::size_t sidecar_exclusions = exclusions.named.size();
   if (!srdf_path.empty()) collision::readSrdfExclusions(srdf_path, exclusions);
   try {
     collision::finalizeModel(robot.collision, kin.parent_link, exclusions);
   } catch (const std::invalid_argument& e) {
+    // Blame the file the bad name came from: the SRDF's entries follow the sidecar's.
+    for (std::size_t i = sidecar_exclusions; i < exclusions.named.size(); ++i) {
+      for (const std::string& link : {exclusions.named[i].first, exclusions.named[i].second}) {
+        if (kin.linkIndex(link) >= 0) continue;
+        std::ifstream in(srdf_path, std::ios::binary);
+        std::ostringstream text;
+        text << in.rdbuf();
+        const int line = detail::lineOfAttributeValue(text.str(), link);
+        throw ModelError(srdf_path + (line > 0 ? ":" + std::to_string(line) : std::string()) +
+                         ": <disable_collisions> names unknown link '" + link + "'");
+      }
+    }
     throw ModelError(sidecar + ": " + e.what());
   }
   return robot;

@@ -148,6 +148,23 @@ void collectNode(const aiScene* scene, const aiNode* node, const aiMatrix4x4& pa
     if (!surface) continue;
     // Large triangles get points on a barycentric grid: the fine layer splits
     // a link, and a triangle spanning two pieces must be covered in between.
+    // The spacing grows until a mesh gets at most kMaxSurface extra points
+    // (CAD meshes have long sliver triangles by the thousand).
+    constexpr double kMaxSurface = 20000;
+    auto longestEdge = [&](const aiFace& face) {
+      const Vec3 &a = out[first + face.mIndices[0]], &b = out[first + face.mIndices[1]], &c = out[first + face.mIndices[2]];
+      return std::max({(a - b).norm(), (b - c).norm(), (c - a).norm()});
+    };
+    for (;;) {
+      double total = 0;
+      for (unsigned f = 0; f < mesh->mNumFaces && total <= kMaxSurface; ++f) {
+        if (mesh->mFaces[f].mNumIndices != 3) continue;
+        const double n = std::ceil(longestEdge(mesh->mFaces[f]) / spacing);
+        if (n >= 2) total += 0.5 * (n + 1) * (n + 2) - 3;
+      }
+      if (total <= kMaxSurface) break;
+      spacing *= 1.5;
+    }
     for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
       const aiFace& face = mesh->mFaces[f];
       if (face.mNumIndices != 3) continue;

@@ -11,9 +11,29 @@ namespace sca::runner {
 
 /// Runs episodes[indices[k]] for k = 0.. and calls emit(k, result) on the
 /// calling thread in increasing k. Rethrows the first worker exception.
-void runEpisodesOrdered(const control::RobotDescription& robot, const RunConfig& config,
+/// Between episodes the workers check stopRequested(): once it is set no new
+/// episode starts, the ones under way finish and are emitted, and the call
+/// returns true (false when every episode ran). The emitted rows are always
+/// the prefix k = 0..m-1, so an interrupted run loses no finished episode.
+bool runEpisodesOrdered(const control::RobotDescription& robot, const RunConfig& config,
                         const std::vector<Episode>& episodes, const std::vector<long>& indices, int threads,
                         const std::function<void(long k, const EpisodeResult& result)>& emit);
+
+/// Asks a running runEpisodesOrdered to stop (async-signal-safe: a lock-free
+/// atomic store, callable from a SIGINT handler).
+void requestStop() noexcept;
+bool stopRequested() noexcept;
+void clearStopRequest() noexcept;
+
+/// While alive, SIGINT calls requestStop() instead of killing the process; a
+/// second SIGINT kills it as usual. The previous handler is restored on exit.
+class StopOnSigint {
+ public:
+  StopOnSigint();
+  ~StopOnSigint();
+  StopOnSigint(const StopOnSigint&) = delete;
+  StopOnSigint& operator=(const StopOnSigint&) = delete;
+};
 
 /// A one-line progress bar on stderr; silent unless stderr is a terminal.
 class ProgressBar {

@@ -25,6 +25,7 @@ struct RunInfo {
   double random_duration = 0.0;
   long shard_k = 0, shard_n = 1;
   long sweep_episodes = 0;    ///< episodes over all shards
+  bool interrupted = false;   ///< `batch` stopped by SIGINT: the rows are the episodes that finished
 };
 
 /// Running totals over episode rows, added in episode order.

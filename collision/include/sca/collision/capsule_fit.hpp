@@ -65,8 +65,9 @@ LayerFit fitLayers(const FitInput& in, const FitOptions& options = {});
 /// for a given seed; `samples` points in the bounding box of the union).
 double unionVolume(const std::vector<Capsule>& capsules, std::uint64_t seed = 1, int samples = 6000);
 
-/// Volume of the convex hull of `points` (incremental 3-D hull, our own code;
-/// 0 for fewer than 4 points or a flat set).
+/// Volume of the convex hull of `points`, as an upper bound: the polytope of
+/// 406 support planes, its volume by fixed-seed Monte Carlo (about +1 % for
+/// round shapes, +-1 % noise; see capsule_fit.cpp). 0 for < 4 points or a flat set.
 double convexHullVolume(const std::vector<Vec3>& points);
 
 }  // namespace sca::collision

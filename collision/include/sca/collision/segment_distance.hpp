@@ -3,14 +3,23 @@
 // lines (paper, section II: "closest points and distances ... between SSLs or
 // spheres"). Header-inline: this is the hot path of every distance query.
 //
-// Segment-segment uses the candidate method rather than the textbook clamped
-// method (Ericson 5.1.9): the squared distance f(s,t) = |P(s) - Q(t)|^2 is a
-// convex quadratic on [0,1]^2, so its minimum is either the interior
-// stationary point or lies on one of the four edges of the square, and each
-// edge is a point-to-segment problem (an end point of one segment against the
-// whole other one). We evaluate the candidates with real points and keep the
-// best, so an ill-conditioned interior solve (near-parallel segments) can only
-// cost distance along the flat valley of f, never produce a wrong answer.
+// Segment-segment: the squared distance f(s,t) = |P(s) - Q(t)|^2 is a convex
+// quadratic on [0,1]^2. We take s from the interior stationary point in the
+// cross-product form (rounding error ~ 1/sin(angle), where Cramer's rule
+// cancels like 1/sin^2), clamp it, take the t optimal for that s (the foot
+// point on Q), clamp it, and if t was clamped take the s optimal for that t.
+// For a convex f this sequence is the exact constrained minimiser (the
+// minimum over s in [0,1] with t free is the clamped stationary s; if its
+// optimal t lies outside [0,1], convexity of min_s f(s,t) in t puts the
+// minimum on the nearer edge t in {0,1}). Every step after the first is a
+// foot-point computation with real points, so an ill-conditioned interior s
+// (near-parallel axes) only moves along the flat valley of f: the distance
+// stays exact to rounding. Parallel and zero-length segments take the middle
+// of the overlap (symmetric under swapping the segments).
+//
+// Hot path layout: a Segment carries its direction, squared length and the
+// reciprocal of the squared length, so a pair costs one division (1/|n|^2),
+// and the clamps are selects, not branches.
 #include <sca/collision/primitives.hpp>
 
 #include <cmath>
@@ -26,6 +35,23 @@ struct SegmentClosest {
   double t = 0.0;
   double dist2 = 0.0;  ///< |c_p - c_q|^2
 };
+
+/// A segment p0 + s d, s in [0,1], with dd = d.d and inv_dd = 1/dd (0 for a point).
+struct Segment {
+  Vec3 p0 = Vec3::Zero();
+  Vec3 d = Vec3::Zero();
+  double dd = 0.0;
+  double inv_dd = 0.0;
+};
+
+inline Segment makeSegment(const Vec3& p0, const Vec3& p1) noexcept {
+  Segment g;
+  g.p0 = p0;
+  g.d = p1 - p0;
+  g.dd = g.d.squaredNorm();
+  g.inv_dd = g.dd > 0.0 ? 1.0 / g.dd : 0.0;
+  return g;
+}
 
 namespace detail {
 
@@ -51,91 +77,65 @@ inline Vec3 closestPointOnSegment(const Vec3& x, const Vec3& a0, const Vec3& a1)
   return a0 + detail::pointSegmentParam(x, a0, d, d.squaredNorm()) * d;
 }
 
-/// Closest points between segments [p0, p1] and [q0, q1]; exact in every
+/// Closest points between segments P and Q (precomputed form); exact in every
 /// degenerate case (zero length, parallel, collinear, crossing, touching).
 /// Parallel overlapping segments answer in the middle of the overlap, which is
 /// symmetric under swapping the two segments.
-inline SegmentClosest closestSegmentSegment(const Vec3& p0, const Vec3& p1, const Vec3& q0,
-                                            const Vec3& q1) noexcept {
-  using detail::pointSegmentParam;
-  const Vec3 d1 = p1 - p0;
-  const Vec3 d2 = q1 - q0;
-  const Vec3 r = p0 - q0;
-  const double a = d1.squaredNorm();
-  const double c = d2.squaredNorm();
-  SegmentClosest out;
-
-  // Point against point / segment: a single point-to-segment problem.
-  if (a == 0.0 || c == 0.0) {
-    if (a == 0.0) {
-      out.s = 0.0;
-      out.t = pointSegmentParam(p0, q0, d2, c);
-    } else {
-      out.t = 0.0;
-      out.s = pointSegmentParam(q0, p0, d1, a);
-    }
-    out.c_p = p0 + out.s * d1;
-    out.c_q = q0 + out.t * d2;
-    out.dist2 = (out.c_p - out.c_q).squaredNorm();
-    return out;
-  }
-
+inline SegmentClosest closestSegmentSegment(const Segment& P, const Segment& Q) noexcept {
+  using detail::clamp01;
+  const Vec3& d1 = P.d;
+  const Vec3& d2 = Q.d;
+  const Vec3 r = P.p0 - Q.p0;
+  const double a = P.dd, c = Q.dd;
   const double b = d1.dot(d2);
+  const double e = d2.dot(r);
   const double f = d1.dot(r);
-  // det = a c - b^2 = |d1 x d2|^2, computed from the cross product: no cancellation.
+  // det = a c - b^2 = |d1 x d2|^2, from the cross product: no cancellation.
   const Vec3 n = d1.cross(d2);
   const double det = n.squaredNorm();
-  const double ac = a * c;
-
-  if (det <= detail::kParallelSin2 * ac) {
-    // Parallel: project q0, q1 onto P's line; if they overlap P, take the
-    // middle of the overlap on P and its foot point on Q.
-    const double sq0 = -f / a;
-    const double sq1 = (b - f) / a;
+  SegmentClosest out;
+  double s;
+  if (det <= detail::kParallelSin2 * (a * c)) {
+    // Parallel, or a point (a == 0 or c == 0 gives det == 0 and inv_dd == 0):
+    // project q0, q1 onto P's line; if they overlap P, take the middle of the
+    // overlap on P and its foot point on Q.
+    const double sq0 = -f * P.inv_dd;
+    const double sq1 = (b - f) * P.inv_dd;
     const double lo = std::fmax(0.0, std::fmin(sq0, sq1));
     const double hi = std::fmin(1.0, std::fmax(sq0, sq1));
     if (lo <= hi) {
       out.s = 0.5 * (lo + hi);
-      out.c_p = p0 + out.s * d1;
-      out.t = pointSegmentParam(out.c_p, q0, d2, c);
-      out.c_q = q0 + out.t * d2;
+      out.c_p = P.p0 + out.s * d1;
+      out.t = clamp01(d2.dot(out.c_p - Q.p0) * Q.inv_dd);
+      out.c_q = Q.p0 + out.t * d2;
       out.dist2 = (out.c_p - out.c_q).squaredNorm();
       return out;
     }
+    // Disjoint: every s is optimal for a free t; the end of P nearest to Q.
+    s = clamp01(sq0);
+  } else {
+    // Interior stationary point of f(s,t): the solution of
+    // [a -b; b -c] [s; t] = [-f; -e] in the cross-product form
+    // s = ((q0 - p0) x d2).n / |n|^2 (the only division of the pair).
+    s = clamp01((-r).cross(d2).dot(n) / det);
   }
-
-  // Five candidates, evaluated without branches (the choice is a select):
-  // (0) the interior stationary point of f(s,t), the solution of
-  //     [a -b; b -c] [s; t] = [-f; -e], in the cross-product form
-  //     s = ((q0 - p0) x d2).n / |n|^2, t = ((q0 - p0) x d1).n / |n|^2, n = d1 x d2,
-  //     whose rounding error grows like 1/sin(angle) where Cramer's rule
-  //     (b e - c f) / det cancels catastrophically and grows like 1/sin^2;
-  //     it counts only inside [0,1]^2 and when not parallel;
-  // (1-4) the four edges of [0,1]^2, each a point-to-segment problem whose
-  //     foot parameter reuses the dot products (e = d2.r, f = d1.r, b = d1.d2).
-  using detail::clamp01;
-  const double e = d2.dot(r);
-  const double inv_a = 1.0 / a, inv_c = 1.0 / c;
-  const bool parallel = det <= detail::kParallelSin2 * ac;
-  const double inv_det = parallel ? 0.0 : 1.0 / det;
-  const double si = (-r).cross(d2).dot(n) * inv_det;
-  const double ti = (-r).cross(d1).dot(n) * inv_det;
-  const bool inside = !parallel && si >= 0.0 && si <= 1.0 && ti >= 0.0 && ti <= 1.0;
-  const double cs[5] = {si, 0.0, 1.0, clamp01(-f * inv_a), clamp01((b - f) * inv_a)};
-  const double ct[5] = {ti, clamp01(e * inv_c), clamp01((e + b) * inv_c), 0.0, 1.0};
-  double best2 = inside ? (r + si * d1 - ti * d2).squaredNorm() : std::numeric_limits<double>::infinity();
-  int best = 0;
-  for (int k = 1; k < 5; ++k) {
-    const double d2n = (r + cs[k] * d1 - ct[k] * d2).squaredNorm();
-    best = d2n < best2 ? k : best;
-    best2 = d2n < best2 ? d2n : best2;
-  }
-  out.s = cs[best];
-  out.t = ct[best];
-  out.c_p = p0 + out.s * d1;
-  out.c_q = q0 + out.t * d2;
+  // t optimal for s: d/dt f = 0 -> t = (b s + e) / c, clamped; if clamped,
+  // s optimal for that t: d/ds f = 0 -> s = (b t - f) / a, clamped (selects).
+  const double t_free = (b * s + e) * Q.inv_dd;
+  const double t = clamp01(t_free);
+  const double s_t = clamp01((b * t - f) * P.inv_dd);
+  out.s = t_free != t ? s_t : s;
+  out.t = t;
+  out.c_p = P.p0 + out.s * d1;
+  out.c_q = Q.p0 + out.t * d2;
   out.dist2 = (out.c_p - out.c_q).squaredNorm();
   return out;
+}
+
+/// Closest points between segments [p0, p1] and [q0, q1].
+inline SegmentClosest closestSegmentSegment(const Vec3& p0, const Vec3& p1, const Vec3& q0,
+                                            const Vec3& q1) noexcept {
+  return closestSegmentSegment(makeSegment(p0, p1), makeSegment(q0, q1));
 }
 
 /// A unit vector perpendicular to u (u != 0), chosen deterministically.
@@ -154,25 +154,24 @@ inline Vec3 anyPerpendicular(const Vec3& u) noexcept {
 /// they are the deepest points). Never a zero normal: touching or crossing
 /// axes take the cross product of the directions, oriented from a's centre to
 /// b's; collinear or point axes take a deterministic perpendicular.
-inline double capsuleDistance(const Vec3& a0, const Vec3& a1, double r_a, const Vec3& b0,
-                              const Vec3& b1, double r_b, Vec3& p_a, Vec3& p_b,
+inline double capsuleDistance(const Segment& A, double r_a, const Segment& B, double r_b, Vec3& p_a, Vec3& p_b,
                               Vec3& n) noexcept {
-  const SegmentClosest sc = closestSegmentSegment(a0, a1, b0, b1);
+  const SegmentClosest sc = closestSegmentSegment(A, B);
   const double axis = std::sqrt(sc.dist2);
   if (axis > detail::kTouchDistance) {
-    n = (sc.c_q - sc.c_p) / axis;
+    n = (sc.c_q - sc.c_p) * (1.0 / axis);
   } else {
-    const Vec3 d1 = a1 - a0;
-    const Vec3 d2 = b1 - b0;
+    const Vec3& d1 = A.d;
+    const Vec3& d2 = B.d;
     const Vec3 cr = d1.cross(d2);
     const double cr2 = cr.squaredNorm();
-    if (cr2 > detail::kParallelSin2 * d1.squaredNorm() * d2.squaredNorm() && cr2 > 0.0) {
+    if (cr2 > detail::kParallelSin2 * A.dd * B.dd && cr2 > 0.0) {
       n = cr / std::sqrt(cr2);
-      const Vec3 w = (b0 + b1) - (a0 + a1);  // 2 x (centre b - centre a)
+      const Vec3 w = (2.0 * B.p0 + d2) - (2.0 * A.p0 + d1);  // 2 x (centre b - centre a)
       if (n.dot(w) < 0.0) n = -n;
-    } else if (d1.squaredNorm() > 0.0) {
+    } else if (A.dd > 0.0) {
       n = anyPerpendicular(d1);
-    } else if (d2.squaredNorm() > 0.0) {
+    } else if (B.dd > 0.0) {
       n = anyPerpendicular(d2);
     } else {
       n = Vec3::UnitX();
@@ -181,6 +180,12 @@ inline double capsuleDistance(const Vec3& a0, const Vec3& a1, double r_a, const 
   p_a = sc.c_p + r_a * n;
   p_b = sc.c_q - r_b * n;
   return axis - r_a - r_b;
+}
+
+inline double capsuleDistance(const Vec3& a0, const Vec3& a1, double r_a, const Vec3& b0,
+                              const Vec3& b1, double r_b, Vec3& p_a, Vec3& p_b,
+                              Vec3& n) noexcept {
+  return capsuleDistance(makeSegment(a0, a1), r_a, makeSegment(b0, b1), r_b, p_a, p_b, n);
 }
 
 /// Same for posed primitives.

@@ -20,7 +20,8 @@ struct ControllerParams {
   double red_zone = 0.003;      ///< [m] emergency freeze
   double k = 20.0;              ///< spring constant of eq. 6 (tuned on ASIMO, see tests/control)
   double compliance = 1.0;      ///< C = compliance * I (eq. 8)
-  double alpha = 20.0;          ///< convergence step width of eq. 10 (tuned on ASIMO)
+  double alpha = 20.0;          ///< convergence step width of eq. 10: x_disp = alpha J dq + accumulated part
+  double interval_rate = 5.0;   ///< [1/s] rate at which eq. 10's steps accumulate while avoidance acts
   double nullspace_gain = 0.5;  ///< scale of the nullspace gradient term of eq. 3
   double tau_task = 0.15;       ///< [s] low-pass time constant of the task trajectory (section IV)
   double tau_interval = 0.1;    ///< [s] low-pass time constant of the task interval

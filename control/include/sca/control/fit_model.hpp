@@ -33,7 +33,7 @@ struct FitUrdfOptions {
   collision::FitOptions fit;
   /// Points handed to the hull of the report per link (subsampled beyond, with
   /// the extreme points kept; the hull then slightly underestimates).
-  int max_hull_points = 20000;
+  int max_hull_points = 200000;
 };
 
 /// Reads the URDF's collision geometry and fits both layers per link. Throws

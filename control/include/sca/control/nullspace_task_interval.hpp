@@ -19,10 +19,12 @@ class NullspaceTaskIntervalController final : public Controller {
   const Vec3& halfWidth(int e) const { return hw_[static_cast<size_t>(e)]; }
 
  private:
+  void guardApproach(const StepInput& in, const ControllerParams& P, VecX& qdot) noexcept;
   WholeBodyCore core_;
   ClosestPair pair_;
-  VecX dq_, q_centre_, centre_target_, Wdq_, xdisp_all_;
-  std::vector<Vec3> x_disp_, hw_;
+  VecX dq_, q_centre_, centre_target_, xdisp_all_, Jn_;
+  std::vector<Vec3> x_disp_, x_acc_, hw_;  // x_acc_: accumulated steps of eq. (10)
+  Eigen::Matrix<double, 3, Eigen::Dynamic> Ja_, Jb_;  // point Jacobians of a guarded pair
   bool latched_ = false;
 };
 

@@ -6,6 +6,7 @@
 #include <sca/control/kinematic_model.hpp>
 
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace sca::control {
@@ -19,11 +20,24 @@ struct RobotDescription {
   std::vector<int> effector_links;
   std::vector<int> walking_q;        ///< q indices of the virtual base DOFs (x, y, yaw): locked unless walking
   std::vector<int> upper_body_q;     ///< q indices frozen in the red zone (arms, head, torso)
+  /// q indices the controller must not move: they hold q_rest. Filled when the
+  /// manifest names `chains` or `movable_joints` (every other joint, except the
+  /// walking DOFs, is locked); empty otherwise (every joint may move).
+  std::vector<int> locked_q;
+  /// Named chains of the manifest (e.g. torso, left_arm): q indices in order.
+  std::vector<std::pair<std::string, std::vector<int>>> chains;
+  std::vector<std::string> notes;    ///< loading decisions (floating root treated as fixed, ...)
   VecX q_rest;                       ///< rest posture = default joint centre
   VecX w_diag;                       ///< diagonal of W (eq. 4)
 };
 
 /// `path` is a model folder (containing robot.yaml) or a robot.yaml file.
+/// Manifest keys besides the ASIMO ones: `floating_root: fixed` (a floating
+/// root joint is treated as fixed), `virtual_base: true` (adds virtual_base_x,
+/// _y, _yaw at the root; they become the walking joints unless
+/// `walking_joints` names others), `chains: {name: [joints]}` and/or
+/// `movable_joints: [joints]` (the joints the controller may move; the rest
+/// go to locked_q).
 /// `srdf` overrides/adds a MoveIt SRDF for pair exclusions (may be empty).
 /// Throws ModelError / collision::LoadError with a one-line "file:line: problem".
 RobotDescription loadRobot(const std::string& path, const std::string& srdf = "");

@@ -1,0 +1,91 @@
+// sca fit URDF [--package-path DIR]... [-K N] -o MODEL.collision.yaml [--manifest]
+#include <sca/collision/sidecar.hpp>
+#include <sca/control/arm_chains.hpp>
+#include <sca/control/fit_model.hpp>
+#include <sca/control/robot.hpp>
+#include <sca/control/urdf_options.hpp>
+#include <sca/runner/cmd_realrobot.hpp>
+#include <sca/runner/input_error.hpp>
+
+#include <CLI/CLI.hpp>
+
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+namespace sca::runner {
+
+namespace fs = std::filesystem;
+
+int fitCommand(const FitOptions& o, std::ostream& out) {
+  if (!fs::is_regular_file(o.urdf)) throw InputError("fit: URDF '" + o.urdf + "' does not exist");
+  if (o.max_fine < 1 || o.max_fine > 16) throw InputError("-K: must be in [1, 16]");
+  const fs::path out_path = fs::absolute(o.out);
+  if (!fs::is_directory(out_path.parent_path()))
+    throw InputError("-o: folder '" + out_path.parent_path().string() + "' does not exist");
+  for (const std::string& p : o.package_paths)
+    if (!fs::is_directory(p)) throw InputError("--package-path: '" + p + "' is not a folder");
+  control::FitUrdfOptions fo;
+  fo.geometry.package_paths = o.package_paths;
+  if (o.up_axis == "auto") fo.geometry.collada_up_axis = control::UpAxis::Auto;
+  else if (o.up_axis == "honour") fo.geometry.collada_up_axis = control::UpAxis::Honour;
+  else if (o.up_axis == "ignore") fo.geometry.collada_up_axis = control::UpAxis::Ignore;
+  else throw InputError("--up-axis: '" + o.up_axis + "' (expected auto, honour or ignore)");
+  fo.fit.max_fine = o.max_fine;
+
+  control::KinematicModel kin;
+  control::ModelFit fit;
+  std::vector<std::string> notes;
+  try {
+    control::UrdfOptions uo;
+    uo.floating_root_as_fixed = true;
+    kin = control::loadUrdf(o.urdf, uo, &notes);
+    fit = control::fitUrdf(o.urdf, kin, fo);
+  } catch (const std::exception& e) {
+    throw InputError(oneLine(std::string("fit: ") + e.what()));
+  }
+  if (notes.empty())
+    notes.push_back("root link '" + kin.link_names[0] + "' has no floating joint: its pose is the world frame (fixed base)");
+  for (const std::string& n : notes) out << "note: " << n << "\n";
+  for (const std::string& n : fit.notes) out << "note: " << n << "\n";
+  control::printFitReport(fit, out);
+  out << "fit time: " << fit.seconds << " s\n";
+  try {
+    control::writeSidecar(out_path.string(), fit);
+  } catch (const std::exception& e) {
+    throw InputError(oneLine(e.what()));
+  }
+  out << "wrote " << out_path.string() << "\n";
+  if (o.manifest) {
+    const fs::path dir = out_path.parent_path();
+    const fs::path manifest = dir / "robot.yaml";
+    try {
+      const control::ArmGuess arms = control::guessArms(kin);
+      out << "chains: " << arms.explanation << "\n";
+      const std::string urdf_rel = fs::relative(fs::absolute(o.urdf), dir).string();
+      control::writeManifest(manifest.string(), kin.name, urdf_rel, out_path.filename().string(), kin, arms,
+                             o.virtual_base);
+      const control::RobotDescription robot = control::loadRobot(manifest.string());  // read back
+      out << "wrote " << manifest.string() << " (" << robot.collision.allowed_pairs.size()
+          << " allowed pairs before `sca pairs`)\n";
+    } catch (const std::exception& e) {
+      throw InputError(oneLine(std::string("fit --manifest: ") + e.what()));
+    }
+  }
+  return 0;
+}
+
+void addFitCommand(CLI::App& app, std::function<int()>& action) {
+  auto o = std::make_shared<FitOptions>();
+  auto* c = app.add_subcommand("fit", "Fit two-layer capsules to a URDF's collision geometry; writes the sidecar");
+  c->add_option("URDF", o->urdf, "The robot's URDF")->required();
+  c->add_option("--package-path", o->package_paths, "Search root for package:// mesh URIs (repeatable)");
+  c->add_option("-K", o->max_fine, "At most K fine primitives per link (default 4)");
+  c->add_option("-o,--out", o->out, "Output MODEL.collision.yaml")->required();
+  c->add_flag("--manifest", o->manifest, "Also write robot.yaml beside it (hands and chains found automatically)");
+  c->add_flag("--virtual-base", o->virtual_base, "Manifest: add virtual x, y, yaw base joints for walking");
+  c->add_option("--up-axis", o->up_axis, "COLLADA up axis: auto (checked against the joints), honour, ignore");
+  c->callback([o, &action] { action = [o] { return fitCommand(*o, std::cout); }; });
+}
+
+}  // namespace sca::runner

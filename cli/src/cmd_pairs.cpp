@@ -1,0 +1,72 @@
+// sca pairs MODEL [--samples N] [--drop-never] -o MODEL.srdf
+#include <sca/control/collision_pairs.hpp>
+#include <sca/runner/cmd_realrobot.hpp>
+#include <sca/runner/input_error.hpp>
+#include <sca/runner/target_file.hpp>
+
+#include <CLI/CLI.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <memory>
+
+namespace sca::runner {
+
+namespace fs = std::filesystem;
+
+int pairsCommand(const PairsOptions& o, std::ostream& out) {
+  if (o.samples < 0 || o.samples > 10000000) throw InputError("--samples: must be in [0, 1e7]");
+  if (!(o.never_margin >= 0) || !std::isfinite(o.never_margin)) throw InputError("--never-margin: must be >= 0");
+  const fs::path out_path = fs::absolute(o.out);
+  if (!fs::is_directory(out_path.parent_path()))
+    throw InputError("-o: folder '" + out_path.parent_path().string() + "' does not exist");
+  const control::RobotDescription robot = loadRobotOrThrow(o.model, "pairs");
+  control::PairOptions po;
+  po.samples = static_cast<int>(o.samples);
+  po.seed = o.seed;
+  po.never_margin = o.never_margin;
+  const std::vector<control::PairVerdict> verdicts = control::analysePairs(robot, po);
+  int enabled = 0;
+  try {
+    enabled = control::writeSrdf(out_path.string(), robot, verdicts, o.drop_never);
+  } catch (const std::exception& e) {
+    throw InputError(oneLine(e.what()));
+  }
+  std::map<std::string, int> count;
+  for (const auto& v : verdicts) ++count[v.reason.empty() ? "checked" : v.reason];
+  out << verdicts.size() << " link pairs with geometry, " << o.samples << " samples:";
+  for (const auto& kv : count) out << " " << kv.first << " " << kv.second;
+  out << "\n" << enabled << " pairs enabled" << (o.drop_never ? "" : " (never-close pairs kept; --drop-never drops them)")
+      << "\nwrote " << out_path.string() << "\n";
+
+  // Point the manifest at the SRDF when it names none yet.
+  const std::string manifest = fs::is_directory(o.model) ? (fs::path(o.model) / "robot.yaml").string() : o.model;
+  const YAML::Node root = YAML::LoadFile(manifest);
+  if (!root["srdf"]) {
+    const std::string rel = fs::relative(out_path, fs::absolute(manifest).parent_path()).string();
+    std::ofstream app(manifest, std::ios::app);
+    app << "# Pair exclusions written by `sca pairs`.\nsrdf: " << rel << "\n";
+    out << "added 'srdf: " << rel << "' to " << manifest << "\n";
+  }
+  const control::RobotDescription check = loadRobotOrThrow(o.model, "pairs");  // read back
+  out << "the model now checks " << check.collision.allowed_pairs.size() << " link pairs\n";
+  return 0;
+}
+
+void addPairsCommand(CLI::App& app, std::function<int()>& action) {
+  auto o = std::make_shared<PairsOptions>();
+  auto* c = app.add_subcommand("pairs", "Find pairs to skip by sampling (adjacent, default, always, never); writes SRDF");
+  c->add_option("MODEL", o->model, "Model folder or robot.yaml")->required();
+  c->add_option("--samples", o->samples, "Random configurations (default 1000)");
+  c->add_option("--seed", o->seed, "Seed of the samples");
+  c->add_flag("--drop-never", o->drop_never, "Also disable pairs never closer than --never-margin in the samples");
+  c->add_option("--never-margin", o->never_margin, "Distance that counts as close [m] (default 0.05)");
+  c->add_option("-o,--out", o->out, "Output MODEL.srdf")->required();
+  c->callback([o, &action] { action = [o] { return pairsCommand(*o, std::cout); }; });
+}
+
+}  // namespace sca::runner

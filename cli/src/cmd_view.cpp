@@ -1,0 +1,112 @@
+// sca view DIR [DIR2] -o run.html: a self-contained 3-D replay of one or two
+// `sca run` folders (or one folder and its episode rerun with --compare C).
+#include <sca/runner/commands.hpp>
+#include <sca/runner/input_error.hpp>
+#include <sca/runner/summary.hpp>
+#include <sca/runner/target_file.hpp>
+#include <sca/runner/text_io.hpp>
+#include <sca/runner/view.hpp>
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+namespace sca::runner {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct RunSource {
+  SummaryHeader head;
+  TargetFile tf;
+  std::string trace_path;
+};
+
+RunSource readRunSource(const std::string& dir) {
+  const fs::path d(dir);
+  RunSource s;
+  const std::string summary_path = (d / "summary.json").string();
+  s.trace_path = (d / "trace.csv").string();
+  if (!fs::is_regular_file(summary_path) || !fs::is_regular_file(s.trace_path))
+    throw InputError(dir + ": not a run folder (needs trace.csv and summary.json from `sca run`)");
+  s.head = readSummaryHeader(summary_path);
+  if (s.head.info.command != "run") throw InputError(summary_path + ":1:1: view needs the output of `sca run`");
+  s.tf = readTargetFile(s.head.info.target_file);
+  if (s.head.info.episode < 0 || s.head.info.episode >= static_cast<long>(s.tf.episodes.size()))
+    throw InputError(summary_path + ":1:1: episode " + std::to_string(s.head.info.episode) + " is not in " +
+                     s.head.info.target_file + " any more");
+  return s;
+}
+
+}  // namespace
+
+ViewRun loadViewRun(const std::string& dir) {
+  RunSource s = readRunSource(dir);
+  ViewRun r;
+  r.label = s.head.config.controller;
+  r.episode_name = s.head.info.episode_name;
+  r.robot = std::move(s.tf.robot);
+  r.config = s.head.config;
+  r.trace = readTrace(s.trace_path);
+  r.source = s.trace_path;
+  return r;
+}
+
+ViewRun rerunViewRun(const std::string& dir, const std::string& controller) {
+  RunSource s = readRunSource(dir);
+  checkControllerName(controller, "--compare");
+  RunConfig cfg = s.head.config;
+  cfg.controller = controller;
+  const Episode& episode = s.tf.episodes[static_cast<std::size_t>(s.head.info.episode)];
+  // The rerun goes through the same trace writer and reader as `sca run`, via
+  // a temporary file, so both runs reach the page by one path.
+  const fs::path tmp =
+      fs::temp_directory_path() / ("sca-view-" + std::to_string(::getpid()) + "-" + controller + ".csv");
+  ViewRun r;
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    if (!out) throw InputError(tmp.string() + ": cannot write the rerun's trace");
+    TraceCsvWriter sink(out, s.tf.robot);
+    EpisodeRunner runner(s.tf.robot, cfg);
+    runner.run(episode, &sink);
+  }
+  try {
+    r.trace = readTrace(tmp.string());
+  } catch (...) {
+    fs::remove(tmp);
+    throw;
+  }
+  fs::remove(tmp);
+  r.label = controller + " (rerun)";
+  r.episode_name = s.head.info.episode_name;
+  r.robot = std::move(s.tf.robot);
+  r.config = cfg;
+  r.source = dir + " rerun with " + controller;
+  return r;
+}
+
+int viewCommand(const ViewOptions& o, std::ostream& out) {
+  if (o.dirs.empty() || o.dirs.size() > 2) throw InputError("sca view: give one or two run folders");
+  if (!o.compare.empty() && o.dirs.size() != 1) throw InputError("--compare: only with one run folder");
+  if (o.out.empty()) throw InputError("-o: the output file is required");
+  if (o.max_frames < 2) throw InputError("--max-frames: must be at least 2");
+  if (fs::is_directory(o.out)) throw InputError("-o: '" + o.out + "' is a folder");
+  const std::string three = readThreeJs(o.three_js);  // before any work: a missing package fails fast
+
+  std::vector<ViewRun> runs;
+  for (const auto& d : o.dirs) runs.push_back(loadViewRun(d));
+  if (!o.compare.empty()) runs.push_back(rerunViewRun(o.dirs.front(), o.compare));
+  std::string title = "sca view: " + runs.front().episode_name + " (" + runs.front().label;
+  if (runs.size() > 1) title += " vs " + runs.back().label;
+  title += ")";
+  const std::string page = viewPage(viewSceneJson(runs, o.max_frames), three, title);
+  const fs::path parent = fs::path(o.out).parent_path();
+  if (!parent.empty()) fs::create_directories(parent);
+  writeFileAtomic(o.out, page);
+  out << "wrote " << o.out << " (" << page.size() / 1024 << " KiB)\n";
+  return 0;
+}
+
+}  // namespace sca::runner

@@ -1,0 +1,38 @@
+#pragma once
+// `sca pairs`: which link pairs to skip, found like MoveIt's setup assistant
+// by sampling configurations: adjacent in the tree, in collision at the
+// default posture, in collision (almost) always, never close. Distances are
+// those of the fine layer (the closest we have to the real geometry).
+#include <sca/control/robot.hpp>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace sca::control {
+
+struct PairVerdict {
+  int link_a = -1, link_b = -1;
+  std::string reason;            ///< "Adjacent", "Default", "Always", "Never", or "" (stays enabled)
+  double min_distance = 0;       ///< over the samples [m]
+  double collision_fraction = 0; ///< samples with distance < 0
+};
+
+struct PairOptions {
+  int samples = 1000;
+  std::uint64_t seed = 1;
+  double always_fraction = 0.95; ///< "Always" when in collision in at least this share of samples
+  double never_margin = 0.05;    ///< "Never" when never closer than this [m] (the yellow zone)
+};
+
+/// Every pair of links with geometry; q uniform within the limits (continuous
+/// joints in [-pi, pi], unlimited ones at their rest value).
+std::vector<PairVerdict> analysePairs(const RobotDescription& robot, const PairOptions& options = {});
+
+/// MoveIt SRDF with one <disable_collisions> per pair with a reason; "Never"
+/// pairs only when `drop_never` (a sampled "never" is no proof). Returns the
+/// number of pairs left enabled.
+int writeSrdf(const std::string& path, const RobotDescription& robot, const std::vector<PairVerdict>& verdicts,
+              bool drop_never);
+
+}  // namespace sca::control

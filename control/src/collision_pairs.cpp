@@ -1,0 +1,112 @@
+// analysePairs / writeSrdf (see collision_pairs.hpp).
+#include <sca/collision/segment_distance.hpp>
+#include <sca/control/collision_pairs.hpp>
+#include <sca/control/kinematics.hpp>
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <random>
+
+namespace sca::control {
+namespace {
+
+/// Nearest ancestor with geometry (links without geometry are looked through,
+/// as finalizeModel does for its adjacency rule).
+int geometricParent(const collision::CollisionModel& cm, const std::vector<int>& parent, int link) {
+  int p = parent[static_cast<std::size_t>(link)];
+  while (p >= 0 && cm.coarse_of_link[static_cast<std::size_t>(p)] < 0) p = parent[static_cast<std::size_t>(p)];
+  return p;
+}
+
+double fineDistance(const collision::CollisionModel& cm, const std::vector<Pose>& X_WL, int a, int b) {
+  double best = std::numeric_limits<double>::infinity();
+  const auto ra = cm.fine_range_of_link[static_cast<std::size_t>(a)], rb = cm.fine_range_of_link[static_cast<std::size_t>(b)];
+  for (int i = ra.first; i < ra.second; ++i) {
+    const collision::Primitive& p = cm.fine[static_cast<std::size_t>(i)];
+    const Pose& Xa = X_WL[static_cast<std::size_t>(a)];
+    const Vec3 p0 = Xa * p.p0_L, p1 = Xa * p.p1_L;
+    for (int j = rb.first; j < rb.second; ++j) {
+      const collision::Primitive& q = cm.fine[static_cast<std::size_t>(j)];
+      const Pose& Xb = X_WL[static_cast<std::size_t>(b)];
+      const auto c = collision::closestSegmentSegment(p0, p1, Xb * q.p0_L, Xb * q.p1_L);
+      best = std::min(best, std::sqrt(c.dist2) - p.radius - q.radius);
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+std::vector<PairVerdict> analysePairs(const RobotDescription& robot, const PairOptions& options) {
+  const KinematicModel& kin = robot.kin;
+  const collision::CollisionModel& cm = robot.collision;
+  std::vector<PairVerdict> out;
+  for (int a = 0; a < cm.numLinks(); ++a)
+    for (int b = a + 1; b < cm.numLinks(); ++b) {
+      if (cm.coarse_of_link[static_cast<std::size_t>(a)] < 0 || cm.coarse_of_link[static_cast<std::size_t>(b)] < 0) continue;
+      PairVerdict v;
+      v.link_a = a;
+      v.link_b = b;
+      v.min_distance = std::numeric_limits<double>::infinity();
+      if (geometricParent(cm, kin.parent_link, a) == b || geometricParent(cm, kin.parent_link, b) == a) v.reason = "Adjacent";
+      out.push_back(v);
+    }
+  KinematicData data(kin);
+  forwardKinematics(kin, robot.q_rest, data);
+  for (PairVerdict& v : out)
+    if (v.reason.empty() && fineDistance(cm, data.X_WL, v.link_a, v.link_b) < 0) v.reason = "Default";
+
+  std::mt19937_64 rng(options.seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  VecX q = robot.q_rest;
+  std::vector<int> collisions(out.size(), 0);
+  for (int s = 0; s < options.samples; ++s) {
+    for (int i = 0; i < kin.nq; ++i) {
+      double lo = kin.q_lower[i], hi = kin.q_upper[i];
+      if (kin.joints[static_cast<std::size_t>(kin.joint_of_q[static_cast<std::size_t>(i)])].type == JointType::Continuous)
+        lo = -M_PI, hi = M_PI;
+      const double r = u(rng);  // always drawn: the sequence does not depend on the limits
+      q[i] = std::isfinite(lo) && std::isfinite(hi) ? lo + r * (hi - lo) : robot.q_rest[i];
+    }
+    forwardKinematics(kin, q, data);
+    for (std::size_t k = 0; k < out.size(); ++k) {
+      if (out[k].reason == "Adjacent" || out[k].reason == "Default") continue;
+      const double d = fineDistance(cm, data.X_WL, out[k].link_a, out[k].link_b);
+      out[k].min_distance = std::min(out[k].min_distance, d);
+      collisions[k] += d < 0;
+    }
+  }
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    PairVerdict& v = out[k];
+    if (!v.reason.empty()) continue;
+    v.collision_fraction = options.samples > 0 ? double(collisions[k]) / options.samples : 0.0;
+    if (options.samples > 0 && v.collision_fraction >= options.always_fraction) v.reason = "Always";
+    else if (options.samples > 0 && v.min_distance > options.never_margin) v.reason = "Never";
+  }
+  return out;
+}
+
+int writeSrdf(const std::string& path, const RobotDescription& robot, const std::vector<PairVerdict>& verdicts,
+              bool drop_never) {
+  std::ofstream os(path);
+  if (!os) throw ModelError(path + ": cannot write file");
+  os << "<?xml version=\"1.0\"?>\n<!-- Written by `sca pairs`: pairs never checked, with the reason (MoveIt setup "
+        "assistant convention). " << (drop_never ? "Pairs never close in the samples are disabled too."
+                                                  : "Pairs never close in the samples stay enabled (a sample is no proof).")
+     << " -->\n<robot name=\"" << robot.kin.name << "\">\n";
+  int enabled = 0;
+  for (const PairVerdict& v : verdicts) {
+    if (v.reason.empty() || (v.reason == "Never" && !drop_never)) {
+      ++enabled;
+      continue;
+    }
+    os << "  <disable_collisions link1=\"" << robot.kin.link_names[static_cast<std::size_t>(v.link_a)] << "\" link2=\""
+       << robot.kin.link_names[static_cast<std::size_t>(v.link_b)] << "\" reason=\"" << v.reason << "\"/>\n";
+  }
+  os << "</robot>\n";
+  if (!os) throw ModelError(path + ": write failed");
+  return enabled;
+}
+
+}  // namespace sca::control

@@ -1,0 +1,4 @@
+name: asimo
+urdf: asimo.urdf
+collision: asimo.collision.yaml
+effectors: [l_hand]

@@ -1,0 +1,3 @@
+sca_add_test(test_capsule_fit test_capsule_fit.cpp)
+sca_add_test(test_urdf_geometry test_urdf_geometry.cpp)
+sca_add_test(test_real_robots test_real_robots.cpp)

@@ -1,0 +1,126 @@
+// The public robots of ../shared/robots: fit, enclosure of every collision
+// vertex, mesh placement against the kinematics, the written model loads.
+// Skips with a message when a robot folder is absent.
+#include <sca/collision/sidecar.hpp>
+#include <sca/control/arm_chains.hpp>
+#include <sca/control/collision_pairs.hpp>
+#include <sca/control/fit_model.hpp>
+#include <sca/control/robot.hpp>
+#include <sca/control/urdf_options.hpp>
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <iostream>
+
+using namespace sca::control;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct RobotCase {
+  const char* folder;
+  const char* urdf;  // inside the folder
+};
+
+class RealRobot : public ::testing::TestWithParam<RobotCase> {};
+
+double distanceToPrimitives(const std::vector<sca::collision::Capsule>& caps, const Vec3& p) {
+  double d = 1e9;
+  for (const auto& c : caps) d = std::min(d, sca::collision::segmentDistance(c, p) - c.radius);
+  return d;
+}
+
+}  // namespace
+
+TEST_P(RealRobot, FitEnclosesEveryVertexLinesUpAndLoads) {
+  const fs::path folder = fs::path(SCA_SHARED_DIR) / "robots" / GetParam().folder;
+  const fs::path urdf = folder / GetParam().urdf;
+  if (!fs::exists(urdf)) GTEST_SKIP() << "robot not available: " << urdf << " is absent (../shared/robots)";
+
+  UrdfOptions uo;
+  uo.floating_root_as_fixed = true;
+  const KinematicModel kin = loadUrdf(urdf.string(), uo);
+  const UrdfGeometry geometry = readUrdfGeometry(urdf.string(), kin);
+  FitUrdfOptions fo;
+  const ModelFit fit = fitGeometry(geometry, fo);
+  ASSERT_EQ(fit.links.size(), geometry.links.size());
+
+  // Every collision vertex (all of them, not the optimiser's subsample) inside
+  // the coarse capsule and inside at least one fine primitive; coarse holds fine.
+  std::size_t vertices = 0;
+  for (std::size_t l = 0; l < fit.links.size(); ++l) {
+    const auto& in = geometry.links[l].enclose_L;
+    const auto& lf = fit.links[l].layers;
+    for (const Vec3& p : in.points) {
+      ASSERT_TRUE(sca::collision::contains(lf.coarse, p, 1e-12)) << fit.links[l].link;
+      ASSERT_LE(distanceToPrimitives(lf.fine, p), 1e-12) << fit.links[l].link;
+    }
+    for (const auto& c : in.capsules) {
+      ASSERT_TRUE(sca::collision::contains(lf.coarse, c, 1e-12)) << fit.links[l].link;
+      bool in_fine = false;
+      for (const auto& f : lf.fine) in_fine = in_fine || sca::collision::contains(f, c, 1e-12);
+      ASSERT_TRUE(in_fine) << fit.links[l].link;
+    }
+    for (const auto& f : lf.fine) ASSERT_TRUE(sca::collision::contains(lf.coarse, f, 1e-12)) << fit.links[l].link;
+    vertices += in.points.size();
+  }
+
+  // Meshes line up with the kinematics: each movable joint whose parent or
+  // child carries geometry has its origin within 3 cm of that fine geometry.
+  std::map<std::string, const LinkFit*> by_name;
+  for (const LinkFit& lf : fit.links) by_name[lf.link] = &lf;
+  int checked = 0, near = 0;
+  std::string far;
+  for (const Joint& j : kin.joints) {
+    if (j.q_index < 0) continue;
+    const auto parent = by_name.find(kin.link_names[static_cast<std::size_t>(j.parent_link)]);
+    const auto child = by_name.find(kin.link_names[static_cast<std::size_t>(j.child_link)]);
+    if (parent == by_name.end() && child == by_name.end()) continue;
+    double d = 1e9;
+    if (parent != by_name.end()) d = std::min(d, distanceToPrimitives(parent->second->layers.fine, j.X_PJ.translation()));
+    if (child != by_name.end()) d = std::min(d, distanceToPrimitives(child->second->layers.fine, Vec3::Zero()));
+    ++checked;
+    if (d < 0.03) ++near;
+    else far += " " + j.name + "(" + std::to_string(d) + ")";
+  }
+  EXPECT_GT(checked, 10);
+  EXPECT_EQ(near, checked) << "joints farther than 3 cm from their links' geometry:" << far;
+
+  // The written model loads (sidecar + manifest), pairs analysed, arms found.
+  const fs::path out = fs::temp_directory_path() / ("sca_real_" + std::string(GetParam().folder) + "_" + std::to_string(::getpid()));
+  fs::create_directories(out);
+  writeSidecar((out / "m.collision.yaml").string(), fit);
+  const ArmGuess arms = guessArms(kin);
+  writeManifest((out / "robot.yaml").string(), kin.name, fs::absolute(urdf).string(), "m.collision.yaml", kin, arms, false);
+  const RobotDescription robot = loadRobot(out.string());
+  EXPECT_EQ(robot.effector_links.size(), 2u);
+  EXPECT_FALSE(robot.locked_q.empty());  // legs (and head) hold their posture
+  PairOptions po;
+  po.samples = 200;
+  const auto verdicts = analysePairs(robot, po);
+  const int enabled = writeSrdf((out / "m.srdf").string(), robot, verdicts, false);
+  const RobotDescription with_pairs = loadRobot(out.string(), (out / "m.srdf").string());
+  EXPECT_EQ(static_cast<int>(with_pairs.collision.allowed_pairs.size()), enabled);
+  fs::remove_all(out);
+
+  double med = 0, mx = 0, fmed = 0, fmx = 0;
+  volumeRatioStats(fit, med, mx);
+  volumeRatioStats(fit, fmed, fmx, true);
+  std::size_t fine = 0;
+  for (const LinkFit& lf : fit.links) fine += lf.layers.fine.size();
+  std::cout << "[" << GetParam().folder << "] " << kin.link_names.size() << " links, " << fit.links.size()
+            << " with geometry; coarse " << fit.links.size() << ", fine " << fine << "; " << vertices
+            << " points enclosed; joints near geometry " << near << "/" << checked << "; enabled pairs " << enabled
+            << "; capsule/hull coarse median " << med << " max " << mx << ", fine median " << fmed << " max " << fmx
+            << "\n  arms: " << arms.explanation << "\n";
+  for (const auto& n : fit.notes) std::cout << "  note: " << n << "\n";
+  printFitReport(fit, std::cout);
+  EXPECT_LT(med, 3.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(SharedRobots, RealRobot,
+                         ::testing::Values(RobotCase{"unitree_h1", "h1_description/urdf/h1.urdf"},
+                                           RobotCase{"icub", "example-robot-data/robots/icub_description/robots/icub.urdf"},
+                                           RobotCase{"unitree_g1", "g1_description/g1_29dof_rev_1_0.urdf"}),
+                         [](const auto& info) { return std::string(info.param.folder); });
