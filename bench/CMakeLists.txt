@@ -9,3 +9,4 @@ function(sca_add_bench name)
 endfunction()
 
 sca_add_bench(bench_collision)
+sca_add_bench(bench_control)

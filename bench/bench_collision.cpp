@@ -60,6 +60,22 @@ void sslPair(benchmark::State& state, Kind sphere) {
   }
 }
 
+/// The same pairs in the backend's posed form (direction, squared length and
+/// its reciprocal computed once per primitive in update()).
+void sslPairPosed(benchmark::State& state, Kind kind) {
+  const auto pairs = randomPairs(kind, 1);
+  std::vector<std::pair<Segment, Segment>> segs;
+  for (const auto& [a, b] : pairs) segs.emplace_back(makeSegment(a.p0, a.p1), makeSegment(b.p0, b.p1));
+  std::size_t i = 0;
+  Vec3 pa, pb, n;
+  for (auto _ : state) {
+    const std::size_t k = i++ & (kPairs - 1);
+    benchmark::DoNotOptimize(capsuleDistance(segs[k].first, pairs[k].first.r, segs[k].second, pairs[k].second.r, pa, pb, n));
+    benchmark::DoNotOptimize(pa);
+    benchmark::DoNotOptimize(pb);
+  }
+}
+
 std::unique_ptr<fcl::CollisionObjectd> fclCapsule(const Cap& c) {
   const Vec3 d = c.p1 - c.p0;
   const double len = d.norm();
@@ -90,6 +106,12 @@ void BM_CapsuleCapsule_fcl(benchmark::State& s) { fclPair(s, Kind::CapsuleCapsul
 void BM_SphereCapsule_ssl(benchmark::State& s) { sslPair(s, Kind::SphereCapsule); }
 void BM_SphereCapsule_fcl(benchmark::State& s) { fclPair(s, Kind::SphereCapsule); }
 void BM_SphereSphere_ssl(benchmark::State& s) { sslPair(s, Kind::SphereSphere); }
+void BM_CapsuleCapsule_sslPosed(benchmark::State& s) { sslPairPosed(s, Kind::CapsuleCapsule); }
+void BM_SphereCapsule_sslPosed(benchmark::State& s) { sslPairPosed(s, Kind::SphereCapsule); }
+void BM_SphereSphere_sslPosed(benchmark::State& s) { sslPairPosed(s, Kind::SphereSphere); }
+BENCHMARK(BM_CapsuleCapsule_sslPosed);
+BENCHMARK(BM_SphereCapsule_sslPosed);
+BENCHMARK(BM_SphereSphere_sslPosed);
 void BM_SphereSphere_fcl(benchmark::State& s) { fclPair(s, Kind::SphereSphere); }
 BENCHMARK(BM_CapsuleCapsule_ssl);
 BENCHMARK(BM_CapsuleCapsule_fcl);

@@ -1,6 +1,7 @@
 // sca: the command-line driver. Only flag parsing lives here; the commands are
 // in sca_runner (cli/src/cmd_*.cpp). Exit codes: 0 success, 1 the run finished
 // with safety failures, 2 bad input (one line on stderr, nothing written).
+#include <sca/runner/bench_command.hpp>
 #include <sca/runner/cmd_realrobot.hpp>
 #include <sca/runner/commands.hpp>
 #include <sca/runner/input_error.hpp>
@@ -104,6 +105,14 @@ int main(int argc, char** argv) {
 
   addFitCommand(app, action);
   addPairsCommand(app, action);
+
+  BenchOptions bench;
+  auto* c_bench = app.add_subcommand("bench", "Time the distance query and the control step on a robot (median, p99, p99.9)");
+  c_bench->add_option("--robot", bench.robot, "Robot model (folder or robot.yaml)")->required();
+  c_bench->add_option("--json", bench.json, "Write the results as JSON");
+  c_bench->add_option("--samples", bench.samples, "Timed calls per row (default 20000)");
+  c_bench->add_option("--seed", bench.seed, "Seed of the postures and targets");
+  c_bench->callback([&] { action = [&] { return benchCommand(bench, std::cout); }; });
 
   try {
     app.parse(argc, argv);

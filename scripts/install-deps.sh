@@ -8,6 +8,7 @@ pkgs=(
   libfcl-dev libccd-dev libeigen3-dev liburdfdom-dev libassimp-dev
   libyaml-cpp-dev libcli11-dev libtinyxml2-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libjs-three zlib1g-dev
   cppcheck
 )
 missing=()

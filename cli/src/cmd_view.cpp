@@ -9,7 +9,9 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
+#include <iostream>
 #include <fstream>
 
 namespace sca::runner {
@@ -97,7 +99,21 @@ int viewCommand(const ViewOptions& o, std::ostream& out) {
 
   std::vector<ViewRun> runs;
   for (const auto& d : o.dirs) runs.push_back(loadViewRun(d));
-  if (!o.compare.empty()) runs.push_back(rerunViewRun(o.dirs.front(), o.compare));
+  if (!o.compare.empty()) {
+    runs.push_back(rerunViewRun(o.dirs.front(), o.compare));
+    // The rerun reads the target file as it is now: say so when its targets differ from the recorded run's.
+    const TraceTable &a = runs.front().trace, &b = runs.back().trace;
+    for (std::size_t c = 0; c < a.columns.size(); ++c) {
+      if (a.columns[c].rfind("target_", 0) != 0 || a.rows() == 0 || b.rows() == 0) continue;
+      const int cb = b.column(a.columns[c]);
+      const double va = a.numbers[c].back(), vb = cb < 0 ? va : b.numbers[static_cast<std::size_t>(cb)].back();
+      if (cb < 0 || (va != vb && !(std::isnan(va) && std::isnan(vb)))) {
+        std::cerr << "sca view: warning: the rerun's " << a.columns[c] << " differs from " << runs.front().source
+                  << ": the target file changed since the run\n";
+        break;
+      }
+    }
+  }
   std::string title = "sca view: " + runs.front().episode_name + " (" + runs.front().label;
   if (runs.size() > 1) title += " vs " + runs.back().label;
   title += ")";

@@ -55,7 +55,7 @@ std::vector<PairVerdict> analysePairs(const RobotDescription& robot, const PairO
   KinematicData data(kin);
   forwardKinematics(kin, robot.q_rest, data);
   for (PairVerdict& v : out)
-    if (v.reason.empty() && fineDistance(cm, data.X_WL, v.link_a, v.link_b) < 0) v.reason = "Default";
+    if (v.reason.empty() && fineDistance(cm, data.X_WL, v.link_a, v.link_b) < options.default_margin) v.reason = "Default";
 
   std::mt19937_64 rng(options.seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);

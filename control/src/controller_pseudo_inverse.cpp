@@ -1,6 +1,9 @@
 // Damped, W^-1-weighted least-squares inverse of eqs. (1)-(3).
 #include <sca/control/pseudo_inverse.hpp>
 
+#include <algorithm>
+#include <cmath>
+
 namespace sca::control {
 
 void DampedPseudoInverse::resize(int rows, int cols) {
@@ -10,16 +13,35 @@ void DampedPseudoInverse::resize(int rows, int cols) {
   pinv_.setZero(cols, rows);
   N_.setIdentity(cols, cols);
   llt_ = Eigen::LLT<Eigen::MatrixXd>(rows);
+  if (rows <= 12) {
+    Asmall_.setZero(rows, rows);
+  }
 }
 
-void DampedPseudoInverse::compute(const Eigen::MatrixXd& J, const VecX& w_inv, double lambda) noexcept {
+void DampedPseudoInverse::compute(const Eigen::MatrixXd& J, const VecX& w_inv, double lambda_max) noexcept {
   // Damped (not singular-value filtered): J# = W^-1 J^T (J W^-1 J^T + lambda^2 I)^-1.
   // With lambda > 0 the inner matrix is positive definite for any J (zero rows
   // included: an effector without target contributes zero rows and zero
   // columns of J#, exactly the reduced inverse), so LLT never fails.
   WinvJt_.noalias() = w_inv.asDiagonal() * J.transpose();
   A_.noalias() = J * WinvJt_;
-  A_.diagonal().array() += lambda * lambda;
+  // sigma_min^2 = smallest eigenvalue of J W^-1 J^T over the active rows
+  // (a zero row is an effector without target: it is decoupled, so it is
+  // given eigenvalue 1 here and does not count as a singularity).
+  double sigma2 = kEpsilon * kEpsilon;
+  if (A_.rows() <= 12 && A_.rows() > 0) {
+    Asmall_ = A_;
+    for (Eigen::Index i = 0; i < Asmall_.rows(); ++i)
+      if (Asmall_(i, i) == 0.0) Asmall_(i, i) = 1.0;
+    eig_.compute(Asmall_, Eigen::EigenvaluesOnly);
+    if (eig_.info() == Eigen::Success) sigma2 = std::max(0.0, eig_.eigenvalues()[0]);
+  } else {
+    sigma2 = 0.0;  // no estimate: damp fully
+  }
+  const double e2 = kEpsilon * kEpsilon;
+  const double grow = sigma2 < e2 ? 1.0 - sigma2 / e2 : 0.0;
+  lambda_ = std::sqrt(kLambda0 * kLambda0 + lambda_max * lambda_max * grow);
+  A_.diagonal().array() += lambda_ * lambda_;
   llt_.compute(A_);
   pinvT_ = WinvJt_.transpose();
   llt_.solveInPlace(pinvT_);   // (J#)^T = A^-1 (W^-1 J^T)^T, A symmetric

@@ -14,7 +14,7 @@ namespace {
 // 50 mm threshold; the stall test keeps walking off while the arm is still
 // making progress towards a far target.
 constexpr double kStallRate = 0.01;  // [m/s]
-constexpr double kStallTime = 0.3;   // [s]
+constexpr double kStallTime = 1.0;   // [s]
 constexpr int kLimitPasses = 4;     // joint-limit re-solves per step
 constexpr double kVelocityRef = 1.0;  // [rad/s or m/s]
 constexpr double kLimitMargin = 0.1; // fraction of a joint's range where its task share fades out

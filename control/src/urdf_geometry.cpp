@@ -12,6 +12,7 @@
 #include <urdf_model/model.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -264,6 +265,12 @@ std::vector<Vec3> loadMeshVertices(const std::string& path, std::string* up_axis
   std::vector<Vec3> out;
   collectNode(scene, scene->mRootNode, aiMatrix4x4(), out, surface, spacing);
   if (out.empty()) throw GeometryError(path + ": mesh has no vertices");
+  // assimp keeps a vertex per face where normals differ (STL): drop exact duplicates.
+  auto less = [](const Vec3& a, const Vec3& b) {
+    return a.x() < b.x() || (a.x() == b.x() && (a.y() < b.y() || (a.y() == b.y() && a.z() < b.z())));
+  };
+  std::sort(out.begin(), out.end(), less);
+  out.erase(std::unique(out.begin(), out.end()), out.end());
   for (const Vec3& p : out)
     if (!p.allFinite()) throw GeometryError(path + ": mesh has a vertex that is not finite");
   std::string ext = path.substr(path.find_last_of('.') + 1);

@@ -1,5 +1,7 @@
-# Fig. 6 of the paper: a left-hand move whose straight path brings the forearm
-# into the yellow zone of the torso and head (start and target outside it).
+# Fig. 6 of the paper: the left hand moves from the rest posture up across
+# the front of the body to a target in front of the right shoulder; the
+# straight path crosses the yellow zone of the torso (start and target outside
+# it). Compare: sca run models/asimo/fig6.yaml --controller none --out DIR.
 robot: .
 controller: nullspace-task-interval
 backend: ssl
@@ -9,4 +11,4 @@ reach_tolerance: 0.001
 episodes:
   - name: fig6
     targets:
-      - {t: 0.0, effector: l_hand, position: [-0.1526, 0.0615, 1.3824]}
+      - {t: 0.0, effector: l_hand, position: [0.38, -0.25, 1.20]}

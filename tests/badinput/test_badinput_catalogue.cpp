@@ -286,4 +286,41 @@ TEST_P(BadArgsCase, ExitTwoOneLineNoOutput) {
 INSTANTIATE_TEST_SUITE_P(Catalogue, BadArgsCase, ::testing::ValuesIn(kBadArgs),
                          [](const ::testing::TestParamInfo<BadArgs>& i) { return std::string(i.param.name); });
 
+// ---- meshes, through `sca fit URDF -o FILE` (the mesh reader) ----
+
+struct BadMesh {
+  const char* name;
+  const char* mesh;  ///< content of part.stl; nullptr: the file is missing
+};
+
+const BadMesh kBadMeshes[] = {
+    {"mesh_missing", nullptr},
+    {"mesh_empty", ""},
+    {"mesh_corrupt", "solid part\n  facet normal 0 0 1\n    outer loop\n      vertex 0 0 nan\n"},
+    {"mesh_binary_garbage", "\x01\x02\x03\x04\xff\xfe\x00\x00garbage"},
+};
+
+class BadMeshCase : public ::testing::TestWithParam<BadMesh> {};
+
+TEST_P(BadMeshCase, FitExitsTwoNamingTheMeshAndWritesNothing) {
+  const BadMesh& c = GetParam();
+  Scratch s;
+  const fs::path urdf = s.dir() / "two.urdf";
+  writeText(urdf,
+            "<robot name=\"two\">\n  <link name=\"base\"/>\n  <link name=\"arm\">\n"
+            "    <collision><geometry><mesh filename=\"part.stl\"/></geometry></collision>\n  </link>\n"
+            "  <joint name=\"j\" type=\"revolute\"><parent link=\"base\"/><child link=\"arm\"/><axis xyz=\"0 0 1\"/>\n"
+            "    <limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>\n</robot>\n");
+  if (c.mesh != nullptr) writeText(s.dir() / "part.stl", std::string(c.mesh, std::char_traits<char>::length(c.mesh)));
+  const fs::path out = s.dir() / "two.collision.yaml";
+  const Result r = s.sca({"fit", urdf.string(), "-o", out.string()});
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "not one line: " << r.err;
+  EXPECT_NE(r.err.find("part.stl"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out)) << "output file left behind";
+}
+
+INSTANTIATE_TEST_SUITE_P(Catalogue, BadMeshCase, ::testing::ValuesIn(kBadMeshes),
+                         [](const ::testing::TestParamInfo<BadMesh>& i) { return std::string(i.param.name); });
+
 }  // namespace

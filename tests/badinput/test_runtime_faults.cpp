@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -220,6 +221,29 @@ TEST(RuntimeFaults, SigintDuringBatchKeepsFinishedRowsAndMarksSummaryInterrupted
   EXPECT_NE(summary.find("\"episodes\": " + std::to_string(rows) + ","), std::string::npos)
       << "summary must count exactly the rows written (" << rows << ")\n" << summary;
   EXPECT_FALSE(fs::exists(tmp)) << "temporary file left behind";
+  fs::remove_all(dir, ec);
+}
+
+// Determinism: two runs with the same input and thread count write
+// byte-identical episodes.csv (tests/cli covers 1 vs 2 threads).
+TEST(RuntimeFaults, TwoIdenticalBatchRunsWriteIdenticalRows) {
+  std::random_device rd;
+  const fs::path dir = fs::temp_directory_path() / ("sca-determinism-" + std::to_string(rd()));
+  fs::create_directories(dir);
+  const std::string model = std::string(SCA_SOURCE_DIR) + "/models/asimo";
+  std::string csv[2];
+  for (int run = 0; run < 2; ++run) {
+    const fs::path out = dir / ("run" + std::to_string(run));
+    const std::string cmd = std::string("'") + SCA_BINARY + "' batch --robot '" + model +
+                            "' --random 4 --seed 9 --duration 1.0 --threads 2 --quiet --out '" + out.string() +
+                            "' > /dev/null 2>&1";
+    const int status = std::system(cmd.c_str());
+    ASSERT_TRUE(WIFEXITED(status) && (WEXITSTATUS(status) == 0 || WEXITSTATUS(status) == 1)) << cmd;
+    csv[run] = readText(out / "episodes.csv");
+  }
+  EXPECT_GT(csv[0].size(), 100u);
+  EXPECT_EQ(csv[0], csv[1]);
+  std::error_code ec;
   fs::remove_all(dir, ec);
 }
 

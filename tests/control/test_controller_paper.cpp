@@ -12,11 +12,14 @@ using namespace sca;
 using sca::test::asimo;
 
 namespace {
-// Left-hand target over the head to the back: found by the random test (seed
-// 42, episode 8): the straight task-space path from the rest posture brings
-// the forearm into the yellow zone of the torso and the head, while start and
-// target postures are outside it.
-const control::Vec3 kFig6Target(-0.1526, 0.0615, 1.3824);
+// Fig. 6: the left hand moves from the rest posture up across the front of
+// the body to a target in front of the right shoulder. The straight path
+// brings the arm into the yellow zone of the torso (`none` on it reaches
+// the red zone); start and target are outside the yellow zone. Found by a
+// grid search over targets in front of the body; lower targets across the
+// belly make the forearm stall on the pelvis, which triggers walking (the
+// paper's Fig. 6 does not walk).
+const control::Vec3 kFig6Target(0.38, -0.25, 1.20);
 // Fig. 7: a left-hand target inside the torso.
 const control::Vec3 kFig7Target(0.0, 0.1, 1.0);
 }  // namespace
@@ -108,8 +111,9 @@ TEST(RandomTargets, HundredBothArmsAllControllers) {
       // The paper reports every target reached. Here the random targets whose
       // IK solution from the rest posture sits at the yellow border, or at a
       // joint-limit local minimum, stay a few mm to cm away: the floor below is
-      // what this implementation achieves (see the report), not the paper's 100%.
-      EXPECT_GE(rate, 0.85);
+      // what this implementation achieves (91.5% measured), a regression guard,
+      // NOT the paper's 100%: issue 4 stays open on this point (README).
+      EXPECT_GE(rate, 0.90);
     }
     if (name == "none") {
       EXPECT_GT(red, 0) << "the avoidance should matter on some targets";

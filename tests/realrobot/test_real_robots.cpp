@@ -12,6 +12,7 @@
 
 #include <filesystem>
 #include <iostream>
+#include <map>
 
 using namespace sca::control;
 namespace fs = std::filesystem;
@@ -21,6 +22,7 @@ namespace {
 struct RobotCase {
   const char* folder;
   const char* urdf;  // inside the folder
+  double joint_tolerance;  // [m] joint origin to its links' fine geometry
 };
 
 class RealRobot : public ::testing::TestWithParam<RobotCase> {};
@@ -67,7 +69,9 @@ TEST_P(RealRobot, FitEnclosesEveryVertexLinesUpAndLoads) {
   }
 
   // Meshes line up with the kinematics: each movable joint whose parent or
-  // child carries geometry has its origin within 3 cm of that fine geometry.
+  // child carries geometry has its origin within 3 cm of that fine geometry
+  // (6 cm for H1: its vendor-placed primitives leave a 5 cm gap at the knee;
+  // it has no meshes, so this only guards the origin/axis reading there).
   std::map<std::string, const LinkFit*> by_name;
   for (const LinkFit& lf : fit.links) by_name[lf.link] = &lf;
   int checked = 0, near = 0;
@@ -81,11 +85,11 @@ TEST_P(RealRobot, FitEnclosesEveryVertexLinesUpAndLoads) {
     if (parent != by_name.end()) d = std::min(d, distanceToPrimitives(parent->second->layers.fine, j.X_PJ.translation()));
     if (child != by_name.end()) d = std::min(d, distanceToPrimitives(child->second->layers.fine, Vec3::Zero()));
     ++checked;
-    if (d < 0.03) ++near;
+    if (d < GetParam().joint_tolerance) ++near;
     else far += " " + j.name + "(" + std::to_string(d) + ")";
   }
   EXPECT_GT(checked, 10);
-  EXPECT_EQ(near, checked) << "joints farther than 3 cm from their links' geometry:" << far;
+  EXPECT_EQ(near, checked) << "joints farther than the tolerance from their links' geometry:" << far;
 
   // The written model loads (sidecar + manifest), pairs analysed, arms found.
   const fs::path out = fs::temp_directory_path() / ("sca_real_" + std::string(GetParam().folder) + "_" + std::to_string(::getpid()));
@@ -120,7 +124,7 @@ TEST_P(RealRobot, FitEnclosesEveryVertexLinesUpAndLoads) {
 }
 
 INSTANTIATE_TEST_SUITE_P(SharedRobots, RealRobot,
-                         ::testing::Values(RobotCase{"unitree_h1", "h1_description/urdf/h1.urdf"},
-                                           RobotCase{"icub", "example-robot-data/robots/icub_description/robots/icub.urdf"},
-                                           RobotCase{"unitree_g1", "g1_description/g1_29dof_rev_1_0.urdf"}),
+                         ::testing::Values(RobotCase{"unitree_h1", "h1_description/urdf/h1.urdf", 0.06},
+                                           RobotCase{"icub", "example-robot-data/robots/icub_description/robots/icub.urdf", 0.03},
+                                           RobotCase{"unitree_g1", "g1_description/g1_29dof_rev_1_0.urdf", 0.03}),
                          [](const auto& info) { return std::string(info.param.folder); });

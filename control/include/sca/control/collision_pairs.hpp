@@ -23,6 +23,10 @@ struct PairOptions {
   std::uint64_t seed = 1;
   double always_fraction = 0.95; ///< "Always" when in collision in at least this share of samples
   double never_margin = 0.05;    ///< "Never" when never closer than this [m] (the yellow zone)
+  /// "Default" when closer than this at the rest posture [m]: MoveIt's
+  /// "in collision", widened to the red zone (a pair already in the red zone at
+  /// rest would stop every run before it starts).
+  double default_margin = 0.003;
 };
 
 /// Every pair of links with geometry; q uniform within the limits (continuous

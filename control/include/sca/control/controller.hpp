@@ -20,7 +20,7 @@ struct ControllerParams {
   double red_zone = 0.003;      ///< [m] emergency freeze
   double k = 20.0;              ///< spring constant of eq. 6 (tuned on ASIMO, see tests/control)
   double compliance = 1.0;      ///< C = compliance * I (eq. 8)
-  double alpha = 20.0;          ///< convergence step width of eq. 10: x_disp = alpha J dq + accumulated part
+  double alpha = 5.0;           ///< convergence step width of eq. 10: x_disp = alpha J dq + accumulated part
   double interval_rate = 5.0;   ///< [1/s] rate at which eq. 10's steps accumulate while avoidance acts
   double nullspace_gain = 0.5;  ///< scale of the nullspace gradient term of eq. 3
   double tau_task = 0.15;       ///< [s] low-pass time constant of the task trajectory (section IV)
@@ -30,7 +30,7 @@ struct ControllerParams {
   double walking_threshold = 0.05;  ///< [m] position error that starts walking
   double walking_speed = 0.3;   ///< [m/s] translational speed limit of the base
   double walking_yaw_rate = 0.5;///< [rad/s] yaw-rate limit of the base
-  double damping = 0.01;        ///< damped least squares lambda of J#
+  double damping = 0.01;        ///< lambda_max of the variable damping of J# (pseudo_inverse.hpp)
   double repulsive_gain = 10.0; ///< gain of the baselines' avoidance terms
 };
 
