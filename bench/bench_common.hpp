@@ -1,7 +1,7 @@
 #pragma once
 // Shared helpers of the benchmark programs: robot models (the bundled ASIMO,
 // fitted public robots when their collision model exists), random in-limit
-// postures through forward kinematics, and the log-log growth fit.
+// postures through forward kinematics (the growth fits are in scripts/bench.sh).
 #include <sca/control/kinematics.hpp>
 #include <sca/control/robot.hpp>
 
@@ -11,7 +11,6 @@
 #include <filesystem>
 #include <random>
 #include <string>
-#include <utility>
 #include <vector>
 
 namespace sca::bench {
@@ -99,21 +98,6 @@ inline std::vector<NamedModel> fittedPublicRobots(std::vector<std::string>* skip
       skipped->push_back(name + ": no collision model (models/" + name + "/robot.yaml; run `sca fit`)");
   }
   return out;
-}
-
-/// Least-squares slope of log(y) over log(x): the growth exponent k of y ~ x^k.
-inline double growthExponent(const std::vector<std::pair<double, double>>& xy) {
-  double sx = 0, sy = 0, sxx = 0, sxy = 0;
-  const double n = static_cast<double>(xy.size());
-  for (const auto& [x, y] : xy) {
-    const double lx = std::log(x), ly = std::log(y);
-    sx += lx;
-    sy += ly;
-    sxx += lx * lx;
-    sxy += lx * ly;
-  }
-  const double den = n * sxx - sx * sx;
-  return den > 0 ? (n * sxy - sx * sy) / den : 0.0;
 }
 
 }  // namespace sca::bench

@@ -94,9 +94,6 @@ void BM_BatchThroughput(benchmark::State& state) {
   state.SetLabel(config.backend);
   state.counters["episodes"] = static_cast<double>(file.episodes.size());
   state.counters["steps_per_s_per_core"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
-  state.counters["us_per_step"] =
-      benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate | benchmark::Counter::kInvert,
-                         benchmark::Counter::kIs1000);
 }
 BENCHMARK(BM_BatchThroughput)->DenseRange(0, 1)->Unit(benchmark::kMillisecond)->UseRealTime();
 

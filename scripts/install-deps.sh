@@ -9,6 +9,8 @@ pkgs=(
   libyaml-cpp-dev libcli11-dev libtinyxml2-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libjs-three zlib1g-dev
+  # the viewer's browser test (sca view) runs in headless Chromium
+  chromium
   cppcheck
 )
 missing=()

@@ -15,6 +15,7 @@ namespace {
 // making progress towards a far target.
 constexpr double kStallRate = 0.01;  // [m/s]
 constexpr double kStallTime = 1.0;   // [s]
+constexpr double kWalkStallTime = 0.4;  // [s] stall while walking that stops walking
 constexpr int kLimitPasses = 4;     // joint-limit re-solves per step
 constexpr double kVelocityRef = 1.0;  // [rad/s or m/s]
 constexpr double kLimitMargin = 0.1; // fraction of a joint's range where its task share fades out
@@ -122,6 +123,8 @@ void WholeBodyCore::reset(const VecX& q0) {
   xdot_f_.setZero();
   qdot_b_filt_.setZero();
   walking_ = false;
+  walk_blocked_ = false;
+  walk_time_ = 0.0;
   std::fill(err_prev_.begin(), err_prev_.end(), 0.0);
   std::fill(stall_time_.begin(), stall_time_.end(), 0.0);
   std::fill(err_prev_valid_.begin(), err_prev_valid_.end(), 0);
@@ -138,7 +141,10 @@ void WholeBodyCore::begin(const StepInput& in) noexcept {
     x_[se] = in.data->X_WL[static_cast<size_t>(link)].translation();
     const bool act = in.targets != nullptr && se < in.targets->size() && (*in.targets)[se].active &&
                      (*in.targets)[se].x_W.allFinite();
-    if (act && (!active_[se] || (*in.targets)[se].x_W != x_task_[se])) err_prev_valid_[se] = 0;  // new target
+    if (act && (!active_[se] || (*in.targets)[se].x_W != x_task_[se])) {  // new target
+      err_prev_valid_[se] = 0;
+      walk_blocked_ = false;
+    }
     active_[se] = act ? 1 : 0;
     x_task_[se] = act ? (*in.targets)[se].x_W : x_[se];
     x_ref_[se] = x_task_[se];
@@ -189,7 +195,7 @@ void WholeBodyCore::updateWalking(double dt) noexcept {
     walking_ = false;
     return;
   }
-  bool any_stalled = false, all_below = true;
+  bool any_stalled = false, walk_stalled = false, all_below = true;
   for (int e = 0; e < ne_; ++e) {
     const auto se = static_cast<size_t>(e);
     if (!active_[se]) {
@@ -203,14 +209,28 @@ void WholeBodyCore::updateWalking(double dt) noexcept {
       const double rate = err_prev_valid_[se] ? (err_prev_[se] - err) / dt : 0.0;
       stall_time_[se] = rate < kStallRate ? stall_time_[se] + dt : 0.0;
       if (stall_time_[se] >= kStallTime) any_stalled = true;
+      if (stall_time_[se] >= kWalkStallTime) walk_stalled = true;
     } else {
       stall_time_[se] = 0.0;
     }
     err_prev_[se] = err;
     err_prev_valid_[se] = 1;
   }
+  // Walking that stalls too (the error cannot shrink by moving the base, e.g.
+  // a target out of reach above the robot) stops and stays off until a new
+  // target arrives: otherwise the base would creep and the episode never
+  // settle.
+  if (walking_ && walk_stalled && walk_time_ >= kWalkStallTime) {
+    walking_ = false;
+    walk_blocked_ = true;
+  }
   if (walking_ && all_below) walking_ = false;
-  if (!walking_ && any_stalled) walking_ = true;
+  if (!walking_ && !walk_blocked_ && any_stalled) {
+    walking_ = true;
+    walk_time_ = 0.0;
+    std::fill(stall_time_.begin(), stall_time_.end(), 0.0);
+  }
+  if (walking_) walk_time_ += dt;
 }
 
 void WholeBodyCore::walkingCommand() noexcept {

@@ -100,6 +100,8 @@ class WholeBodyCore {
   Eigen::LLT<Eigen::MatrixXd> llt_b_;
   // walking state
   bool walking_ = false;
+  bool walk_blocked_ = false;  // walking stalled for the current targets
+  double walk_time_ = 0.0;     // [s] since walking started
   std::vector<double> err_prev_, stall_time_;
   std::vector<char> err_prev_valid_;
 };
