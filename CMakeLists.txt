@@ -31,6 +31,11 @@ if(SCA_SANITIZE)
   # UBSan findings abort (no recovery) so ctest sees them as failures.
   add_compile_options(-fsanitize=${SCA_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all -g1)
   add_link_options(-fsanitize=${SCA_SANITIZE})
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    # GCC 12 with sanitizers flags free() in the tests' replaced operator delete
+    # (allocation counters) as mismatched with their malloc-based operator new.
+    add_compile_options(-Wno-mismatched-new-delete)
+  endif()
 endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)

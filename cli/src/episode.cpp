@@ -266,7 +266,10 @@ std::vector<Episode> randomEpisodes(const control::RobotDescription& robot, int 
   const collision::QueryOptions opt{std::max(0.2, 2.0 * clearance), 0.1};
 
   std::vector<Episode> out;
-  const long max_tries = 10000L * std::max(n, 1);
+  // A bound per accepted posture, not per set: an impossible clearance fails
+  // after 10^4 draws whatever n is (a total bound of 10^4 n ran for hours on
+  // `--random 1000000 --clearance 0.9`). Does not change the accepted sequence.
+  const long max_tries = 10000L;
   long tries = 0;
   VecX q = robot.q_rest;
   while (static_cast<int>(out.size()) < n) {
@@ -297,6 +300,7 @@ std::vector<Episode> randomEpisodes(const control::RobotDescription& robot, int 
       ep.targets.push_back(tt);
     }
     out.push_back(std::move(ep));
+    tries = 0;
   }
   return out;
 }

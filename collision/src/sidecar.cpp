@@ -31,7 +31,7 @@ class Reader {
   [[noreturn]] void fail(const YAML::Node& at, const std::string& problem) const { fail(at.Mark(), problem); }
   [[noreturn]] void fail(const YAML::Mark& m, const std::string& problem) const {
     const int line = m.is_null() ? 1 : m.line + 1;  // yaml-cpp lines are 0-based
-    throw LoadError(path_ + ":" + std::to_string(line) + ": " + problem);
+    throw LoadError(path_ + ":" + std::to_string(line) + ": " + printable(problem));
   }
 
   void requireMap(const YAML::Node& n, const std::string& what) const {

@@ -41,6 +41,10 @@ void readSrdfExclusions(const std::string& path, PairExclusions& exclusions) {
     const std::string where = path + ":" + std::to_string(e->GetLineNum()) + ": ";
     if (l1 == nullptr || *l1 == '\0') throw LoadError(where + "<disable_collisions> without link1");
     if (l2 == nullptr || *l2 == '\0') throw LoadError(where + "<disable_collisions> without link2");
+    for (const char* l : {l1, l2})
+      for (const char* c = l; *c != '\0'; ++c)
+        if (static_cast<unsigned char>(*c) < 0x20)
+          throw LoadError(where + "<disable_collisions> link name '" + printable(l) + "' contains a control character");
     found.emplace_back(l1, l2);
   }
   // Append only after the whole file was read: a bad file leaves `exclusions` untouched.

@@ -192,7 +192,10 @@ void NullspaceTaskIntervalController::step(const StepInput& in, VecX& qdot, Diag
   // Red zone: freeze arm and upper-body motion, emergency stop for the episode.
   if (zone == Zone::Red) latched_ = true;
   if (latched_) freezeUpperBody(robot, qdot);
-  const int bad = applyJointSafety(robot.kin, q, in.dt, qdot);
+  // Frozen joints must stay frozen: the prioritised stage would put their
+  // nullspace share back, so a latched emergency stop uses the plain one.
+  const int bad = latched_ ? applyJointSafety(robot.kin, q, in.dt, qdot)
+                           : applyJointSafetyPrioritized(robot.kin, q, in.dt, core_.nullPart(), qdot);
 
   fillDiagnostics(core_, pair_, zone, q_centre_, diag);
   diag.f_virtual = f_virtual;

@@ -40,4 +40,29 @@ int applyJointSafety(const KinematicModel& model, const VecX& q, double dt, VecX
   return bad;
 }
 
+int applyJointSafetyPrioritized(const KinematicModel& model, const VecX& q, double dt, const VecX& null_part,
+                                VecX& qdot) noexcept {
+  if (velocityScale(model.qdot_max, qdot) < 1.0 && null_part.allFinite() && qdot.allFinite()) {
+    // Largest s in [0, 1] with |t_i + s n_i| <= m_i for every joint, t = qdot - n.
+    double s_lo = 0.0, s_hi = 1.0;
+    bool feasible = true;
+    for (Eigen::Index i = 0; i < qdot.size() && feasible; ++i) {
+      const double n = null_part[i], t = qdot[i] - n, m = model.qdot_max[i];
+      if (n == 0.0) {
+        feasible = std::abs(t) <= m;
+        continue;
+      }
+      const double a = (-m - t) / n, b = (m - t) / n;
+      s_lo = std::max(s_lo, std::min(a, b));
+      s_hi = std::min(s_hi, std::max(a, b));
+      feasible = s_lo <= s_hi;
+    }
+    // Infeasible: even without the nullspace share the task is too fast; drop
+    // the share and let the plain stage scale the task part.
+    const double s = feasible ? s_hi : 0.0;
+    qdot -= (1.0 - s) * null_part;
+  }
+  return applyJointSafety(model, q, dt, qdot);
+}
+
 }  // namespace sca::control

@@ -96,6 +96,7 @@ WholeBodyCore::WholeBodyCore(const RobotDescription& robot, const ControllerPara
   xdot_arm_.setZero(m);
   leak_.setZero(m);
   qnull_.setZero(nq_);
+  null_part_.setZero(nq_);
   qdot_b_.setZero(nb_);
   qdot_b_filt_.setZero(nb_);
   xdot_b_.setZero(m);
@@ -290,6 +291,10 @@ void WholeBodyCore::nullspaceStep(VecX& qdot) noexcept {
   leak_.noalias() -= J_ * qnull_;
   qdot.noalias() = pinv_.pinv() * leak_;
   qdot += qnull_;
+  // The part of qdot that comes from the nullspace criterion, qdot - J# xdot
+  // = N xi - J# J N xi, so the safety stage can give it up first.
+  null_part_ = qdot;
+  null_part_.noalias() -= pinv_.pinv() * xdot_arm_;
 }
 
 void WholeBodyCore::solve(VecX& qdot) noexcept {

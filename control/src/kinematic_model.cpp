@@ -79,7 +79,7 @@ class Builder {
     std::ostringstream os;
     os << source_;
     if (line > 0) os << ':' << line;
-    os << ": " << problem;
+    os << ": " << collision::printable(problem);
     throw ModelError(os.str());
   }
   int jointLine(const std::string& joint) const {

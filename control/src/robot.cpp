@@ -47,10 +47,12 @@ class Manifest {
     os << file_;
     const YAML::Mark mark = at.Mark();
     if (mark.line >= 0) os << ':' << mark.line + 1;
-    os << ": " << problem;
+    os << ": " << collision::printable(problem);
     throw ModelError(os.str());
   }
-  [[noreturn]] void fail(const std::string& problem) const { throw ModelError(file_ + ": " + problem); }
+  [[noreturn]] void fail(const std::string& problem) const {
+    throw ModelError(file_ + ": " + collision::printable(problem));
+  }
 
   YAML::Node load() const {
     std::ifstream in(file_, std::ios::binary);
@@ -267,7 +269,7 @@ RobotDescription loadRobot(const std::string& path, const std::string& srdf) {
                          ": <disable_collisions> names unknown link '" + link + "'");
       }
     }
-    throw ModelError(sidecar + ": " + e.what());
+    throw ModelError(sidecar + ": " + collision::printable(e.what()));
   }
   return robot;
 }

@@ -76,11 +76,9 @@ TEST(Smoothness, QdotJumpWhenAvoidanceSwitchesIsBounded) {
   std::printf("switching qdot jump: filtered %.4f rad/s, unfiltered %.4f rad/s\n", ja, jb);
   std::printf("filtered:   peak acceleration %.1f rad/s^2, peak jerk %.0f rad/s^3\n", ra.peak_acceleration, ra.peak_jerk);
   std::printf("unfiltered: peak acceleration %.1f rad/s^2, peak jerk %.0f rad/s^3\n", rb.peak_acceleration, rb.peak_jerk);
-  // Bound: 0.25 rad/s per 5 ms step (50 rad/s^2) around every on/off switch.
-  // Known gap (see the report): measured 0.19 rad/s filtered vs 0.21
-  // unfiltered; the jump comes from the task interval opening at yellow entry,
-  // not from the centre switch, so the filters remove only ~10% of it.
-  EXPECT_LT(ja, 0.25);
+  // Bound: 0.1 rad/s per 5 ms step (20 rad/s^2) around every on/off switch
+  // (measured 0.080 filtered against 0.19 with the filters off).
+  EXPECT_LT(ja, 0.1);
   EXPECT_LE(ja, jb);
 }
 
@@ -107,17 +105,19 @@ TEST(Retreat, MovingAwayFromANearPairKeepsFullTaskSpeed) {
   ASSERT_LT(with.d.front(), P.yellow_zone);
   // While the pair is inside the yellow zone, the hand moves as fast as without avoidance.
   int compared = 0;
+  double min_ratio = 1e9;
   for (size_t k = 1; k < std::min(with.x0.size(), without.x0.size()); ++k) {
     if (with.d[k] >= P.yellow_zone) break;
     const double v_with = (with.x0[k] - with.x0[k - 1]).norm();
     const double v_without = (without.x0[k] - without.x0[k - 1]).norm();
-    // Known gap (see the report): the retreat currently runs at down to ~78% of the
-    // speed without avoidance (the nullspace push of the shifted centre
-    // competes); the paper's "never slowed" would be 1.0.
-    EXPECT_GE(v_with, 0.75 * v_without - 1e-9) << "step " << k;
+    // Full speed: when the joint velocity limits bind, the safety stage gives
+    // up the nullspace share (the avoidance push) before the task share.
+    EXPECT_GE(v_with, 0.999 * v_without - 1e-12) << "step " << k;
+    min_ratio = std::min(min_ratio, v_without > 0 ? v_with / v_without : 1.0);
     ++compared;
   }
   EXPECT_GT(compared, 3);
+  std::printf("retreat: slowest step at %.3f of the speed without avoidance\n", min_ratio);
 }
 
 TEST(Determinism, SameEpisodeTwiceIsBitIdentical) {

@@ -21,6 +21,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       long n = 0;
       if (YAML::convert<long>::decode(root["random"]["n"], n) && n > 20) return -1;
     }
+    // An impossible clearance is rejected after 10^4 distance queries per
+    // target: correct, but longer than the fuzzer's time-out when instrumented.
+    if (root.IsMap() && root["random"] && root["random"].IsMap() && root["random"]["clearance"]) {
+      double c = 0.0;
+      if (YAML::convert<double>::decode(root["random"]["clearance"], c) && c > 0.15) return -1;
+    }
   } catch (const YAML::Exception&) {
     // the reader must report it itself
   }

@@ -8,6 +8,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -51,7 +52,10 @@ inline std::string writeScratch(const std::string& name, const std::uint8_t* dat
 /// A multi-line or empty message is a bug: abort so the fuzzer records it.
 inline void checkMessage(const char* what) {
   const std::string m(what);
-  if (m.empty() || m.find('\n') != std::string::npos) __builtin_trap();
+  if (m.empty() || m.find('\n') != std::string::npos) {
+    std::fprintf(stderr, "fuzz: message not one line: [%s]\n", what);
+    __builtin_trap();
+  }
 }
 
 }  // namespace sca::fuzz

@@ -18,6 +18,10 @@ std::string lineColumnOf(const std::string& text, std::size_t offset);
 /// 1-based line of `offset` in `text`.
 int lineOf(const std::string& text, std::size_t offset);
 
+/// `text` with control characters (line breaks, tabs, NUL, ...) written as
+/// \xNN, so a name quoted in an error message keeps the message on one line.
+std::string printable(const std::string& text);
+
 /// "invalid UTF-8 byte 0xff" for the byte at `offset`.
 std::string invalidUtf8Problem(const std::string& text, std::size_t offset);
 

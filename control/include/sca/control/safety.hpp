@@ -15,6 +15,15 @@ namespace sca::control {
 /// Returns the number of non-finite entries replaced by zero.
 int applyJointSafety(const KinematicModel& model, const VecX& q, double dt, VecX& qdot) noexcept;
 
+/// Same stages, but when the velocity limits bind, the nullspace share
+/// `null_part` of qdot is given up first (the largest s in [0, 1] such that
+/// qdot - (1 - s) null_part is within the limits); only when the task share
+/// alone is too fast is the whole vector scaled. The task then keeps its
+/// full speed whenever the joints allow it (a retreating hand is never slowed
+/// by the avoidance's nullspace push).
+int applyJointSafetyPrioritized(const KinematicModel& model, const VecX& q, double dt, const VecX& null_part,
+                                VecX& qdot) noexcept;
+
 /// Scale factor s <= 1 such that s * |qdot_i| <= qdot_max_i for all i.
 double velocityScale(const VecX& qdot_max, const VecX& qdot) noexcept;
 

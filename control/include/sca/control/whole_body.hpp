@@ -78,6 +78,8 @@ class WholeBodyCore {
   const VecX& w() const { return w_; }
   VecX& xi() { return xi_; }
   bool walking() const { return walking_; }
+  /// The nullspace share of the last solve()'s qdot (qdot - J# xdot).
+  const VecX& nullPart() const { return null_part_; }
   bool isWalkingDof(int i) const { return walking_mask_[static_cast<size_t>(i)] != 0; }
   const VecX& xdotTask() const { return xdot_; }
 
@@ -90,7 +92,7 @@ class WholeBodyCore {
   ControllerParams params_;
   int nq_ = 0, ne_ = 0, nb_ = 0;
   double dt_ = 0.005;
-  VecX q_, w_, w_inv_, w_inv_eff_, xi_, xdot_, xdot_f_, xdot_arm_, leak_, qnull_, qdot_b_, qdot_b_filt_, xdot_b_;
+  VecX q_, w_, w_inv_, w_inv_eff_, xi_, xdot_, xdot_f_, xdot_arm_, leak_, qnull_, null_part_, qdot_b_, qdot_b_filt_, xdot_b_;
   std::vector<char> active_, walking_mask_;
   std::vector<Vec3> x_, x_task_, x_ref_;
   Eigen::MatrixXd J_, Jb_;   // task Jacobian (walking locked), walking columns
