@@ -18,6 +18,7 @@ constexpr double kStallTime = 1.0;   // [s]
 constexpr double kWalkStallTime = 0.4;  // [s] stall while walking that stops walking
 constexpr int kLimitPasses = 4;     // joint-limit re-solves per step
 constexpr double kVelocityRef = 1.0;  // [rad/s or m/s]
+constexpr double kFadeTau = 0.05;    // [s] low-pass of the joint-limit fade of W^-1
 constexpr double kLimitMargin = 0.1; // fraction of a joint's range where its task share fades out
 
 void capNorm(Vec3& v, double vmax) noexcept {
@@ -121,6 +122,7 @@ WholeBodyCore::WholeBodyCore(const RobotDescription& robot, const ControllerPara
 
 void WholeBodyCore::reset(const VecX& q0) {
   q_ = q0;
+  w_inv_eff_ = w_inv_;
   xdot_f_.setZero();
   qdot_b_filt_.setZero();
   walking_ = false;
@@ -134,6 +136,7 @@ void WholeBodyCore::reset(const VecX& q0) {
 void WholeBodyCore::begin(const StepInput& in) noexcept {
   q_ = *in.q;
   dt_ = in.dt;
+  fade_gain_ = lowPassGain(in.dt, kFadeTau);
   J_.setZero();
   for (int e = 0; e < ne_; ++e) {
     const auto se = static_cast<size_t>(e);
@@ -179,7 +182,12 @@ void WholeBodyCore::begin(const StepInput& in) noexcept {
     // well, so that one of them rarely forces the velocity scaling of the
     // whole qdot (safety.hpp) to slow every other joint down.
     const double v = std::min(1.0, robot_.kin.qdot_max[i] / kVelocityRef);
-    w_inv_eff_[i] = w_inv_[i] * g * v * v;
+    // The weight follows the fade through a low-pass (kFadeTau): a weight
+    // that jumps with q couples back into q within one step and made joints
+    // next to a limit chatter with period two (measured on the random set:
+    // qdot flipping by +-1 rad/s every step while the hand stood still).
+    const double target = w_inv_[i] * g * v * v;
+    w_inv_eff_[i] = target < w_inv_eff_[i] ? target : lowPass(w_inv_eff_[i], target, fade_gain_);
   }
   pinv_.compute(J_, w_inv_eff_, params_.damping);
   xi_.setZero();

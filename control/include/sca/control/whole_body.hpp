@@ -101,6 +101,7 @@ class WholeBodyCore {
   Eigen::MatrixXd Ab_;       // Jb^T Jb + lambda^2 I
   Eigen::LLT<Eigen::MatrixXd> llt_b_;
   // walking state
+  double fade_gain_ = 1.0;
   bool walking_ = false;
   bool walk_blocked_ = false;  // walking stalled for the current targets
   double walk_time_ = 0.0;     // [s] since walking started
