@@ -34,7 +34,8 @@ if(SCA_SANITIZE)
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     # GCC 12 with sanitizers flags free() in the tests' replaced operator delete
     # (allocation counters) as mismatched with their malloc-based operator new.
-    add_compile_options(-Wno-mismatched-new-delete)
+    # Its -O1 + ASan flow analysis also reports maybe-uninitialized inside libstdc++ (std::regex).
+    add_compile_options(-Wno-mismatched-new-delete -Wno-maybe-uninitialized)
   endif()
 endif()
 

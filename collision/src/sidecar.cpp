@@ -126,7 +126,7 @@ CollisionModel readSidecar(const std::string& path, const std::vector<std::strin
   Reader rd(path);
   YAML::Node root;
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw LoadError(path + ": cannot open file");
+  if (!in) throw LoadError(printable(path) + ": cannot open file");
   std::ostringstream text;
   text << in.rdbuf();
   if (in.bad()) throw LoadError(path + ": cannot read file");

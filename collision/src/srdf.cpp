@@ -15,7 +15,7 @@ namespace sca::collision {
 
 void readSrdfExclusions(const std::string& path, PairExclusions& exclusions) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw LoadError(path + ": cannot open file");
+  if (!in) throw LoadError(printable(path) + ": cannot open file");
   std::ostringstream text;
   text << in.rdbuf();
   if (in.bad()) throw LoadError(path + ": cannot read file");

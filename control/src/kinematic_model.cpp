@@ -303,7 +303,7 @@ KinematicModel parseUrdf(const std::string& xml, const std::string& source) {
 
 KinematicModel loadUrdf(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw ModelError(path + ": cannot open file");
+  if (!in) throw ModelError(collision::printable(path) + ": cannot open file");
   std::ostringstream ss;
   ss << in.rdbuf();
   if (in.bad()) throw ModelError(path + ": cannot read file");

@@ -66,7 +66,7 @@ class Manifest {
     try {
       return YAML::Load(yaml);
     } catch (const YAML::ParserException& e) {
-      throw ModelError(file_ + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+      throw ModelError(file_ + ":" + std::to_string(e.mark.line + 1) + ": " + collision::printable(e.msg));
     }
   }
 

@@ -20,9 +20,9 @@ namespace {
 
 struct TempDir {
   fs::path path;
-  TempDir() {
-    path = fs::temp_directory_path() / ("sca_geom_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  TempDir()
+      : path(fs::temp_directory_path() / ("sca_geom_" + std::to_string(::getpid()) + "_" +
+                                          ::testing::UnitTest::GetInstance()->current_test_info()->name())) {
     fs::remove_all(path);
     fs::create_directories(path);
   }
@@ -74,7 +74,7 @@ std::string stlBinary() {
   std::string s(80, ' ');
   const std::uint32_t n = 4;
   s.append(reinterpret_cast<const char*>(&n), 4);
-  for (const auto& t : f) {
+  for (const int (&t)[3] : f) {
     const float normal[3] = {0, 0, 0};
     s.append(reinterpret_cast<const char*>(normal), 12);
     for (int k : t) s.append(reinterpret_cast<const char*>(v[k]), 12);
