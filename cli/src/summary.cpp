@@ -22,29 +22,6 @@ const char* const kEpisodeColumns[] = {"index",          "name",          "statu
                                        "peak_jerk",      "walked"};
 constexpr std::size_t kNumEpisodeColumns = sizeof(kEpisodeColumns) / sizeof(kEpisodeColumns[0]);
 
-struct ParamName {
-  const char* name;
-  double control::ControllerParams::*member;
-};
-const ParamName kParams[] = {
-    {"warning_zone", &control::ControllerParams::warning_zone},
-    {"yellow_zone", &control::ControllerParams::yellow_zone},
-    {"red_zone", &control::ControllerParams::red_zone},
-    {"k", &control::ControllerParams::k},
-    {"compliance", &control::ControllerParams::compliance},
-    {"alpha", &control::ControllerParams::alpha},
-    {"interval_rate", &control::ControllerParams::interval_rate},
-    {"nullspace_gain", &control::ControllerParams::nullspace_gain},
-    {"tau_task", &control::ControllerParams::tau_task},
-    {"tau_interval", &control::ControllerParams::tau_interval},
-    {"tau_centre", &control::ControllerParams::tau_centre},
-    {"max_task_speed", &control::ControllerParams::max_task_speed},
-    {"walking_threshold", &control::ControllerParams::walking_threshold},
-    {"walking_speed", &control::ControllerParams::walking_speed},
-    {"walking_yaw_rate", &control::ControllerParams::walking_yaw_rate},
-    {"damping", &control::ControllerParams::damping},
-    {"repulsive_gain", &control::ControllerParams::repulsive_gain},
-};
 }  // namespace
 
 void SummaryTotals::add(const EpisodeResult& r) {
@@ -174,7 +151,7 @@ std::string summaryJson(const SummaryTotals& t, const RunConfig& config, const R
   j.value("duration_s", config.duration);
   j.value("query_radius_m", config.query_radius);
   j.beginObject("params");
-  for (const auto& p : kParams) j.value(p.name, config.params.*p.member);
+  for (const auto& p : control::controllerParamFields()) j.value(p.name, config.params.*p.member);
   j.endObject();
   j.beginObject("input");
   j.value("command", info.command);
@@ -274,7 +251,7 @@ SummaryHeader readSummaryHeader(const std::string& path) {
   h.wall_s = num(root, "wall_s");
   h.episodes = integer(root, "episodes");
   const YAML::Node params = get(root, "params");
-  for (const auto& p : kParams) h.config.params.*p.member = num(params, p.name);
+  for (const auto& p : control::controllerParamFields()) h.config.params.*p.member = num(params, p.name);
   const YAML::Node in = get(root, "input");
   RunInfo& i = h.info;
   i.command = str(in, "command");

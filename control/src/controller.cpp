@@ -17,6 +17,22 @@ const char* zoneName(Zone z) {
   return "?";
 }
 
+const std::vector<ControllerParamField>& controllerParamFields() {
+  using P = ControllerParams;
+  static const std::vector<ControllerParamField> fields = {
+      {"warning_zone", &P::warning_zone, true},      {"yellow_zone", &P::yellow_zone, true},
+      {"red_zone", &P::red_zone, true},              {"k", &P::k, false},
+      {"compliance", &P::compliance, true},          {"alpha", &P::alpha, false},
+      {"interval_rate", &P::interval_rate, false},   {"nullspace_gain", &P::nullspace_gain, false},
+      {"tau_task", &P::tau_task, false},             {"tau_interval", &P::tau_interval, false},
+      {"tau_centre", &P::tau_centre, false},         {"max_task_speed", &P::max_task_speed, true},
+      {"walking_threshold", &P::walking_threshold, true}, {"walking_speed", &P::walking_speed, false},
+      {"walking_yaw_rate", &P::walking_yaw_rate, false},  {"damping", &P::damping, false},
+      {"repulsive_gain", &P::repulsive_gain, false},
+  };
+  return fields;
+}
+
 std::vector<std::string> controllerNames() {
   return {"nullspace-task-interval", "none", "emergency-stop", "gradient-nullspace", "repulsive-task-priority"};
 }

@@ -12,7 +12,11 @@ void DampedPseudoInverse::resize(int rows, int cols) {
   pinvT_.setZero(rows, cols);
   pinv_.setZero(cols, rows);
   N_.setIdentity(cols, cols);
-  llt_ = Eigen::LLT<Eigen::MatrixXd>(rows);
+  // Size the factorisation by factorising an identity once (Eigen 3.4's
+  // LLT(Index) constructor leaves its info member uninitialised; UBSan).
+  A_.setIdentity(rows, rows);
+  llt_.compute(A_);
+  A_.setZero(rows, rows);
   if (rows <= 12) {
     Asmall_.setZero(rows, rows);
   }

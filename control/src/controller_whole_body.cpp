@@ -114,7 +114,9 @@ WholeBodyCore::WholeBodyCore(const RobotDescription& robot, const ControllerPara
   Jtmp_.setZero(3, nq_);
   pinv_.resize(m, nq_);
   Ab_.setZero(nb_, nb_);
-  llt_b_ = Eigen::LLT<Eigen::MatrixXd>(nb_);
+  Ab_.setIdentity(nb_, nb_);  // size the factorisation once (see DampedPseudoInverse::resize)
+  llt_b_.compute(Ab_);
+  Ab_.setZero(nb_, nb_);
   err_prev_.assign(static_cast<size_t>(ne_), 0.0);
   stall_time_.assign(static_cast<size_t>(ne_), 0.0);
   err_prev_valid_.assign(static_cast<size_t>(ne_), 0);

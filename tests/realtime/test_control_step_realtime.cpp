@@ -9,29 +9,7 @@
 
 #include <gtest/gtest.h>
 
-// GCC 12 flags free() in the replaced operator delete as mismatched with the
-// replaced operator new once both are inlined into one caller; they match here.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-
-#include <atomic>
-#include <cstdlib>
-#include <cstring>
-#include <new>
-#include <string>
-#include <vector>
-
-namespace {
-std::atomic<long> g_allocations{0};
-std::atomic<bool> g_counting{false};
-}  // namespace
-
-void* operator new(std::size_t size) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#include "../counting_new.hpp"
 
 namespace {
 
@@ -84,8 +62,12 @@ LoopResult runLoop(const std::string& controller_name, const std::string& backen
   controller->reset(q);
 
   LoopResult result;
+  sca_test::g_counting = false;
   for (int k = 0; k < steps; ++k) {
-    if (k == warmup) g_counting = true;
+    if (k == warmup) {
+      sca_test::g_allocations = 0;
+      sca_test::g_counting = true;
+    }
     sca::control::forwardKinematics(robot.kin, q, data);
     backend->update(data.X_WL);
     backend->query(options, report);
@@ -93,8 +75,8 @@ LoopResult runLoop(const std::string& controller_name, const std::string& backen
     q += qdot * in.dt;
     if (report.has_min && report.min.distance < result.min_distance) result.min_distance = report.min.distance;
   }
-  g_counting = false;
-  result.allocations = g_allocations.exchange(0);
+  sca_test::g_counting = false;
+  result.allocations = sca_test::g_allocations.exchange(0);
   result.q = q;
   return result;
 }

@@ -34,6 +34,15 @@ struct ControllerParams {
   double repulsive_gain = 10.0; ///< gain of the baselines' avoidance terms
 };
 
+/// Every ControllerParams field by the name target files and summary.json use
+/// (one table, so the reader and the writer cannot drift apart).
+struct ControllerParamField {
+  const char* name;
+  double ControllerParams::*member;
+  bool strictly_positive;  ///< must be > 0 (else >= 0)
+};
+const std::vector<ControllerParamField>& controllerParamFields();
+
 struct Target {
   bool active = false;
   Vec3 x_W = Vec3::Zero();
