@@ -61,11 +61,31 @@ void NullspaceTaskIntervalController::guardApproach(const StepInput& in, const C
       const double rate_min = -(e.distance - d_stop) / kBrakeTime;
       if (rate >= rate_min) continue;
       // Minimum W-norm correction: dqdot = W^-1 Jn (rate_min - rate) / (Jn^T W^-1 Jn).
-      double denom = 0.0;
-      for (int i = 0; i < core_.nq(); ++i) denom += Jn_[i] * Jn_[i] / core_.w()[i];
-      if (!(denom > 1e-12)) continue;
-      const double s = (rate_min - rate) / denom;
-      for (int i = 0; i < core_.nq(); ++i) qdot[i] += s * Jn_[i] / core_.w()[i];
+      // Joints that the correction would push past a limit within dt are
+      // left out and the correction recomputed over the others (the final
+      // per-joint position guard would otherwise clip it away: measured on
+      // the 10,000-target soak, arms pinned at a shoulder limit crept into
+      // the red zone while the guard asked them to separate).
+      const VecX& q = core_.q();
+      const KinematicModel& kin = *in.model;
+      for (int pass = 0; pass < 3; ++pass) {
+        double denom = 0.0;
+        for (int i = 0; i < core_.nq(); ++i) denom += Jn_[i] * Jn_[i] / core_.w()[i];
+        if (!(denom > 1e-12)) break;
+        const double s = (rate_min - rate) / denom;
+        bool dropped = false;
+        for (int i = 0; i < core_.nq(); ++i) {
+          if (Jn_[i] == 0.0) continue;
+          const double qn = q[i] + (qdot[i] + s * Jn_[i] / core_.w()[i]) * in.dt;
+          if (pass < 2 && (qn > kin.q_upper[i] || qn < kin.q_lower[i])) {
+            Jn_[i] = 0.0;
+            dropped = true;
+          }
+        }
+        if (dropped) continue;
+        for (int i = 0; i < core_.nq(); ++i) qdot[i] += s * Jn_[i] / core_.w()[i];
+        break;
+      }
     }
   }
 }
