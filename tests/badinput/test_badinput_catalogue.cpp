@@ -12,9 +12,9 @@
 // absurd dt/duration, ...) are not repeated here; this table adds the other
 // file types plus truncation, non-UTF-8 bytes, huge numbers, zero-length
 // episodes and duplicate names.
-#include <gtest/gtest.h>
+#include "../cli/cli_test_util.hpp"
 
-#include <sys/wait.h>
+#include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cstdlib>
@@ -125,70 +125,30 @@ const char* kTarget =
     "robot: model\nduration: 1.0\nepisodes:\n  - name: a\n    targets:\n"
     "      - {t: 0.0, effector: l_hand, position: [0.3, 0.2, 0.9]}\n";
 
-std::string readText(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-void writeText(const fs::path& p, const std::string& text) {
-  std::ofstream out(p, std::ios::binary | std::ios::trunc);
-  out << text;
-}
-std::string quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
+using sca::testing::readText;
+using sca::testing::Result;
+using sca::testing::writeText;
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
-
-/// A scratch folder holding model/ (a copy of models/asimo plus an SRDF named
-/// by robot.yaml) and target.yaml (one episode on that model).
-class Scratch {
+/// A scratch folder (tests/cli/cli_test_util.hpp) holding model/ (a copy of
+/// models/asimo plus an SRDF named by robot.yaml) and target.yaml (one
+/// episode on that model).
+class Scratch : public sca::testing::Scratch {
  public:
   Scratch() {
-    std::random_device rd;
-    dir_ = fs::temp_directory_path() / ("sca-badinput-" + std::to_string(rd()) + std::to_string(rd()));
-    fs::create_directories(dir_ / "model");
+    fs::create_directories(dir() / "model");
     const fs::path asimo = fs::path(SCA_SOURCE_DIR) / "models" / "asimo";
-    for (const char* f : {"robot.yaml", "asimo.urdf", "asimo.collision.yaml"}) fs::copy_file(asimo / f, dir_ / "model" / f);
-    writeText(dir_ / "model" / "robot.yaml", readText(dir_ / "model" / "robot.yaml") + "srdf: asimo.srdf\n");
-    writeText(dir_ / "model" / "asimo.srdf", kSrdf);
-    writeText(dir_ / "target.yaml", kTarget);
+    for (const char* f : {"robot.yaml", "asimo.urdf", "asimo.collision.yaml"}) fs::copy_file(asimo / f, dir() / "model" / f);
+    writeText(dir() / "model" / "robot.yaml", readText(dir() / "model" / "robot.yaml") + "srdf: asimo.srdf\n");
+    writeText(dir() / "model" / "asimo.srdf", kSrdf);
+    writeText(dir() / "target.yaml", kTarget);
   }
-  ~Scratch() {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  const fs::path& dir() const { return dir_; }
   std::string subst(std::string a) const {
-    if (a == "MODEL") return (dir_ / "model").string();
-    if (a == "TARGET") return (dir_ / "target.yaml").string();
-    if (a == "OUT") return (dir_ / "out").string();
-    if (a.rfind("DIR/", 0) == 0) return (dir_ / a.substr(4)).string();
+    if (a == "MODEL") return (dir() / "model").string();
+    if (a == "TARGET") return (dir() / "target.yaml").string();
+    if (a == "OUT") return (dir() / "out").string();
+    if (a.rfind("DIR/", 0) == 0) return (dir() / a.substr(4)).string();
     return a;
   }
-  Result sca(const std::vector<std::string>& args) const {
-    std::string cmd = quote(SCA_BINARY);
-    for (const auto& a : args) cmd += " " + quote(a);
-    const fs::path o = dir_ / ".stdout", e = dir_ / ".stderr";
-    cmd += " > " + quote(o.string()) + " 2> " + quote(e.string()) + " < /dev/null";
-    const int status = std::system(cmd.c_str());
-    Result r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = readText(o);
-    r.err = readText(e);
-    fs::remove(o);
-    fs::remove(e);
-    return r;
-  }
-
- private:
-  fs::path dir_;
 };
 
 int lineOf(const std::string& text, const std::string& needle) {
