@@ -28,7 +28,7 @@ const std::vector<ControllerParamField>& controllerParamFields() {
       {"tau_centre", &P::tau_centre, false},         {"max_task_speed", &P::max_task_speed, true},
       {"walking_threshold", &P::walking_threshold, true}, {"walking_speed", &P::walking_speed, false},
       {"walking_yaw_rate", &P::walking_yaw_rate, false},  {"damping", &P::damping, false},
-      {"repulsive_gain", &P::repulsive_gain, false},
+      {"repulsive_gain", &P::repulsive_gain, false},   {"reconfigure_after", &P::reconfigure_after, false},
   };
   return fields;
 }

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace sca::control {
 
@@ -14,12 +15,24 @@ namespace {
 constexpr double kStopFactor = 2.0;   // approach guard: d_stop = kStopFactor * red_zone
 constexpr double kBrakeTime = 0.15;   // [s] approach guard time constant
 constexpr double kHoldBand = 0.2;  // centre hold band above the yellow zone, fraction of d_yz
+// Reconfiguration of a stalled arm (superviseArms).
+constexpr double kSettle = 1e-3;       // [m] an effector closer than this is not stalled (the reach tolerance)
+constexpr double kProgress = 2e-4;     // [m] improvement of the best error that counts as progress
+constexpr int kMaxTries = 3;           // reconfigurations per target
+constexpr int kSearchIterations = 8;   // IK iterations of the posture search per control step
+constexpr double kMoveGain = 6.0;      // [1/s] joint-space pull towards the found posture
+constexpr double kMoveSpeed = 3.0;     // [rad/s] its speed cap per joint (the safety stage scales qdot to the URDF limits)
+constexpr double kMoveBlend = 0.3;     // [s] blend-in and -out of the pull (no qdot step)
+constexpr double kMoveDone = 0.03;     // [rad] the move ends this close to the posture
+constexpr double kMoveTimeout = 3.0;   // [s] ... or after this long (blocked by avoidance)
 }  // namespace
 
 NullspaceTaskIntervalController::NullspaceTaskIntervalController(const RobotDescription& robot,
                                                                  const ControllerParams& params)
-    : core_(robot, params) {
+    : core_(robot, params), search_(robot) {
   const int nq = core_.nq();
+  arms_.assign(static_cast<size_t>(core_.numEffectors()), ArmState{});
+  q_home_ = robot.q_rest;
   pair_.resize(nq);
   dq_.setZero(nq);
   q_centre_ = robot.q_rest;
@@ -42,6 +55,112 @@ void NullspaceTaskIntervalController::reset(const VecX& q0) {
   std::fill(hw_.begin(), hw_.end(), Vec3::Zero());
   std::fill(x_acc_.begin(), x_acc_.end(), Vec3::Zero());
   latched_ = false;
+  search_.reset();
+  std::fill(arms_.begin(), arms_.end(), ArmState{});
+  q_home_ = core_.robot().q_rest;
+  reconfigurations_ = 0;
+}
+
+void NullspaceTaskIntervalController::superviseArms(const StepInput& in, const ControllerParams& P) noexcept {
+  // Beyond the paper: reconfiguration of a stalled arm. The controller is
+  // local; from the rest posture it can end in a constrained local minimum
+  // (an arm against its joint limits, 5-35 mm short of a reachable target,
+  // where no joint velocity reduces the error; see posture_search.hpp). When
+  // an effector has made no progress for reconfigure_after seconds while
+  // more than kSettle from its target (and is not walking), a posture
+  // search finds another IK branch that reaches the target with a clearance
+  // above the yellow zone (walking waits meanwhile: it is for targets the
+  // arm cannot reach). The arm then moves there in the nullspace: its task
+  // is faded out for the move (so it does not hold the arm on the old
+  // branch), the found posture becomes the arm's joint
+  // centre outside avoidance, and avoidance (joint-centre shift, approach
+  // guard, red-zone freeze) keeps acting throughout. After the move the
+  // target is taken up again from the new branch. At most kMaxTries per
+  // target; a search that fails ends the attempts (the target is then held
+  // with a bounded error, as before).
+  const RobotDescription& robot = core_.robot();
+  const VecX& q = *in.q;
+  bool hold_walk = false;
+  for (int e = 0; e < core_.numEffectors(); ++e) {
+    const auto se = static_cast<size_t>(e);
+    ArmState& a = arms_[se];
+    Target T;
+    if (in.targets != nullptr && se < in.targets->size()) T = (*in.targets)[se];
+    const bool act = T.active && T.x_W.allFinite();
+    if (!act || !a.had_target || T.x_W != a.target) {  // no target, or a new one: start afresh
+      if (a.phase == Phase::Search) search_.cancel();
+      const double pull = a.pull;  // a task faded out by a move fades back in
+      a = ArmState{};
+      a.pull = pull;
+      a.had_target = act;
+      a.target = T.x_W;
+      a.best_err = std::numeric_limits<double>::infinity();
+      for (int i : search_.armJoints(e)) q_home_[i] = robot.q_rest[i];
+    }
+    if (!act) {
+      core_.setTaskScale(e, 1.0);
+      continue;
+    }
+    const Vec3 x = in.data->X_WL[static_cast<size_t>(robot.effector_links[se])].translation();
+    const double err = (T.x_W - x).norm();
+    switch (a.phase) {
+      case Phase::Track: {
+        if (err < a.best_err - kProgress) {
+          a.best_err = err;
+          a.stall = 0.0;
+        } else {
+          a.stall += in.dt;
+        }
+        if (P.reconfigure_after > 0.0 && err > kSettle && a.stall >= P.reconfigure_after && a.tries < kMaxTries &&
+            search_.state() != PostureSearch::State::Running && !core_.walking() && !latched_) {
+          search_.start(e, q, T.x_W);
+          a.phase = Phase::Search;
+        }
+        break;
+      }
+      case Phase::Search: {
+        const PostureSearch::State st = search_.iterate(kSearchIterations, in.posture_check, P.yellow_zone);
+        if (st == PostureSearch::State::Found) {
+          for (int i : search_.armJoints(e)) q_home_[i] = search_.result()[i];
+          a.phase = Phase::Move;
+          a.t_phase = 0.0;
+          ++a.tries;
+          ++reconfigurations_;
+          search_.cancel();
+        } else if (st != PostureSearch::State::Running) {
+          a.phase = Phase::Track;
+          a.tries = kMaxTries;
+          a.stall = 0.0;
+          search_.cancel();
+        }
+        break;
+      }
+      case Phase::Move: {
+        a.t_phase += in.dt;
+        double dist = 0.0;
+        for (int i : search_.armJoints(e)) dist = std::max(dist, std::abs(q[i] - q_home_[i]));
+        if (dist < kMoveDone || a.t_phase > kMoveTimeout || latched_) {
+          a.rejoin = true;
+          a.phase = Phase::Track;
+          a.best_err = std::numeric_limits<double>::infinity();
+          a.stall = 0.0;
+        }
+        break;
+      }
+    }
+    a.pull = a.phase == Phase::Move ? std::min(1.0, a.pull + in.dt / kMoveBlend) : std::max(0.0, a.pull - in.dt / kMoveBlend);
+    // The target is released and taken up again through the weight of its
+    // task rows, s = (1 - pull) exp(-6 pull): the damped J# then behaves as
+    // if its damping grew like lambda / s, so the task fades out (and back
+    // in) over about a quarter of kMoveBlend instead of in one step (an
+    // abrupt release hands the full nullspace term to the arm at once).
+    core_.setTaskScale(e, (1.0 - a.pull) * std::exp(-6.0 * a.pull));
+    if (a.phase != Phase::Track) hold_walk = true;
+  }
+  // Section IV: the robot walks when a hand cannot get close enough. While a
+  // posture search or the move to its result is under way, the arm may still
+  // get there, so walking waits; a failed search releases it.
+  core_.holdWalking(hold_walk);
 }
 
 void NullspaceTaskIntervalController::guardApproach(const StepInput& in, const ControllerParams& P,
@@ -93,6 +212,7 @@ void NullspaceTaskIntervalController::guardApproach(const StepInput& in, const C
 void NullspaceTaskIntervalController::step(const StepInput& in, VecX& qdot, Diagnostics& diag) noexcept {
   const ControllerParams& P = core_.params();
   const RobotDescription& robot = core_.robot();
+  superviseArms(in, P);
   core_.begin(in);
   pair_.compute(in);
   const Zone zone = pair_.valid ? classifyZone(pair_.d, P) : Zone::Free;
@@ -131,12 +251,31 @@ void NullspaceTaskIntervalController::step(const StepInput& in, VecX& qdot, Diag
   const bool hold = pair_.valid && !avoid && pair_.d < P.yellow_zone * (1.0 + kHoldBand);
   if (!hold) {
     for (int i = 0; i < core_.nq(); ++i) {
-      centre_target_[i] = avoid ? q[i] + dq_[i] : robot.q_rest[i];
+      centre_target_[i] = avoid ? q[i] + dq_[i] : q_home_[i];  // q_home = q_rest unless reconfigured
       q_centre_[i] = lowPass(q_centre_[i], centre_target_[i], ac);
     }
   }
+  // A reconfiguring arm's centre follows its found posture outside the
+  // yellow zone, hold band or not (the band is there for the rest posture).
+  if (!avoid && hold) {
+    for (int e = 0; e < core_.numEffectors(); ++e)
+      if (arms_[static_cast<size_t>(e)].phase == Phase::Move)
+        for (int i : search_.armJoints(e)) q_centre_[i] = lowPass(q_centre_[i], q_home_[i], ac);
+  }
   for (int i : robot.walking_q) q_centre_[i] = q[i];
   core_.setCentringXi(q_centre_);  // eqs. (3)-(4)
+  // A reconfiguring arm (superviseArms) is pulled towards the found posture
+  // faster than the centring gain would: the pull (blended in and out over
+  // kMoveBlend, capped per joint) adds to the criterion's gradient, which
+  // inside the yellow zone carries the avoidance shift (eq. 9); the approach
+  // guard below bounds how fast any pair may close (measured: slowing the
+  // pull near the body as well cost reach and bought no clearance).
+  for (int e = 0; e < core_.numEffectors(); ++e) {
+    const ArmState& a = arms_[static_cast<size_t>(e)];
+    if (!(a.pull > 0.0)) continue;
+    for (int i : search_.armJoints(e))
+      core_.xi()[i] += a.pull * std::clamp(-kMoveGain * (q[i] - q_home_[i]), -kMoveSpeed, kMoveSpeed);
+  }
 
   // Eq. (10): delta x_disp = alpha dH/dx = alpha dH/dq dq/dx. Only the
   // avoidance part of the criterion enters (dH_avoid/dq^T = W (q - (q + dq))
@@ -171,6 +310,14 @@ void NullspaceTaskIntervalController::step(const StepInput& in, VecX& qdot, Diag
       continue;
     }
     const Vec3 step = xdisp_all_.segment<3>(3 * e);
+    // An arm that rejoins its target after a reconfiguration starts from a
+    // displacement that puts the reference where the hand is; it decays with
+    // tau_interval like any other, so the hand goes on to the target smoothly.
+    ArmState& arm = arms_[se];
+    if (arm.rejoin) {
+      x_acc_[se] = core_.x(e) - core_.xTask(e);
+      arm.rejoin = false;
+    }
     if (avoid) {
       x_acc_[se] += (P.interval_rate * P.alpha * in.dt) * step;
     } else {

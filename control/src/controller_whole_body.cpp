@@ -109,6 +109,7 @@ WholeBodyCore::WholeBodyCore(const RobotDescription& robot, const ControllerPara
   }
   x_.assign(static_cast<size_t>(ne_), Vec3::Zero());
   x_task_ = x_ref_ = x_;
+  task_scale_.assign(static_cast<size_t>(ne_), 1.0);
   J_.setZero(m, nq_);
   Jb_.setZero(m, nb_);
   Jtmp_.setZero(3, nq_);
@@ -156,7 +157,7 @@ void WholeBodyCore::begin(const StepInput& in) noexcept {
     x_ref_[se] = x_task_[se];
     if (act) {
       pointJacobian(*in.model, *in.data, link, x_[se], Jtmp_);
-      J_.middleRows(3 * e, 3) = Jtmp_;
+      J_.middleRows(3 * e, 3) = task_scale_[se] * Jtmp_;
     }
   }
   // The walking DOFs never enter J directly: they are locked (zero columns)
@@ -236,7 +237,8 @@ void WholeBodyCore::updateWalking(double dt) noexcept {
     walk_blocked_ = true;
   }
   if (walking_ && all_below) walking_ = false;
-  if (!walking_ && !walk_blocked_ && any_stalled) {
+  if (hold_walking_ && !walking_) std::fill(stall_time_.begin(), stall_time_.end(), 0.0);
+  if (!walking_ && !walk_blocked_ && !hold_walking_ && any_stalled) {
     walking_ = true;
     walk_time_ = 0.0;
     std::fill(stall_time_.begin(), stall_time_.end(), 0.0);
@@ -321,6 +323,7 @@ void WholeBodyCore::solve(VecX& qdot) noexcept {
     if (active_[se]) {
       v = (x_ref_[se] - x_[se]) / params_.tau_task;
       capNorm(v, params_.max_task_speed);
+      v *= task_scale_[se];  // rows of J and xdot scaled alike (setTaskScale)
     }
     for (int k = 0; k < 3; ++k) {
       double& f = xdot_f_[3 * e + k];

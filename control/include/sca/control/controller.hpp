@@ -32,6 +32,7 @@ struct ControllerParams {
   double walking_yaw_rate = 0.5;///< [rad/s] yaw-rate limit of the base
   double damping = 0.01;        ///< lambda_max of the variable damping of J# (pseudo_inverse.hpp)
   double repulsive_gain = 10.0; ///< gain of the baselines' avoidance terms
+  double reconfigure_after = 0.5;  ///< [s] stall time before the arm is reconfigured (0: never; nullspace-task-interval)
 };
 
 /// Every ControllerParams field by the name target files and summary.json use
@@ -48,6 +49,19 @@ struct Target {
   Vec3 x_W = Vec3::Zero();
 };
 
+/// Optional service of the caller: the closest pair of a posture (forward
+/// kinematics already in `data`) among the pairs that involve at least one
+/// link with moved[link] != 0, from the caller's distance backend (finest
+/// layer computed per pair), so that a controller can judge and improve a
+/// posture it plans to move to (control/ does not depend on a backend).
+/// Returns false when no such pair is within the query radius.
+class PostureCheck {
+ public:
+  virtual ~PostureCheck() = default;
+  virtual bool closestPair(const KinematicData& data, const std::vector<char>& moved,
+                           collision::PairDistance& out) noexcept = 0;
+};
+
 struct StepInput {
   const KinematicModel* model = nullptr;
   const KinematicData* data = nullptr;       ///< forwardKinematics(q) already done
@@ -55,6 +69,7 @@ struct StepInput {
   const std::vector<Target>* targets = nullptr;  ///< one per effector
   const collision::ProximityReport* report = nullptr;
   double dt = 0.005;
+  PostureCheck* posture_check = nullptr;  ///< may be null (see PostureCheck)
 };
 
 struct Diagnostics {

@@ -1,6 +1,7 @@
 #pragma once
 // The paper's method: joint-centre shift by a virtual force (eqs. 5-9) and the
 // task interval (eq. 10, Figs. 2-3), on top of the whole-body core (eqs. 1-4).
+#include <sca/control/posture_search.hpp>
 #include <sca/control/whole_body.hpp>
 
 namespace sca::control {
@@ -17,6 +18,8 @@ class NullspaceTaskIntervalController final : public Controller {
   const VecX& qCentre() const { return q_centre_; }
   const Vec3& xDisp(int e) const { return x_disp_[static_cast<size_t>(e)]; }
   const Vec3& halfWidth(int e) const { return hw_[static_cast<size_t>(e)]; }
+  /// Reconfigurations started in this episode (posture search successes).
+  int reconfigurations() const { return reconfigurations_; }
 
  private:
   void guardApproach(const StepInput& in, const ControllerParams& P, VecX& qdot) noexcept;
@@ -26,6 +29,23 @@ class NullspaceTaskIntervalController final : public Controller {
   std::vector<Vec3> x_disp_, x_acc_, hw_;  // x_acc_: accumulated steps of eq. (10)
   Eigen::Matrix<double, 3, Eigen::Dynamic> Ja_, Jb_;  // point Jacobians of a guarded pair
   bool latched_ = false;
+
+  // Reconfiguration of a stalled arm (beyond the paper; see step()).
+  enum class Phase { Track, Search, Move };
+  struct ArmState {
+    Phase phase = Phase::Track;
+    double best_err = 0.0, stall = 0.0, t_phase = 0.0;
+    double pull = 0.0;    // blend factor of the pull towards the found posture
+    bool rejoin = false;  // the move has just ended: the target is taken up again
+    int tries = 0;
+    bool had_target = false;
+    Vec3 target = Vec3::Zero();
+  };
+  void superviseArms(const StepInput& in, const ControllerParams& P) noexcept;
+  PostureSearch search_;
+  std::vector<ArmState> arms_;
+  VecX q_home_;                  // centre outside avoidance: q_rest, or a found posture
+  int reconfigurations_ = 0;
 };
 
 }  // namespace sca::control

@@ -78,6 +78,16 @@ class WholeBodyCore {
   const VecX& w() const { return w_; }
   VecX& xi() { return xi_; }
   bool walking() const { return walking_; }
+  /// Walking stalled for the current targets and stays off until a new one.
+  bool walkBlocked() const { return walk_blocked_; }
+  bool hasWalkingDofs() const { return nb_ > 0; }
+  /// While set, walking does not start (its stall timers stay at zero):
+  /// the controller is trying another way to reach the target first.
+  void holdWalking(bool hold) noexcept { hold_walking_ = hold; }
+  /// Weight in [0, 1] of effector e's task rows (J and xdot scaled alike, so
+  /// the damped J# fades the task out continuously; 0 = no task). Set before
+  /// begin(); 1 unless a controller releases an effector (reconfiguration).
+  void setTaskScale(int e, double s) noexcept { task_scale_[static_cast<size_t>(e)] = s; }
   /// The nullspace share of the last solve()'s qdot (qdot - J# xdot).
   const VecX& nullPart() const { return null_part_; }
   bool isWalkingDof(int i) const { return walking_mask_[static_cast<size_t>(i)] != 0; }
@@ -95,6 +105,7 @@ class WholeBodyCore {
   VecX q_, w_, w_inv_, w_inv_eff_, xi_, xdot_, xdot_f_, xdot_arm_, leak_, qnull_, null_part_, qdot_b_, qdot_b_filt_, xdot_b_;
   std::vector<char> active_, walking_mask_;
   std::vector<Vec3> x_, x_task_, x_ref_;
+  std::vector<double> task_scale_;
   Eigen::MatrixXd J_, Jb_;   // task Jacobian (walking locked), walking columns
   Eigen::Matrix<double, 3, Eigen::Dynamic> Jtmp_;
   DampedPseudoInverse pinv_;
@@ -104,6 +115,7 @@ class WholeBodyCore {
   double fade_gain_ = 1.0;
   bool walking_ = false;
   bool walk_blocked_ = false;  // walking stalled for the current targets
+  bool hold_walking_ = false;  // see holdWalking
   double walk_time_ = 0.0;     // [s] since walking started
   std::vector<double> err_prev_, stall_time_;
   std::vector<char> err_prev_valid_;
