@@ -108,12 +108,13 @@ TEST(RandomTargets, HundredBothArmsAllControllers) {
     if (name == "nullspace-task-interval") {
       EXPECT_EQ(red, 0);
       EXPECT_GE(mind, control::ControllerParams{}.red_zone);
-      // The paper reports every target reached. Here the random targets whose
-      // IK solution from the rest posture sits at the yellow border, or at a
-      // joint-limit local minimum, stay a few mm to cm away: the floor below is
-      // what this implementation achieves (91.5% measured), a regression guard,
-      // NOT the paper's 100%: issue 4 stays open on this point (README).
-      EXPECT_GE(rate, 0.90);
+      // The paper reports every target reached. With the reconfiguration of
+      // stalled arms (posture search, README) 198 of 200 are reached here
+      // (99.0%); the two left are still on the move or held a few mm off at
+      // the yellow border when the 6 s end. The floor below is a regression
+      // guard at the measured rate, NOT the paper's 100%: issue 4 stays open
+      // on this point (README).
+      EXPECT_GE(rate, 0.985);
     }
     if (name == "none") {
       EXPECT_GT(red, 0) << "the avoidance should matter on some targets";

@@ -5,6 +5,7 @@
 #include <sca/collision/backend.hpp>
 #include <sca/control/controller.hpp>
 #include <sca/control/kinematics.hpp>
+#include <sca/control/nullspace_task_interval.hpp>
 #include <sca/control/robot.hpp>
 
 #include <gtest/gtest.h>
@@ -110,3 +111,72 @@ INSTANTIATE_TEST_SUITE_P(
     });
 
 }  // namespace
+
+// The reconfiguration of a stalled arm (posture search, then the move) runs
+// inside the control step as well: it must not allocate either. Both hands
+// overhead: the arms stall at their shoulder limits and are reconfigured.
+namespace {
+class SslPostureCheck final : public sca::control::PostureCheck {
+ public:
+  explicit SslPostureCheck(const sca::control::RobotDescription& robot)
+      : backend_(sca::collision::makeBackend("ssl", robot.collision)) {
+    report_.entries.reserve(4096);
+  }
+  bool closestPair(const sca::control::KinematicData& data, const std::vector<char>& moved,
+                   sca::collision::PairDistance& out) noexcept override {
+    backend_->update(data.X_WL);
+    backend_->query({0.2, 0.1}, report_);
+    bool found = false;
+    for (const auto& e : report_.entries) {
+      const bool counts = moved[static_cast<size_t>(e.link_a)] != 0 || moved[static_cast<size_t>(e.link_b)] != 0;
+      if (!counts || e.layer != sca::collision::Layer::Fine || (found && !(e.distance < out.distance))) continue;
+      out = e;
+      found = true;
+    }
+    return found;
+  }
+
+ private:
+  std::unique_ptr<sca::collision::DistanceBackend> backend_;
+  sca::collision::ProximityReport report_;
+};
+}  // namespace
+
+TEST(ControlStepReconfiguration, AllocatesNothingWhileSearchingAndMoving) {
+  const auto& robot = asimo();
+  sca::control::ControllerParams params;
+  sca::control::NullspaceTaskIntervalController controller(robot, params);
+  SslPostureCheck check(robot);
+  auto backend = sca::collision::makeBackend("ssl", robot.collision);
+  sca::control::KinematicData data(robot.kin);
+  sca::collision::ProximityReport report;
+  report.entries.reserve(4096);
+  std::vector<sca::control::Target> targets(2);
+  targets[0] = {true, Vec3(-0.036769185455615375, 0.4604425292466346, 1.468179631721568)};
+  targets[1] = {true, Vec3(-0.12531791794372804, -0.3039320891917772, 1.4557325934878538)};
+  VecX q = robot.q_rest, qdot = VecX::Zero(robot.kin.nq);
+  sca::control::Diagnostics diag;
+  sca::control::StepInput in;
+  in.model = &robot.kin;
+  in.data = &data;
+  in.q = &q;
+  in.targets = &targets;
+  in.report = &report;
+  in.posture_check = &check;
+  controller.reset(q);
+  sca_test::g_counting = false;
+  for (int k = 0; k < 1200; ++k) {
+    if (k == 20) {
+      sca_test::g_allocations = 0;
+      sca_test::g_counting = true;
+    }
+    sca::control::forwardKinematics(robot.kin, q, data);
+    backend->update(data.X_WL);
+    backend->query({0.2, params.warning_zone}, report);
+    controller.step(in, qdot, diag);
+    q += qdot * in.dt;
+  }
+  sca_test::g_counting = false;
+  EXPECT_EQ(sca_test::g_allocations.exchange(0), 0);
+  EXPECT_GE(controller.reconfigurations(), 1) << "the loop never reconfigured an arm";
+}

@@ -1,0 +1,224 @@
+// The posture search of a stalled arm (control/posture_search.hpp) and the
+// reconfiguration it drives in the paper's controller. Oracles: forward
+// kinematics of the result, the joint limits, and a distance query of the
+// ssl backend made here, independent of the search's own check.
+#include "controller_fixtures.hpp"
+
+#include <sca/collision/backend.hpp>
+#include <sca/control/kinematics.hpp>
+#include <sca/control/nullspace_task_interval.hpp>
+#include <sca/control/posture_search.hpp>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <random>
+
+using namespace sca;
+using sca::test::asimo;
+
+namespace {
+
+/// The check the runner gives the controller, rebuilt here on the ssl backend.
+class SslCheck final : public control::PostureCheck {
+ public:
+  explicit SslCheck(const control::RobotDescription& robot) : backend_(collision::makeBackend("ssl", robot.collision)) {
+    report_.entries.reserve(8192);
+  }
+  bool closestPair(const control::KinematicData& data, const std::vector<char>& moved,
+                   collision::PairDistance& out) noexcept override {
+    ++calls;
+    backend_->update(data.X_WL);
+    backend_->query({0.2, 0.1}, report_);
+    bool found = false;
+    for (const auto& e : report_.entries) {
+      const bool counts = moved[static_cast<size_t>(e.link_a)] != 0 || moved[static_cast<size_t>(e.link_b)] != 0;
+      if (!counts || e.layer != collision::Layer::Fine || (found && !(e.distance < out.distance))) continue;
+      out = e;
+      found = true;
+    }
+    return found;
+  }
+  int calls = 0;
+
+ private:
+  std::unique_ptr<collision::DistanceBackend> backend_;
+  collision::ProximityReport report_;
+};
+
+/// Smallest fine-layer distance over pairs touching a moved link, at q.
+double clearanceAt(const control::RobotDescription& robot, const control::VecX& q, const std::vector<int>& arm) {
+  control::KinematicData data(robot.kin);
+  control::forwardKinematics(robot.kin, q, data);
+  auto be = collision::makeBackend("ssl", robot.collision);
+  be->update(data.X_WL);
+  collision::ProximityReport rep;
+  rep.entries.reserve(8192);
+  be->query({0.3, 0.3}, rep);  // fine layer for every pair within 0.3 m
+  double d = std::numeric_limits<double>::infinity();
+  for (const auto& e : rep.entries) {
+    bool moved = false;
+    for (int i : arm) moved = moved || robot.kin.moves(i, e.link_a) || robot.kin.moves(i, e.link_b);
+    if (moved && e.layer == collision::Layer::Fine) d = std::min(d, e.distance);
+  }
+  return d;
+}
+
+/// Hand positions of random left-arm postures (rest elsewhere) with clearance above `clearance`.
+std::vector<control::Vec3> reachableTargets(const control::RobotDescription& robot, const std::vector<int>& arm,
+                                            int n, double clearance, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::vector<control::Vec3> out;
+  control::KinematicData data(robot.kin);
+  while (static_cast<int>(out.size()) < n) {
+    control::VecX q = robot.q_rest;
+    for (int i : arm) q[i] = std::uniform_real_distribution<double>(robot.kin.q_lower[i], robot.kin.q_upper[i])(rng);
+    if (clearanceAt(robot, q, arm) <= clearance) continue;
+    control::forwardKinematics(robot.kin, q, data);
+    out.push_back(data.X_WL[static_cast<size_t>(robot.effector_links[0])].translation());
+  }
+  return out;
+}
+
+control::PostureSearch::State runToEnd(control::PostureSearch& s, control::PostureCheck* check, double clearance,
+                                       int* iterations) {
+  int it = 0;
+  while (s.state() == control::PostureSearch::State::Running && it < 100000) {
+    s.iterate(1, check, clearance);
+    ++it;
+  }
+  if (iterations) *iterations = it;
+  return s.state();
+}
+
+}  // namespace
+
+TEST(PostureSearch, ArmJointsAreTheJointsThatMoveOneHandPosition) {
+  const auto& robot = asimo();
+  control::PostureSearch s(robot);
+  std::vector<std::string> names;
+  for (int i : s.armJoints(0)) names.push_back(robot.kin.q_names[static_cast<size_t>(i)]);
+  // The wrist yaw turns about an axis through the hand origin: it cannot move it.
+  const std::vector<std::string> expected = {"l_shoulder_pitch", "l_shoulder_roll", "l_shoulder_yaw", "l_elbow_pitch"};
+  EXPECT_EQ(names, expected);
+}
+
+TEST(PostureSearch, FindsReachingPosturesWithinLimitsAndClearance) {
+  const auto& robot = asimo();
+  const double clearance = control::ControllerParams{}.yellow_zone;
+  control::PostureSearch s(robot);
+  SslCheck check(robot);
+  const auto& arm = s.armJoints(0);
+  const auto targets = reachableTargets(robot, arm, 30, clearance, 17);
+  control::KinematicData data(robot.kin);
+  int found = 0;
+  for (const auto& x : targets) {
+    s.start(0, robot.q_rest, x);
+    if (runToEnd(s, &check, clearance, nullptr) != control::PostureSearch::State::Found) continue;
+    ++found;
+    const control::VecX& q = s.result();
+    control::forwardKinematics(robot.kin, q, data);
+    const control::Vec3 hand = data.X_WL[static_cast<size_t>(robot.effector_links[0])].translation();
+    EXPECT_LT((hand - x).norm(), control::PostureSearch::kTolerance);
+    for (int i = 0; i < robot.kin.nq; ++i) {
+      EXPECT_GE(q[i], robot.kin.q_lower[i]);
+      EXPECT_LE(q[i], robot.kin.q_upper[i]);
+    }
+    EXPECT_GT(clearanceAt(robot, q, arm), clearance);
+    // Joints outside the arm keep the start posture (the trunk its rest posture).
+    for (int i = 0; i < robot.kin.nq; ++i)
+      if (std::find(arm.begin(), arm.end(), i) == arm.end()) {
+        EXPECT_EQ(q[i], robot.q_rest[i]) << robot.kin.q_names[i];
+      }
+  }
+  std::printf("posture search: %d of %zu reachable targets found\n", found, targets.size());
+  EXPECT_GE(found, 27);  // measured 30/30; a few may need more than kMaxSeeds seeds
+}
+
+TEST(PostureSearch, GivesUpOnAnUnreachableTargetWithinItsBudget) {
+  const auto& robot = asimo();
+  control::PostureSearch s(robot);
+  s.start(0, robot.q_rest, control::Vec3(2.0, 0.0, 1.0));  // 2 m in front: beyond the arm
+  int iterations = 0;
+  EXPECT_EQ(runToEnd(s, nullptr, 0.05, &iterations), control::PostureSearch::State::Failed);
+  EXPECT_LE(iterations, control::PostureSearch::kMaxSeeds * (control::PostureSearch::kMaxIterations + 1));
+}
+
+TEST(PostureSearch, IsDeterministicAcrossResets) {
+  const auto& robot = asimo();
+  control::PostureSearch a(robot), b(robot);
+  const control::Vec3 x(-0.037, 0.460, 1.468);  // overhead, left
+  for (int round = 0; round < 2; ++round) {
+    a.reset();
+    b.reset();
+    a.start(0, robot.q_rest, x);
+    b.start(0, robot.q_rest, x);
+    ASSERT_EQ(runToEnd(a, nullptr, 0.0, nullptr), control::PostureSearch::State::Found);
+    ASSERT_EQ(runToEnd(b, nullptr, 0.0, nullptr), control::PostureSearch::State::Found);
+    EXPECT_EQ(0, std::memcmp(a.result().data(), b.result().data(), sizeof(double) * static_cast<size_t>(robot.kin.nq)));
+  }
+}
+
+// Both hands overhead (the hand positions of a random posture of the 2007 set,
+// arms raised forward with shoulder pitch near -3). From the rest posture the
+// arms rise sideways until shoulder roll and yaw sit at their limits, 25-35 mm
+// short: a constrained local minimum no joint velocity gets out of.
+TEST(Reconfiguration, ReachesOverheadTargetsAJointLimitMinimumHolds) {
+  const auto& robot = asimo();
+  runner::Episode ep;
+  ep.name = "overhead";
+  ep.duration = 6.0;
+  ep.targets.push_back({0.0, 0, control::Vec3(-0.036769185455615375, 0.4604425292466346, 1.468179631721568)});
+  ep.targets.push_back({0.0, 1, control::Vec3(-0.12531791794372804, -0.3039320891917772, 1.4557325934878538)});
+  auto cfg = test::config("nullspace-task-interval");
+  const auto with = runner::EpisodeRunner(robot, cfg).run(ep);
+  cfg.params.reconfigure_after = 0.0;  // off
+  const auto without = runner::EpisodeRunner(robot, cfg).run(ep);
+  std::printf("overhead: with reconfiguration %d/2 (error %.4f m), without %d/2 (error %.4f m)\n",
+              with.targets_reached, with.final_error, without.targets_reached, without.final_error);
+  EXPECT_GT(without.final_error, 0.005) << "the local minimum should hold the arms without reconfiguration";
+  EXPECT_EQ(with.status, "reached");
+  EXPECT_LT(with.final_error, 1e-3);
+  EXPECT_FALSE(with.red_zone_entered);
+  EXPECT_FALSE(with.walked) << "a reachable target must not make the robot walk";
+  EXPECT_EQ(with.joint_limit_violations, 0);
+  EXPECT_EQ(with.nan_count, 0);
+}
+
+TEST(Reconfiguration, CountsItsMovesAndResetsWithTheEpisode) {
+  const auto& robot = asimo();
+  control::ControllerParams P;
+  control::NullspaceTaskIntervalController c(robot, P);
+  SslCheck check(robot);
+  auto be = collision::makeBackend("ssl", robot.collision);
+  control::KinematicData data(robot.kin);
+  collision::ProximityReport rep;
+  rep.entries.reserve(8192);
+  std::vector<control::Target> targets(2);
+  targets[0] = {true, control::Vec3(-0.036769185455615375, 0.4604425292466346, 1.468179631721568)};
+  targets[1] = {true, control::Vec3(-0.12531791794372804, -0.3039320891917772, 1.4557325934878538)};
+  control::VecX q = robot.q_rest, qdot = control::VecX::Zero(robot.kin.nq);
+  control::Diagnostics diag;
+  control::StepInput in;
+  in.model = &robot.kin;
+  in.data = &data;
+  in.q = &q;
+  in.targets = &targets;
+  in.report = &rep;
+  in.posture_check = &check;
+  c.reset(q);
+  for (int k = 0; k < 1200; ++k) {
+    control::forwardKinematics(robot.kin, q, data);
+    be->update(data.X_WL);
+    be->query({0.2, 0.1}, rep);
+    c.step(in, qdot, diag);
+    q += qdot * in.dt;
+  }
+  EXPECT_GE(c.reconfigurations(), 1);
+  EXPECT_GT(check.calls, 0) << "the search must judge its postures through the caller's check";
+  control::forwardKinematics(robot.kin, q, data);
+  for (size_t e = 0; e < 2; ++e)
+    EXPECT_LT((data.X_WL[static_cast<size_t>(robot.effector_links[e])].translation() - targets[e].x_W).norm(), 1e-3);
+  c.reset(robot.q_rest);
+  EXPECT_EQ(c.reconfigurations(), 0);
+}
