@@ -289,13 +289,15 @@ std::vector<Episode> randomEpisodes(const control::RobotDescription& robot, int 
   const int nq = kin.nq;
   const size_t ne = robot.effector_links.size();
   // Arm joints: those that move exactly one effector (torso joints move both,
-  // base, legs and head none); only they are randomised, the rest stay at rest.
+  // base, legs and head none) and that the controller may move (not in
+  // locked_q); only they are randomised, the rest stay at rest.
   std::vector<int> arm;
   for (int i = 0; i < nq; ++i) {
     int count = 0;
     for (int link : robot.effector_links) count += kin.moves(i, link) ? 1 : 0;
     const bool walking = std::find(robot.walking_q.begin(), robot.walking_q.end(), i) != robot.walking_q.end();
-    if (count == 1 && !walking) arm.push_back(i);
+    const bool locked = std::find(robot.locked_q.begin(), robot.locked_q.end(), i) != robot.locked_q.end();
+    if (count == 1 && !walking && !locked) arm.push_back(i);
   }
   std::mt19937_64 rng(seed);
   // Own uniform mapping (std::uniform_real_distribution differs between

@@ -95,6 +95,7 @@ void BaselineController::step(const StepInput& in, VecX& qdot, Diagnostics& diag
   }
 
   if (kind_ != Kind::None && zone == Zone::Red) latched_ = true;
+  holdLockedJoints(robot, qdot);
   if (latched_) freezeUpperBody(robot, qdot);
   const int bad = applyJointSafety(robot.kin, core_.q(), in.dt, qdot);
 

@@ -176,6 +176,7 @@ void NullspaceTaskIntervalController::guardApproach(const StepInput& in, const C
       pointJacobian(*in.model, *in.data, e.link_a, e.p_a_W, Ja_);
       Jb_ -= Ja_;                                      // Jp of this pair (eq. 7)
       Jn_.noalias() = Jb_.transpose() * e.normal_W;    // (n^T Jp)^T
+      for (int i : core_.robot().locked_q) Jn_[i] = 0.0;  // locked joints hold
       const double rate = Jn_.dot(qdot);               // d' for this qdot
       const double rate_min = -(e.distance - d_stop) / kBrakeTime;
       if (rate >= rate_min) continue;
@@ -356,6 +357,7 @@ void NullspaceTaskIntervalController::step(const StepInput& in, VecX& qdot, Diag
   // It acts from the warning zone on, where the fine model is in use.
   if (pair_.valid && pair_.d < P.warning_zone) guardApproach(in, P, qdot);
 
+  holdLockedJoints(robot, qdot);
   // Red zone: freeze arm and upper-body motion, emergency stop for the episode.
   if (zone == Zone::Red) latched_ = true;
   if (latched_) freezeUpperBody(robot, qdot);

@@ -107,6 +107,11 @@ WholeBodyCore::WholeBodyCore(const RobotDescription& robot, const ControllerPara
     if (i < 0 || i >= nq_) throw std::invalid_argument(robot.name + ": walking_q index out of range");
     walking_mask_[static_cast<size_t>(i)] = 1;
   }
+  locked_mask_.assign(static_cast<size_t>(nq_), 0);
+  for (int i : robot.locked_q) {
+    if (i < 0 || i >= nq_) throw std::invalid_argument(robot.name + ": locked_q index out of range");
+    locked_mask_[static_cast<size_t>(i)] = 1;
+  }
   x_.assign(static_cast<size_t>(ne_), Vec3::Zero());
   x_task_ = x_ref_ = x_;
   task_scale_.assign(static_cast<size_t>(ne_), 1.0);
@@ -168,6 +173,8 @@ void WholeBodyCore::begin(const StepInput& in) noexcept {
     Jb_.col(b) = J_.col(i);
     J_.col(i).setZero();
   }
+  // Joints outside the chains the controller may move hold their posture.
+  for (int i : robot_.locked_q) J_.col(i).setZero();
   updateWalking(in.dt);
   // Joint-limit weighting of W^-1 in J#: a joint closer to a limit than
   // kLimitMargin of its range takes a proportionally smaller share of the
@@ -200,6 +207,7 @@ void WholeBodyCore::setCentringXi(const VecX& q_centre) noexcept {
   // Eqs. (3)-(4): H = 1/2 (q - q_c)^T W (q - q_c), dH/dq^T = W (q - q_c); xi = -gain * dH/dq^T.
   xi_.noalias() = -params_.nullspace_gain * w_.asDiagonal() * (q_ - q_centre);
   for (int i : robot_.walking_q) xi_[i] = 0.0;  // the base has no preferred position
+  for (int i : robot_.locked_q) xi_[i] = 0.0;
 }
 
 void WholeBodyCore::updateWalking(double dt) noexcept {
@@ -357,6 +365,7 @@ void WholeBodyCore::solve(VecX& qdot) noexcept {
     if (pass + 1 == kLimitPasses) nullspaceStep(qdot);
   }
   for (int b = 0; b < nb_; ++b) qdot[robot_.walking_q[static_cast<size_t>(b)]] += qdot_b_filt_[b];
+  holdLockedJoints(robot_, qdot);
 }
 
 }  // namespace sca::control

@@ -204,3 +204,33 @@ TEST(Factory, NamesAndUnknownName) {
   for (const auto& n : names) EXPECT_STREQ(control::makeController(n, asimo(), {})->name(), n.c_str());
   EXPECT_THROW(control::makeController("nope", asimo(), {}), std::invalid_argument);
 }
+
+// Joints outside the chains the controller may move (RobotDescription::
+// locked_q, from a manifest's `chains`) hold their posture in every
+// controller, and the random set does not use them either.
+TEST(LockedJoints, HoldTheirPostureInEveryController) {
+  control::RobotDescription robot = asimo();
+  for (const char* name : {"waist_yaw", "base_z", "base_pitch", "base_roll", "l_shoulder_yaw", "r_wrist_yaw"})
+    robot.locked_q.push_back(robot.kin.qIndex(name));
+  const auto episodes = runner::randomEpisodes(robot, 8, 3, control::ControllerParams{}.yellow_zone, 3.0);
+  // The generator kept the locked arm joints at rest: the targets differ from
+  // those of the unlocked robot.
+  const auto unlocked = runner::randomEpisodes(asimo(), 8, 3, control::ControllerParams{}.yellow_zone, 3.0);
+  EXPECT_NE(episodes[0].targets[0].x_W, unlocked[0].targets[0].x_W);
+  struct Watch : runner::TraceSink {
+    const control::RobotDescription* robot = nullptr;
+    double max_motion = 0.0, max_other = 0.0;
+    void onStep(const runner::StepView& v) override {
+      for (int i : robot->locked_q) max_motion = std::max(max_motion, std::abs((*v.q)[i] - robot->q_rest[i]));
+      max_other = std::max(max_other, v.qdot->cwiseAbs().maxCoeff());
+    }
+  };
+  for (const auto& name : control::controllerNames()) {
+    runner::EpisodeRunner run(robot, test::config(name));
+    Watch w;
+    w.robot = &robot;
+    for (const auto& ep : episodes) run.run(ep, &w);
+    EXPECT_EQ(w.max_motion, 0.0) << name;
+    EXPECT_GT(w.max_other, 0.1) << name << ": the other joints should move";
+  }
+}

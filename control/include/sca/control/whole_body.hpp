@@ -19,6 +19,13 @@ namespace sca::control {
 /// Red < red_zone <= Yellow < yellow_zone <= Warning < warning_zone <= Free.
 Zone classifyZone(double distance, const ControllerParams& params) noexcept;
 
+/// qdot_i = 0 for every joint of robot.locked_q (the joints outside the
+/// chains the controller may move). The controllers call it after their last
+/// additive term, before the safety stage.
+inline void holdLockedJoints(const RobotDescription& robot, VecX& qdot) noexcept {
+  for (int i : robot.locked_q) qdot[i] = 0.0;
+}
+
 /// The report's minimum pair as the avoidance terms need it: signed distance d,
 /// unit normal n (a -> b), p = n d (eq. 5; continuous through contact), and the
 /// Jacobian of p itself, Jp = J_b(p_b) - J_a(p_a) (eq. 7; both segments move).
@@ -91,6 +98,9 @@ class WholeBodyCore {
   /// The nullspace share of the last solve()'s qdot (qdot - J# xdot).
   const VecX& nullPart() const { return null_part_; }
   bool isWalkingDof(int i) const { return walking_mask_[static_cast<size_t>(i)] != 0; }
+  /// A joint of RobotDescription::locked_q: it holds its posture (zero J
+  /// column, zero xi, zero qdot).
+  bool isLocked(int i) const { return locked_mask_[static_cast<size_t>(i)] != 0; }
   const VecX& xdotTask() const { return xdot_; }
 
  private:
@@ -103,7 +113,7 @@ class WholeBodyCore {
   int nq_ = 0, ne_ = 0, nb_ = 0;
   double dt_ = 0.005;
   VecX q_, w_, w_inv_, w_inv_eff_, xi_, xdot_, xdot_f_, xdot_arm_, leak_, qnull_, null_part_, qdot_b_, qdot_b_filt_, xdot_b_;
-  std::vector<char> active_, walking_mask_;
+  std::vector<char> active_, walking_mask_, locked_mask_;
   std::vector<Vec3> x_, x_task_, x_ref_;
   std::vector<double> task_scale_;
   Eigen::MatrixXd J_, Jb_;   // task Jacobian (walking locked), walking columns
