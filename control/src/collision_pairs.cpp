@@ -3,6 +3,7 @@
 #include <sca/control/collision_pairs.hpp>
 #include <sca/control/kinematics.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -50,6 +51,7 @@ std::vector<PairVerdict> analysePairs(const RobotDescription& robot, const PairO
       v.link_b = b;
       v.min_distance = std::numeric_limits<double>::infinity();
       if (geometricParent(cm, kin.parent_link, a) == b || geometricParent(cm, kin.parent_link, b) == a) v.reason = "Adjacent";
+      else if (rigidlyJoined(robot, a, b)) v.reason = "Rigid";
       out.push_back(v);
     }
   KinematicData data(kin);
@@ -67,11 +69,12 @@ std::vector<PairVerdict> analysePairs(const RobotDescription& robot, const PairO
       if (kin.joints[static_cast<std::size_t>(kin.joint_of_q[static_cast<std::size_t>(i)])].type == JointType::Continuous)
         lo = -M_PI, hi = M_PI;
       const double r = u(rng);  // always drawn: the sequence does not depend on the limits
-      q[i] = std::isfinite(lo) && std::isfinite(hi) ? lo + r * (hi - lo) : robot.q_rest[i];
+      const bool locked = std::find(robot.locked_q.begin(), robot.locked_q.end(), i) != robot.locked_q.end();
+      q[i] = !locked && std::isfinite(lo) && std::isfinite(hi) ? lo + r * (hi - lo) : robot.q_rest[i];
     }
     forwardKinematics(kin, q, data);
     for (std::size_t k = 0; k < out.size(); ++k) {
-      if (out[k].reason == "Adjacent" || out[k].reason == "Default") continue;
+      if (out[k].reason == "Adjacent" || out[k].reason == "Rigid" || out[k].reason == "Default") continue;
       const double d = fineDistance(cm, data.X_WL, out[k].link_a, out[k].link_b);
       out[k].min_distance = std::min(out[k].min_distance, d);
       collisions[k] += d < 0;

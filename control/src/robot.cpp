@@ -132,6 +132,15 @@ std::vector<int> jointList(const Manifest& mf, const KinematicModel& kin, const 
 
 }  // namespace
 
+bool rigidlyJoined(const RobotDescription& robot, int a, int b) {
+  const KinematicModel& kin = robot.kin;
+  for (int i = 0; i < kin.nq; ++i) {
+    if (std::find(robot.locked_q.begin(), robot.locked_q.end(), i) != robot.locked_q.end()) continue;
+    if (kin.moves(i, a) != kin.moves(i, b)) return false;
+  }
+  return true;
+}
+
 RobotDescription loadRobot(const std::string& path, const std::string& srdf) {
   std::string file = path;
   if (isDirectory(path)) file = path + "/robot.yaml";
@@ -270,6 +279,21 @@ RobotDescription loadRobot(const std::string& path, const std::string& srdf) {
       }
     }
     throw ModelError(sidecar + ": " + collision::printable(e.what()));
+  }
+  // Pairs that no movable joint can move relative to each other (both links
+  // moved by exactly the same movable joints: the same rigid body once the
+  // locked joints hold) keep a constant distance. Checking them only costs
+  // time, and one resting inside the yellow or red zone would hold the
+  // avoidance (or the emergency stop) on for ever, so they are dropped.
+  {
+    auto& pairs = robot.collision.allowed_pairs;
+    const std::size_t before = pairs.size();
+    pairs.erase(std::remove_if(pairs.begin(), pairs.end(),
+                               [&robot](const std::pair<int, int>& p) { return rigidlyJoined(robot, p.first, p.second); }),
+                pairs.end());
+    if (pairs.size() != before)
+      robot.notes.push_back(std::to_string(before - pairs.size()) +
+                            " link pairs dropped: no movable joint moves them relative to each other");
   }
   return robot;
 }

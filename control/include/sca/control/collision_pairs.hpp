@@ -13,7 +13,7 @@ namespace sca::control {
 
 struct PairVerdict {
   int link_a = -1, link_b = -1;
-  std::string reason;            ///< "Adjacent", "Default", "Always", "Never", or "" (stays enabled)
+  std::string reason;            ///< "Adjacent", "Rigid", "Default", "Always", "Never", or "" (stays enabled)
   double min_distance = 0;       ///< over the samples [m]
   double collision_fraction = 0; ///< samples with distance < 0
 };
@@ -29,8 +29,11 @@ struct PairOptions {
   double default_margin = 0.003;
 };
 
-/// Every pair of links with geometry; q uniform within the limits (continuous
-/// joints in [-pi, pi], unlimited ones at their rest value).
+/// Every pair of links with geometry. "Rigid": no movable joint moves the two
+/// relative to each other (rigidlyJoined; loadRobot drops them anyway). The
+/// samples draw the movable joints uniformly within the limits (continuous
+/// joints in [-pi, pi], unlimited ones at their rest value); the locked joints
+/// hold their rest posture, as they do in every run.
 std::vector<PairVerdict> analysePairs(const RobotDescription& robot, const PairOptions& options = {});
 
 /// MoveIt SRDF with one <disable_collisions> per pair with a reason; "Never"

@@ -31,13 +31,19 @@ struct RobotDescription {
   VecX w_diag;                       ///< diagonal of W (eq. 4)
 };
 
+/// True when no movable joint (every joint not in locked_q) moves links a and
+/// b relative to each other: both are moved by exactly the same movable
+/// joints, so their distance is constant once the locked joints hold.
+bool rigidlyJoined(const RobotDescription& robot, int link_a, int link_b);
+
 /// `path` is a model folder (containing robot.yaml) or a robot.yaml file.
 /// Manifest keys besides the ASIMO ones: `floating_root: fixed` (a floating
 /// root joint is treated as fixed), `virtual_base: true` (adds virtual_base_x,
 /// _y, _yaw at the root; they become the walking joints unless
 /// `walking_joints` names others), `chains: {name: [joints]}` and/or
 /// `movable_joints: [joints]` (the joints the controller may move; the rest
-/// go to locked_q).
+/// go to locked_q). Link pairs that are rigidly joined (rigidlyJoined) are
+/// removed from collision.allowed_pairs, with a note.
 /// `srdf` overrides/adds a MoveIt SRDF for pair exclusions (may be empty).
 /// Throws ModelError / collision::LoadError with a one-line "file:line: problem".
 RobotDescription loadRobot(const std::string& path, const std::string& srdf = "");
