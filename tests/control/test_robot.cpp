@@ -89,6 +89,32 @@ TEST(LoadRobot, AsimoFromFolderAndFromManifest) {
   EXPECT_FALSE(a.collision.allowed_pairs.empty());
 }
 
+// Link pairs that no movable joint moves relative to each other keep a
+// constant distance and are not checked. On ASIMO the knee and ankle are
+// fixed: thigh and foot are one rigid body. Locking joints makes more pairs
+// rigid: with the hips locked, the two legs and the pelvis are one body.
+TEST(LoadRobot, RigidlyJoinedPairsAreDropped) {
+  RobotDescription a = loadRobot(kAsimo);
+  const int thigh = a.kin.linkIndex("l_thigh"), foot = a.kin.linkIndex("l_foot"), r_thigh = a.kin.linkIndex("r_thigh");
+  const int hand = a.kin.linkIndex("l_hand");
+  ASSERT_GE(thigh, 0);
+  ASSERT_GE(foot, 0);
+  EXPECT_TRUE(rigidlyJoined(a, thigh, foot));
+  EXPECT_FALSE(rigidlyJoined(a, thigh, r_thigh));  // the hip pitches move them apart
+  EXPECT_FALSE(rigidlyJoined(a, thigh, hand));
+  auto has = [&a](int x, int y) {
+    for (const auto& p : a.collision.allowed_pairs)
+      if ((p.first == x && p.second == y) || (p.first == y && p.second == x)) return true;
+    return false;
+  };
+  EXPECT_FALSE(has(thigh, foot));
+  for (const auto& p : a.collision.allowed_pairs) EXPECT_FALSE(rigidlyJoined(a, p.first, p.second));
+  EXPECT_TRUE(has(thigh, hand));
+  a.locked_q = {a.kin.qIndex("l_hip_pitch"), a.kin.qIndex("r_hip_pitch")};
+  EXPECT_TRUE(rigidlyJoined(a, thigh, r_thigh));
+  EXPECT_FALSE(rigidlyJoined(a, thigh, hand));
+}
+
 TEST(LoadRobot, MissingManifest) {
   const std::string folder = test::tempPath("empty");
   ::mkdir(folder.c_str(), 0755);
