@@ -12,6 +12,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <sstream>
 #include <memory>
 
 namespace sca::runner {
@@ -52,8 +53,38 @@ int pairsCommand(const PairsOptions& o, std::ostream& out) {
     app << "# Pair exclusions written by `sca pairs`.\nsrdf: " << rel << "\n";
     out << "added 'srdf: " << rel << "' to " << manifest << "\n";
   }
-  const control::RobotDescription check = loadRobotOrThrow(o.model, "pairs");  // read back
+  control::RobotDescription check = loadRobotOrThrow(o.model, "pairs");  // read back
   out << "the model now checks " << check.collision.allowed_pairs.size() << " link pairs\n";
+
+  // The rest posture is the default joint centre (eq. 4) and where every run
+  // starts: with a checked pair inside the yellow zone there, avoidance
+  // would act from the first step and the targets could not be reached
+  // exactly. When the manifest gives no rest posture, write one that clears
+  // the yellow zone, found near the URDF's zero posture.
+  const double clearance = control::ControllerParams{}.yellow_zone;
+  control::VecX q_clear;
+  std::string worst;
+  const bool clear = control::clearRestPosture(check, clearance, q_clear, worst, 0);
+  if (clear) {
+    out << "the rest posture clears the yellow zone (" << clearance << " m); closest pair " << worst << "\n";
+  } else if (root["rest_posture"]) {
+    out << "warning: the manifest's rest_posture has a checked pair inside the yellow zone (" << worst
+        << "); runs start with avoidance acting\n";
+  } else {
+    const bool found = control::clearRestPosture(check, clearance, q_clear, worst);
+    std::ostringstream map;
+    int changed = 0;
+    for (int i = 0; i < check.kin.nq; ++i) {
+      if (q_clear[i] == check.q_rest[i]) continue;
+      map << (changed++ ? ", " : "") << check.kin.q_names[static_cast<std::size_t>(i)] << ": " << q_clear[i];
+    }
+    std::ofstream app(manifest, std::ios::app);
+    app << "# Rest posture written by `sca pairs`: the nearest posture to the URDF's zero whose checked pairs\n"
+           "# clear the yellow zone (" << clearance << " m)" << (found ? "" : "; NOT reached, closest pair " + worst) << ".\n"
+        << "rest_posture: {" << map.str() << "}\n";
+    out << (found ? "" : "warning: ") << "wrote a rest posture to " << manifest << " (" << changed << " joints moved; closest pair "
+        << worst << ")\n";
+  }
   return 0;
 }
 

@@ -1,4 +1,5 @@
 // analysePairs / writeSrdf (see collision_pairs.hpp).
+#include <sca/collision/backend.hpp>
 #include <sca/collision/segment_distance.hpp>
 #include <sca/control/collision_pairs.hpp>
 #include <sca/control/kinematics.hpp>
@@ -56,8 +57,19 @@ std::vector<PairVerdict> analysePairs(const RobotDescription& robot, const PairO
     }
   KinematicData data(kin);
   forwardKinematics(kin, robot.q_rest, data);
-  for (PairVerdict& v : out)
-    if (v.reason.empty() && fineDistance(cm, data.X_WL, v.link_a, v.link_b) < options.default_margin) v.reason = "Default";
+  auto jointsApart = [&](int a, int b) {
+    int n = 0;
+    for (int i = 0; i < kin.nq; ++i)
+      if (std::find(robot.locked_q.begin(), robot.locked_q.end(), i) == robot.locked_q.end() && kin.moves(i, a) != kin.moves(i, b)) ++n;
+    return n;
+  };
+  for (PairVerdict& v : out) {
+    if (!v.reason.empty()) continue;
+    const double d = fineDistance(cm, data.X_WL, v.link_a, v.link_b);
+    if (d < options.default_margin ||
+        (d < options.neighbour_margin && jointsApart(v.link_a, v.link_b) <= options.neighbour_joints))
+      v.reason = "Default";
+  }
 
   std::mt19937_64 rng(options.seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -88,6 +100,63 @@ std::vector<PairVerdict> analysePairs(const RobotDescription& robot, const PairO
     else if (options.samples > 0 && v.min_distance > options.never_margin) v.reason = "Never";
   }
   return out;
+}
+
+bool clearRestPosture(const RobotDescription& robot, double clearance, VecX& q_out, std::string& worst,
+                      int iterations) {
+  const KinematicModel& kin = robot.kin;
+  std::vector<char> movable(static_cast<std::size_t>(kin.nq), 1);
+  for (int i : robot.locked_q) movable[static_cast<std::size_t>(i)] = 0;
+  for (int i : robot.walking_q) movable[static_cast<std::size_t>(i)] = 0;
+  auto backend = collision::makeBackend("ssl", robot.collision);
+  collision::ProximityReport rep;
+  rep.entries.reserve(robot.collision.allowed_pairs.size() * 64 + 16);
+  KinematicData data(kin);
+  Eigen::Matrix<double, 3, Eigen::Dynamic> Ja(3, kin.nq), Jb(3, kin.nq);
+  VecX q = robot.q_rest, dq(kin.nq), g(kin.nq);
+  const double target = clearance + 0.005;  // aim a little beyond, so the result is not on the border
+  const collision::QueryOptions opt{std::max(0.2, 2.0 * target), std::max(0.1, 2.0 * target)};
+  for (int it = 0; it <= iterations; ++it) {
+    forwardKinematics(kin, q, data);
+    backend->update(data.X_WL);
+    backend->query(opt, rep);
+    dq.setZero();
+    double dmin = std::numeric_limits<double>::infinity();
+    for (const collision::PairDistance& e : rep.entries) {
+      if (e.layer != collision::Layer::Fine) continue;
+      if (e.distance < dmin) {
+        dmin = e.distance;
+        worst = kin.link_names[static_cast<std::size_t>(e.link_a)] + "-" + kin.link_names[static_cast<std::size_t>(e.link_b)] +
+                " at " + std::to_string(e.distance) + " m";
+      }
+      if (!(e.distance < target)) continue;
+      // Push the pair apart: the minimum-norm joint step of its distance,
+      // Jn = n^T (J_b(p_b) - J_a(p_a)) (eq. 7), over the movable joints.
+      pointJacobian(kin, data, e.link_b, e.p_b_W, Jb);
+      pointJacobian(kin, data, e.link_a, e.p_a_W, Ja);
+      g.noalias() = (Jb - Ja).transpose() * e.normal_W;
+      for (int i = 0; i < kin.nq; ++i)
+        if (!movable[static_cast<std::size_t>(i)]) g[i] = 0.0;
+      const double gg = g.squaredNorm();
+      if (gg > 1e-12) dq += g * (0.5 * (target - e.distance) / gg);
+    }
+    if (!(dmin < clearance)) {
+      q_out = q;
+      return true;
+    }
+    if (it == iterations) break;
+    const double step = dq.cwiseAbs().maxCoeff();
+    if (step > 0.05) dq *= 0.05 / step;
+    if (!(step > 0.0)) break;  // nothing movable can separate the closest pairs
+    for (int i = 0; i < kin.nq; ++i) {
+      if (dq[i] == 0.0) continue;
+      const double lo = kin.q_lower[i], hi = kin.q_upper[i];
+      const double m = std::isfinite(lo) && std::isfinite(hi) ? 0.02 * (hi - lo) : 0.0;
+      q[i] = std::clamp(q[i] + dq[i], std::min(lo + m, q[i]), std::max(hi - m, q[i]));
+    }
+  }
+  q_out = q;
+  return false;
 }
 
 int writeSrdf(const std::string& path, const RobotDescription& robot, const std::vector<PairVerdict>& verdicts,

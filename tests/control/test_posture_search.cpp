@@ -8,6 +8,7 @@
 #include <sca/control/kinematics.hpp>
 #include <sca/control/nullspace_task_interval.hpp>
 #include <sca/control/posture_search.hpp>
+#include <sca/control/collision_pairs.hpp>
 
 #include <cmath>
 #include <cstring>
@@ -221,4 +222,31 @@ TEST(Reconfiguration, CountsItsMovesAndResetsWithTheEpisode) {
     EXPECT_LT((data.X_WL[static_cast<size_t>(robot.effector_links[e])].translation() - targets[e].x_W).norm(), 1e-3);
   c.reset(robot.q_rest);
   EXPECT_EQ(c.reconfigurations(), 0);
+}
+
+// `sca pairs` writes a rest posture clear of the yellow zone when the
+// manifest has none (control::clearRestPosture). From an ASIMO rest posture
+// with the left forearm pushed into the pelvis' yellow zone it finds one
+// nearby; an independent query of the result checks the clearance.
+TEST(ClearRestPosture, PushesAPairOutOfTheYellowZoneNearby) {
+  control::RobotDescription robot = asimo();
+  const double yz = control::ControllerParams{}.yellow_zone;
+  robot.q_rest[robot.kin.qIndex("l_shoulder_roll")] = -0.25;
+  robot.q_rest[robot.kin.qIndex("l_elbow_pitch")] = -0.1;
+  std::vector<int> all;
+  for (int i = 0; i < robot.kin.nq; ++i) all.push_back(i);
+  ASSERT_LT(clearanceAt(robot, robot.q_rest, all), yz) << "the start posture should be inside the yellow zone";
+  control::VecX q;
+  std::string worst;
+  ASSERT_TRUE(control::clearRestPosture(robot, yz, q, worst)) << worst;
+  EXPECT_GE(clearanceAt(robot, q, all), yz) << worst;
+  for (int i = 0; i < robot.kin.nq; ++i) {
+    EXPECT_GE(q[i], robot.kin.q_lower[i]);
+    EXPECT_LE(q[i], robot.kin.q_upper[i]);
+  }
+  EXPECT_LT((q - robot.q_rest).cwiseAbs().maxCoeff(), 0.8) << "the posture should stay near the given one";
+  // Already clear: unchanged.
+  control::VecX q2;
+  ASSERT_TRUE(control::clearRestPosture(asimo(), yz, q2, worst));
+  EXPECT_EQ(q2, asimo().q_rest);
 }

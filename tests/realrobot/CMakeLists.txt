@@ -1,3 +1,4 @@
 sca_add_test(test_capsule_fit test_capsule_fit.cpp)
 sca_add_test(test_urdf_geometry test_urdf_geometry.cpp)
 sca_add_test(test_real_robots test_real_robots.cpp)
+sca_add_test(test_real_robot_batch test_real_robot_batch.cpp)

@@ -27,7 +27,22 @@ struct PairOptions {
   /// "in collision", widened to the red zone (a pair already in the red zone at
   /// rest would stop every run before it starts).
   double default_margin = 0.003;
+  /// Structural neighbours, at most `neighbour_joints` movable joints apart in
+  /// the tree (a shoulder link and the torso), are "Default" already when
+  /// closer than neighbour_margin at rest [m] (the yellow zone): fitted
+  /// capsules around a joint overlap its neighbours' a little, and such a pair
+  /// would hold the avoidance on in the rest posture.
+  int neighbour_joints = 3;
+  double neighbour_margin = 0.05;
 };
+
+/// A rest posture near robot.q_rest whose enabled pairs are all at least
+/// `clearance` apart (fine layer), found by pushing the closest pairs apart
+/// with the movable joints (not locked, not walking), within the limits.
+/// Returns false when `iterations` steps do not get there; q_out is then the
+/// best posture found. `worst` describes the closest pair left.
+bool clearRestPosture(const RobotDescription& robot, double clearance, VecX& q_out, std::string& worst,
+                      int iterations = 3000);
 
 /// Every pair of links with geometry. "Rigid": no movable joint moves the two
 /// relative to each other (rigidlyJoined; loadRobot drops them anyway). The

@@ -1,0 +1,71 @@
+// The two-command path on the public robots of ../shared/robots, through the
+// real binary: `sca fit URDF --manifest`, `sca pairs MODEL` (pair exclusions
+// and a rest posture clear of the yellow zone), then a seeded batch of 100
+// random targets for both hands with the paper's controller. Skips with a
+// message when a robot folder is absent.
+#include "../cli/cli_test_util.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <regex>
+
+using sca::testing::Scratch;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct BatchCase {
+  const char* folder;
+  const char* urdf;          // inside the folder
+  const char* package_root;  // inside the folder
+  double reach_guard;        // measured rate minus a margin: a regression guard, NOT issue 6's 99 %
+};
+
+class RealRobotBatch : public ::testing::TestWithParam<BatchCase> {};
+
+double number(const std::string& json, const std::string& key) {
+  const std::regex re("\"" + key + "\": *([-0-9.eE+]+)");
+  std::smatch m;
+  if (!std::regex_search(json, m, re)) return std::nan("");
+  return std::stod(m[1]);
+}
+
+}  // namespace
+
+TEST_P(RealRobotBatch, FitPairsThenHundredTargetsWithoutRedZone) {
+  const fs::path folder = fs::path(SCA_SHARED_DIR) / "robots" / GetParam().folder;
+  const fs::path urdf = folder / GetParam().urdf;
+  if (!fs::exists(urdf)) GTEST_SKIP() << "robot not available: " << urdf << " is absent (../shared/robots)";
+  Scratch s;
+  const std::string model = (s / "model").string();
+  fs::create_directories(model);
+  auto r = s.sca({"fit", urdf.string(), "--package-path", (folder / GetParam().package_root).string(), "-o",
+                  model + "/m.collision.yaml", "--manifest"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = s.sca({"pairs", model, "-o", model + "/m.srdf"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::printf("%s", r.out.c_str());
+  EXPECT_EQ(r.out.find("warning"), std::string::npos) << "the rest posture should clear the yellow zone";
+  r = s.sca({"batch", "--robot", model, "--random", "100", "--seed", "1", "--quiet", "--out", (s / "b").string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string json = sca::testing::readText(s / "b" / "summary.json");
+  const double reached = number(json, "targets_reached"), total = number(json, "targets_total");
+  std::printf("[%s] 100 targets: %g/%g reached within 1 mm, red-zone episodes %g, min distance %g m, max error %g m\n",
+              GetParam().folder, reached, total, number(json, "red_zone_violations"), number(json, "min_distance_m"),
+              number(json, "max_final_error_m"));
+  EXPECT_EQ(total, 200);
+  EXPECT_EQ(number(json, "red_zone_violations"), 0);
+  EXPECT_EQ(number(json, "emergency_stops"), 0);
+  EXPECT_EQ(number(json, "nan_count"), 0);
+  EXPECT_EQ(number(json, "joint_limit_violations"), 0);
+  EXPECT_GE(reached / total, GetParam().reach_guard);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    SharedRobots, RealRobotBatch,
+    ::testing::Values(BatchCase{"unitree_h1", "h1_description/urdf/h1.urdf", ".", 0.92},
+                      BatchCase{"icub", "example-robot-data/robots/icub_description/robots/icub.urdf",
+                                "example-robot-data/robots", 0.58},
+                      BatchCase{"unitree_g1", "g1_description/g1_29dof_rev_1_0.urdf", ".", 0.90}),
+    [](const auto& info) { return std::string(info.param.folder); });
