@@ -139,8 +139,11 @@ SCA_HOT_INLINE SegmentClosest closestSegmentSegment(const Segment& P, const Segm
   } else {
     // Interior stationary point of f(s,t): the solution of
     // [a -b; b -c] [s; t] = [-f; -e] in the cross-product form
-    // s = ((q0 - p0) x d2).n / |n|^2 (the only division of the pair).
-    s = clamp01((-r).cross(d2).dot(n) / det);
+    // s = ((q0 - p0) x d2).n / |n|^2 (the only division of the pair). The
+    // reciprocal of det is formed first: its division then runs while the
+    // numerator is still being computed, instead of after it.
+    const double inv_det = 1.0 / det;
+    s = clamp01((-r).cross(d2).dot(n) * inv_det);
   }
   // t optimal for s: d/dt f = 0 -> t = (b s + e) / c, clamped; if clamped,
   // s optimal for that t: d/ds f = 0 -> s = (b t - f) / a, clamped (selects).
@@ -180,9 +183,12 @@ inline Vec3 anyPerpendicular(const Vec3& u) noexcept {
 SCA_HOT_INLINE double capsuleDistance(const Segment& A, double r_a, const Segment& B, double r_b, Vec3& p_a, Vec3& p_b,
                               Vec3& n) noexcept {
   const SegmentClosest sc = closestSegmentSegment(A, B);
+  // 1/axis = axis / dist2: the square root and the division both start from
+  // dist2 and run side by side, instead of the division waiting for the root.
   const double axis = std::sqrt(sc.dist2);
+  const double inv_dist2 = sc.dist2 > 0.0 ? 1.0 / sc.dist2 : 0.0;
   if (axis > detail::kTouchDistance) {
-    n = (sc.c_q - sc.c_p) / axis;
+    n = (sc.c_q - sc.c_p) * (axis * inv_dist2);
   } else {
     const Vec3& d1 = A.d;
     const Vec3& d2 = B.d;
