@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   c_run->add_option("--episode", run.episode, "Episode index (0-based)");
   c_run->add_option("--controller", run.controller, "Override the file's controller");
   c_run->add_option("--backend", run.backend, "Override the file's distance backend (ssl|fcl)");
+  c_run->add_option("--sim", run.sim, "kinematic (default: q += qdot dt) or mujoco (servos in a MuJoCo physics simulation)");
   c_run->add_option("--out", run.out, "Output folder")->required();
   bool run_html = false;
   c_run->add_flag("--html", run_html, "Also write DIR/run.html (the `sca view` replay)");
@@ -64,6 +65,7 @@ int main(int argc, char** argv) {
   c_batch->add_option("--duration", batch.duration, "Episode duration [s] (with --robot)");
   c_batch->add_option("--controller", batch.controller, "Override the controller");
   c_batch->add_option("--backend", batch.backend, "Override the distance backend (ssl|fcl)");
+  c_batch->add_option("--sim", batch.sim, "kinematic (default: q += qdot dt) or mujoco (servos in a MuJoCo physics simulation)");
   c_batch->add_option("--shard", batch.shard, "Run every N-th episode from K (K/N)");
   c_batch->add_option("--threads", batch.threads, "Worker threads (default: all cores)");
   c_batch->add_flag("--quiet,-q", batch.quiet, "No progress bar, no table");

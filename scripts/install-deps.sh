@@ -7,6 +7,8 @@ pkgs=(
   build-essential cmake pkg-config
   libfcl-dev libccd-dev libeigen3-dev liburdfdom-dev libassimp-dev
   libyaml-cpp-dev libcli11-dev libtinyxml2-dev
+  # the physics simulation of `sca run/batch --sim mujoco` (MuJoCo 2.2.2)
+  libmujoco-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libjs-three zlib1g-dev
   # the viewer's browser test (sca view) runs in headless Chromium

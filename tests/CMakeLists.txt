@@ -17,6 +17,7 @@ add_subdirectory(cli)
 add_subdirectory(viewer)
 add_subdirectory(realtime)
 add_subdirectory(realrobot)
+add_subdirectory(sim)
 # The install/consumer test builds an uninstrumented project against our
 # libraries: meaningless (and unlinkable) in a sanitizer build.
 if(NOT SCA_SANITIZE)

@@ -72,6 +72,10 @@ int batchCommand(const BatchOptions& o, std::ostream& out) {
     checkBackendName(o.backend, "--backend");
     config.backend = o.backend;
   }
+  if (!o.sim.empty()) {
+    checkSimName(o.sim, "--sim");
+    config.sim = o.sim;
+  }
   if (!o.shard.empty()) parseShard(o.shard, info.shard_k, info.shard_n);
   if (o.threads < 0 || o.threads > 4096) throw InputError("--threads: must be in [0, 4096] (0: all cores)");
   checkOutputDir(o.out);
@@ -150,7 +154,7 @@ struct ShardReader {
 bool sameRun(const SummaryHeader& a, const SummaryHeader& b) {
   const RunConfig &x = a.config, &y = b.config;
   const RunInfo &p = a.info, &q = b.info;
-  return x.controller == y.controller && x.backend == y.backend && x.dt == y.dt && x.duration == y.duration &&
+  return x.controller == y.controller && x.backend == y.backend && x.sim == y.sim && x.dt == y.dt && x.duration == y.duration &&
          x.reach_tolerance == y.reach_tolerance && x.query_radius == y.query_radius &&
          x.params.warning_zone == y.params.warning_zone && x.params.yellow_zone == y.params.yellow_zone &&
          x.params.red_zone == y.params.red_zone && x.params.k == y.params.k && p.command == q.command &&

@@ -56,7 +56,7 @@ int fitCommand(const FitOptions& o, std::ostream& out) {
     throw InputError(oneLine(e.what()));
   }
   out << "wrote " << out_path.string() << "\n";
-  if (o.manifest) {
+  if (o.manifest || o.pairs) {
     const fs::path dir = out_path.parent_path();
     const fs::path manifest = dir / "robot.yaml";
     try {
@@ -71,6 +71,19 @@ int fitCommand(const FitOptions& o, std::ostream& out) {
     } catch (const std::exception& e) {
       throw InputError(oneLine(std::string("fit --manifest: ") + e.what()));
     }
+    if (o.pairs) {
+      // `sca pairs MODEL -o MODEL/<name>.srdf` with its defaults: one command
+      // from a URDF to a model that `sca batch --robot MODEL` runs.
+      PairsOptions po;
+      po.model = dir.string();
+      std::string stem = out_path.filename().string();
+      const std::string suffix = ".collision.yaml";
+      if (stem.size() > suffix.size() && stem.compare(stem.size() - suffix.size(), suffix.size(), suffix) == 0)
+        stem.resize(stem.size() - suffix.size());
+      po.out = (dir / (stem + ".srdf")).string();
+      out << "pairs:\n";
+      pairsCommand(po, out);
+    }
   }
   return 0;
 }
@@ -83,6 +96,7 @@ void addFitCommand(CLI::App& app, std::function<int()>& action) {
   c->add_option("-K", o->max_fine, "At most K fine primitives per link (default 4)");
   c->add_option("-o,--out", o->out, "Output MODEL.collision.yaml")->required();
   c->add_flag("--manifest", o->manifest, "Also write robot.yaml beside it (hands and chains found automatically)");
+  c->add_flag("--pairs", o->pairs, "Also write robot.yaml and run `sca pairs` on the model (pair exclusions, rest posture)");
   c->add_flag("--virtual-base", o->virtual_base, "Manifest: add virtual x, y, yaw base joints for walking");
   c->add_option("--up-axis", o->up_axis, "COLLADA up axis: auto (checked against the joints), honour, ignore");
   c->callback([o, &action] { action = [o] { return fitCommand(*o, std::cout); }; });

@@ -23,6 +23,10 @@ int runCommand(const RunOptions& o, std::ostream& out) {
     checkBackendName(o.backend, "--backend");
     tf.config.backend = o.backend;
   }
+  if (!o.sim.empty()) {
+    checkSimName(o.sim, "--sim");
+    tf.config.sim = o.sim;
+  }
   const long n = static_cast<long>(tf.episodes.size());
   if (n == 0) throw InputError(o.file + ":1:1: the target file has no episodes");
   if (o.episode < 0 || o.episode >= n)

@@ -1,6 +1,7 @@
 // The kinematic simulation loop of one episode and the paper's random test set.
 #include <sca/control/kinematics.hpp>
 #include <sca/runner/episode.hpp>
+#include <sca/runner/sim_mujoco.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -17,6 +18,9 @@ namespace {
 constexpr double kRestSpeed = 1e-4;  // [rad/s or m/s]
 constexpr double kRestTime = 0.1;    // [s]
 constexpr double kLimitSlack = 1e-9; // [rad or m]
+// With sim = "mujoco" the simulated joints must also be still: servo settling
+// and contact jitter keep them above kRestSpeed long after the command stops.
+constexpr double kSimRestSpeed = 1e-3;  // [rad/s or m/s]
 
 size_t reportCapacity(const collision::CollisionModel& m) {
   int fmax = 1;
@@ -76,6 +80,8 @@ struct EpisodeRunner::Impl {
   std::vector<Vec3> x_eff;
   std::vector<control::Target> targets;
   control::Diagnostics diag;
+  std::unique_ptr<MujocoSim> sim;  // sim = "mujoco" only
+  VecX qvel_sim;
   BackendPostureCheck posture_check;
 
   Impl(const control::RobotDescription& r, const RunConfig& c)
@@ -86,6 +92,19 @@ struct EpisodeRunner::Impl {
         data(r.kin),
         posture_check(c.backend, r.collision) {
     if (!(c.dt > 0.0) || !std::isfinite(c.dt)) throw std::invalid_argument("run config: dt must be > 0");
+    if (c.sim != "kinematic" && c.sim != "mujoco")
+      throw std::invalid_argument("run config: unknown simulation '" + c.sim + "' (known: kinematic, mujoco)");
+    if (c.sim == "mujoco") {
+      SimOptions so;
+      // MuJoCo reports pairs inside the warning zone: exactly those whose
+      // fine distances our report holds (the comparison's domain).
+      so.contact_margin = c.params.warning_zone;
+      const double ticks = c.dt / so.servo_period;
+      if (std::abs(ticks - std::round(ticks)) > 1e-6 || std::round(ticks) < 1.0)
+        throw std::invalid_argument("run config: with sim mujoco, dt must be a multiple of the 1 ms servo period");
+      sim = std::make_unique<MujocoSim>(r, so);
+      qvel_sim.setZero(r.kin.nq);
+    }
     report.entries.reserve(reportCapacity(r.collision));
     const int nq = r.kin.nq;
     q.setZero(nq);
@@ -145,6 +164,10 @@ EpisodeResult EpisodeRunner::run(const Episode& episode, TraceSink* sink) {
 
   s.q = episode.q_start.size() == nq ? episode.q_start : robot.q_rest;
   s.controller->reset(s.q);
+  if (s.sim) {
+    s.sim->reset(s.q);
+    s.qvel_sim.setZero();
+  }
   s.qdot.setZero();
   s.qdot_prev.setZero();
   s.acc_prev.setZero();
@@ -218,6 +241,7 @@ EpisodeResult EpisodeRunner::run(const Episode& episode, TraceSink* sink) {
       v.targets = &s.targets;
       v.diag = &s.diag;
       v.report = &s.report;
+      if (s.sim) v.q_cmd = &s.sim->command();
       sink->onStep(v);
     }
 
@@ -234,11 +258,22 @@ EpisodeResult EpisodeRunner::run(const Episode& episode, TraceSink* sink) {
     res.peak_jerk = std::max(res.peak_jerk, jerk);
     s.qdot_prev = s.qdot;
 
-    // Integrate within the joint limits.
-    for (int i = 0; i < nq; ++i) {
-      double qi = s.q[i] + s.qdot[i] * cfg.dt;
-      if (qi < kin.q_lower[i] - kLimitSlack || qi > kin.q_upper[i] + kLimitSlack) ++res.joint_limit_violations;
-      s.q[i] = std::min(std::max(qi, kin.q_lower[i]), kin.q_upper[i]);
+    if (s.sim) {
+      // The servos integrate the command (clamped to the limits); the
+      // controller's next step reads the simulated joints. The limit rule is
+      // the controller's contract, on the posture it was given.
+      for (int i = 0; i < nq; ++i) {
+        const double qi = s.q[i] + s.qdot[i] * cfg.dt;
+        if (qi < kin.q_lower[i] - kLimitSlack || qi > kin.q_upper[i] + kLimitSlack) ++res.joint_limit_violations;
+      }
+      s.sim->advance(s.qdot, cfg.dt, &s.report, s.q, s.qvel_sim);
+    } else {
+      // Integrate within the joint limits.
+      for (int i = 0; i < nq; ++i) {
+        double qi = s.q[i] + s.qdot[i] * cfg.dt;
+        if (qi < kin.q_lower[i] - kLimitSlack || qi > kin.q_upper[i] + kLimitSlack) ++res.joint_limit_violations;
+        s.q[i] = std::min(std::max(qi, kin.q_lower[i]), kin.q_upper[i]);
+      }
     }
 
     // Early stop once nothing can change any more.
@@ -251,7 +286,9 @@ EpisodeResult EpisodeRunner::run(const Episode& episode, TraceSink* sink) {
       const int e = episode.targets[j].effector;
       if ((s.x_eff[static_cast<size_t>(e)] - episode.targets[j].x_W).norm() >= cfg.reach_tolerance) finals_ok = false;
     }
-    rest_time = s.qdot.cwiseAbs().maxCoeff() < kRestSpeed ? rest_time + cfg.dt : 0.0;
+    const bool still = s.qdot.cwiseAbs().maxCoeff() < kRestSpeed &&
+                       (!s.sim || s.qvel_sim.cwiseAbs().maxCoeff() < kSimRestSpeed);
+    rest_time = still ? rest_time + cfg.dt : 0.0;
     if ((finals_ok || res.emergency_stop) && rest_time >= kRestTime - 1e-12) {
       ++k;
       break;
@@ -276,6 +313,20 @@ EpisodeResult EpisodeRunner::run(const Episode& episode, TraceSink* sink) {
     if (j >= 0) res.final_error = std::max(res.final_error, (s.x_eff[static_cast<size_t>(e)] - episode.targets[static_cast<size_t>(j)].x_W).norm());
   }
   res.mean_time_to_reach = res.targets_reached > 0 ? sum_t / res.targets_reached : 0.0;
+  if (s.sim) {
+    const SimStats& st = s.sim->stats();
+    res.sim_contacts = st.contacts;
+    res.sim_max_penetration = st.max_penetration;
+    res.tracking_error_max = st.tracking_error_max;
+    res.tracking_error_rms =
+        st.tracking_samples > 0 ? std::sqrt(st.tracking_error_sq / static_cast<double>(st.tracking_samples)) : 0.0;
+    res.effector_tracking_max = st.effector_tracking_max;
+    res.sim_distance_max_diff = st.distance_max_diff;
+    res.sim_distance_unmatched = st.distance_unmatched;
+    // A MuJoCo warning (bad qpos/qvel/qacc: an unstable simulation that
+    // MuJoCo resets; a full contact list) is a numerical failure of the run.
+    res.nan_count += st.warnings;
+  }
   if (!std::isfinite(res.min_distance)) res.min_distance = cfg.query_radius;
   res.status = res.emergency_stop ? "emergency_stop"
                : res.targets_reached == res.targets_total ? "reached"

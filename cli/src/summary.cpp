@@ -19,7 +19,11 @@ const char* const kEpisodeColumns[] = {"index",          "name",          "statu
                                        "min_distance_m", "final_error_m", "mean_time_to_reach_s",
                                        "red_zone_entered", "emergency_stop", "nan_count",
                                        "joint_limit_violations", "peak_qdot_jump", "peak_acceleration",
-                                       "peak_jerk",      "walked"};
+                                       "peak_jerk",      "walked",
+                                       // sim = "mujoco" (0 in a kinematic run)
+                                       "sim_contacts", "sim_max_penetration_m", "tracking_error_max",
+                                       "tracking_error_rms", "effector_tracking_max_m", "sim_distance_max_diff_m",
+                                       "sim_distance_unmatched"};
 constexpr std::size_t kNumEpisodeColumns = sizeof(kEpisodeColumns) / sizeof(kEpisodeColumns[0]);
 
 }  // namespace
@@ -42,6 +46,14 @@ void SummaryTotals::add(const EpisodeResult& r) {
   peak_qdot_jump = std::max(peak_qdot_jump, r.peak_qdot_jump);
   peak_acceleration = std::max(peak_acceleration, r.peak_acceleration);
   peak_jerk = std::max(peak_jerk, r.peak_jerk);
+  sim_contacts += r.sim_contacts;
+  sim_contact_episodes += r.sim_contacts > 0 ? 1 : 0;
+  sim_distance_unmatched += r.sim_distance_unmatched;
+  sim_max_penetration = std::max(sim_max_penetration, r.sim_max_penetration);
+  tracking_error_max = std::max(tracking_error_max, r.tracking_error_max);
+  tracking_error_sq_steps += r.tracking_error_rms * r.tracking_error_rms * static_cast<double>(r.steps);
+  effector_tracking_max = std::max(effector_tracking_max, r.effector_tracking_max);
+  sim_distance_max_diff = std::max(sim_distance_max_diff, r.sim_distance_max_diff);
 }
 
 std::string episodesCsvHeader() {
@@ -78,7 +90,17 @@ std::string episodeCsvRow(long index, const EpisodeResult& r) {
     s += ',';
     appendNumber(s, v);
   }
-  s += r.walked ? ",1\n" : ",0\n";
+  s += r.walked ? ",1" : ",0";
+  s += ',';
+  appendNumber(s, r.sim_contacts);
+  for (double v : {r.sim_max_penetration, r.tracking_error_max, r.tracking_error_rms, r.effector_tracking_max,
+                   r.sim_distance_max_diff}) {
+    s += ',';
+    appendNumber(s, v);
+  }
+  s += ',';
+  appendNumber(s, r.sim_distance_unmatched);
+  s += '\n';
   return s;
 }
 
@@ -115,6 +137,13 @@ void parseEpisodeRow(const std::string& line, const std::string& file, long line
   r.peak_acceleration = num(14);
   r.peak_jerk = num(15);
   r.walked = integer(16) != 0;
+  r.sim_contacts = integer(17);
+  r.sim_max_penetration = num(18);
+  r.tracking_error_max = num(19);
+  r.tracking_error_rms = num(20);
+  r.effector_tracking_max = num(21);
+  r.sim_distance_max_diff = num(22);
+  r.sim_distance_unmatched = integer(23);
 }
 
 std::string summaryJson(const SummaryTotals& t, const RunConfig& config, const RunInfo& info, double wall_s) {
@@ -150,6 +179,19 @@ std::string summaryJson(const SummaryTotals& t, const RunConfig& config, const R
   j.value("dt_s", config.dt);
   j.value("duration_s", config.duration);
   j.value("query_radius_m", config.query_radius);
+  j.value("sim", config.sim);
+  if (config.sim == "mujoco") {
+    // Physics simulation (issue 10): MuJoCo's own self-contacts (the oracle),
+    // servo tracking, and MuJoCo's distances against ours on the simulated postures.
+    j.value("sim_contacts", t.sim_contacts);
+    j.value("sim_contact_episodes", t.sim_contact_episodes);
+    j.value("sim_max_penetration_m", t.sim_max_penetration);
+    j.value("tracking_error_max", t.tracking_error_max);
+    j.value("tracking_error_rms", t.steps > 0 ? std::sqrt(t.tracking_error_sq_steps / static_cast<double>(t.steps)) : 0.0);
+    j.value("effector_tracking_max_m", t.effector_tracking_max);
+    j.value("sim_distance_max_diff_m", t.sim_distance_max_diff);
+    j.value("sim_distance_unmatched", t.sim_distance_unmatched);
+  }
   j.beginObject("params");
   for (const auto& p : control::controllerParamFields()) j.value(p.name, config.params.*p.member);
   j.endObject();
@@ -201,6 +243,16 @@ std::string summaryTable(const SummaryTotals& t, const RunConfig& config, double
   row("joint_limit_violations", std::to_string(t.joint_limit_violations));
   row("walked_episodes", std::to_string(t.walked));
   row("peak_jerk_rad_s3", fmt("%.4g", t.peak_jerk));
+  if (config.sim == "mujoco") {
+    row("sim", config.sim);
+    row("sim_contacts", std::to_string(t.sim_contacts) + " (in " + std::to_string(t.sim_contact_episodes) +
+                            " episodes, deepest " + fmt("%.4f", t.sim_max_penetration) + " m)");
+    row("tracking_error_max", fmt("%.4g", t.tracking_error_max) + " rad (rms " +
+                                  fmt("%.3g", t.steps > 0 ? std::sqrt(t.tracking_error_sq_steps / static_cast<double>(t.steps)) : 0.0) +
+                                  "), hand " + fmt("%.4f", t.effector_tracking_max) + " m");
+    row("sim_distance_max_diff_m", fmt("%.3g", t.sim_distance_max_diff) + " (" +
+                                       std::to_string(t.sim_distance_unmatched) + " unmatched)");
+  }
   return o.str();
 }
 
@@ -248,6 +300,7 @@ SummaryHeader readSummaryHeader(const std::string& path) {
   h.config.dt = num(root, "dt_s");
   h.config.duration = num(root, "duration_s");
   h.config.query_radius = num(root, "query_radius_m");
+  if (root["sim"]) h.config.sim = str(root, "sim");  // absent in summaries before issue 10
   h.wall_s = num(root, "wall_s");
   h.episodes = integer(root, "episodes");
   const YAML::Node params = get(root, "params");

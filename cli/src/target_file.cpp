@@ -266,6 +266,13 @@ void checkBackendName(const std::string& name, const std::string& what) {
   checkName(name, backendNames(), "backend", what);
 }
 
+const std::vector<std::string>& simNames() {
+  static const std::vector<std::string> names = {"kinematic", "mujoco"};
+  return names;
+}
+
+void checkSimName(const std::string& name, const std::string& what) { checkName(name, simNames(), "simulation", what); }
+
 void checkRunConfig(const RunConfig& config, const std::string& what) {
   auto bad = [&](const std::string& p) { throw InputError(oneLine(what + ": " + p)); };
   if (!(config.dt > 0.0) || config.dt > kMaxDt) bad("dt must be in (0, " + numberText(kMaxDt) + "] s");

@@ -139,6 +139,7 @@ class Builder {
       const int id = static_cast<int>(m.link_names.size());
       m.link_names.push_back(link->name);
       m.parent_link.push_back(parent);
+      m.link_inertial.push_back(makeInertial(*link));
       if (via) {
         m.parent_joint.push_back(static_cast<int>(m.joints.size()));
         m.joints.push_back(makeJoint(*via, parent, id, m));
@@ -176,10 +177,14 @@ class Builder {
     m.q_lower.resize(m.nq);
     m.q_upper.resize(m.nq);
     m.qdot_max.resize(m.nq);
+    m.effort_max.resize(m.nq);
+    m.damping.resize(m.nq);
     for (int i = 0; i < m.nq; ++i) {
       m.q_lower[i] = lower_[static_cast<std::size_t>(i)];
       m.q_upper[i] = upper_[static_cast<std::size_t>(i)];
       m.qdot_max[i] = velocity_[static_cast<std::size_t>(i)];
+      m.effort_max[i] = effort_[static_cast<std::size_t>(i)];
+      m.damping[i] = damping_[static_cast<std::size_t>(i)];
     }
     // supports[link][i]: joint i lies on the path root -> link (parents first).
     const std::size_t nl = m.link_names.size();
@@ -218,6 +223,29 @@ class Builder {
     return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
   }
 
+  /// The link's <inertial>, checked (finite, mass >= 0, a rotation); absent: given = false.
+  LinkInertial makeInertial(const urdf::Link& link) const {
+    LinkInertial li;
+    if (!link.inertial) return li;
+    const urdf::Inertial& u = *link.inertial;
+    const int line = linkLine(link.name);
+    double qx, qy, qz, qw;
+    u.origin.rotation.getQuaternion(qx, qy, qz, qw);
+    const double vals[] = {u.mass, u.ixx, u.ixy, u.ixz, u.iyy, u.iyz, u.izz, qx, qy, qz, qw};
+    for (double v : vals)
+      if (!std::isfinite(v)) fail(line, "link '" + link.name + "': inertial is not finite");
+    if (!finite3(u.origin.position)) fail(line, "link '" + link.name + "': inertial origin is not finite");
+    if (u.mass < 0.0) fail(line, "link '" + link.name + "': inertial mass is negative");
+    const Eigen::Quaterniond quat(qw, qx, qy, qz);
+    if (std::abs(quat.norm() - 1.0) > 1e-6) fail(line, "link '" + link.name + "': inertial rotation is not a rotation");
+    li.given = true;
+    li.mass = u.mass;
+    li.X_LI.linear() = quat.normalized().toRotationMatrix();
+    li.X_LI.translation() = Vec3(u.origin.position.x, u.origin.position.y, u.origin.position.z);
+    li.I_I << u.ixx, u.ixy, u.ixz, u.ixy, u.iyy, u.iyz, u.ixz, u.iyz, u.izz;
+    return li;
+  }
+
   Joint makeJoint(const urdf::Joint& u, int parent, int child, KinematicModel& m) {
     const int line = jointLine(u.name);
     Joint j;
@@ -248,13 +276,16 @@ class Builder {
     if (axis.norm() < 1e-9) fail(line, "joint '" + u.name + "': axis is zero");
     j.axis_J = axis.normalized();
 
-    double lo = -kInf, hi = kInf, vel = kInf;
+    double lo = -kInf, hi = kInf, vel = kInf, effort = kInf, damping = 0.0;
+    if (u.dynamics && std::isfinite(u.dynamics->damping) && u.dynamics->damping > 0.0) damping = u.dynamics->damping;
     if (u.limits) {
       const urdf::JointLimits& lim = *u.limits;
       if (!std::isfinite(lim.velocity) || lim.velocity < 0)
         fail(line, "joint '" + u.name + "': velocity limit must be a finite number >= 0");
       // velocity="0" is how many hand-written URDFs say "not given": read as unlimited.
       if (lim.velocity > 0) vel = lim.velocity;
+      // Same reading for effort="0" (and urdfdom's default when absent).
+      if (std::isfinite(lim.effort) && lim.effort > 0) effort = lim.effort;
       if (j.type != JointType::Continuous) {
         if (std::isnan(lim.lower) || std::isnan(lim.upper))
           fail(line, "joint '" + u.name + "': position limit is NaN");
@@ -275,13 +306,15 @@ class Builder {
     lower_.push_back(lo);
     upper_.push_back(hi);
     velocity_.push_back(vel);
+    effort_.push_back(effort);
+    damping_.push_back(damping);
     return j;
   }
 
   std::string source_;
   const std::string& xml_;
   detail::UrdfScan scan_;
-  std::vector<double> lower_, upper_, velocity_;
+  std::vector<double> lower_, upper_, velocity_, effort_, damping_;
 };
 
 }  // namespace

@@ -1,5 +1,5 @@
 // The two-command path on the public robots of ../shared/robots, through the
-// real binary: `sca fit URDF --manifest`, `sca pairs MODEL` (pair exclusions
+// real binary: `sca fit URDF --pairs` (capsules, manifest, pair exclusions
 // and a rest posture clear of the yellow zone), then a seeded batch of 100
 // random targets for both hands with the paper's controller. Skips with a
 // message when a robot folder is absent.
@@ -40,11 +40,11 @@ TEST_P(RealRobotBatch, FitPairsThenHundredTargetsWithoutRedZone) {
   Scratch s;
   const std::string model = (s / "model").string();
   fs::create_directories(model);
+  // One command: fit, manifest and pairs (`sca fit --pairs`).
   auto r = s.sca({"fit", urdf.string(), "--package-path", (folder / GetParam().package_root).string(), "-o",
-                  model + "/m.collision.yaml", "--manifest"});
+                  model + "/m.collision.yaml", "--pairs"});
   ASSERT_EQ(r.code, 0) << r.err;
-  r = s.sca({"pairs", model, "-o", model + "/m.srdf"});
-  ASSERT_EQ(r.code, 0) << r.err;
+  ASSERT_TRUE(fs::exists(model + "/m.srdf"));
   std::printf("%s", r.out.c_str());
   EXPECT_EQ(r.out.find("warning"), std::string::npos) << "the rest posture should clear the yellow zone";
   r = s.sca({"batch", "--robot", model, "--random", "100", "--seed", "1", "--quiet", "--out", (s / "b").string()});

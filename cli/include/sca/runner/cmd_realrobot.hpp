@@ -21,6 +21,7 @@ struct FitOptions {
   int max_fine = 4;
   std::string out;          ///< MODEL.collision.yaml
   bool manifest = false;    ///< also write robot.yaml beside it
+  bool pairs = false;       ///< then run `sca pairs` on it (implies manifest)
   bool virtual_base = false;
   std::string up_axis = "auto";
 };

@@ -13,6 +13,7 @@ struct RunOptions {
   std::string file;
   long episode = 0;
   std::string controller, backend;  ///< empty: from the target file
+  std::string sim;                  ///< empty: kinematic; "mujoco": physics simulation
   std::string out;
 };
 int runCommand(const RunOptions& o, std::ostream& out);
@@ -26,6 +27,7 @@ struct BatchOptions {
   double clearance = -1.0;          ///< < 0: the yellow zone
   double duration = 0.0;            ///< <= 0: the default
   std::string controller, backend;
+  std::string sim;                  ///< empty: kinematic; "mujoco": physics simulation
   std::string shard;                ///< "K/N", empty: 0/1
   int threads = 0;                  ///< <= 0: hardware concurrency
   bool quiet = false;

@@ -1,6 +1,9 @@
 #pragma once
 // The kinematic simulation loop of one episode (DESIGN.md data flow):
 // q -> FK -> distances -> controller -> q += qdot dt, within joint limits.
+// With RunConfig::sim = "mujoco" the last step is a physics simulation
+// instead (sim_mujoco.hpp): the controller's command goes to joint servos,
+// and FK, distances and the controller read the simulated joints.
 #include <sca/collision/backend.hpp>
 #include <sca/control/controller.hpp>
 #include <sca/control/robot.hpp>
@@ -35,8 +38,12 @@ struct RunConfig {
   double duration = 6.0;            ///< [s] default episode length
   double reach_tolerance = 0.001;   ///< [m]
   double query_radius = 0.2;        ///< [m] distance report radius
+  /// "kinematic" (q += qdot dt) or "mujoco" (servos in a MuJoCo simulation:
+  /// the controller still runs every dt, dt a multiple of the 1 ms servo period).
+  std::string sim = "kinematic";
   control::ControllerParams params;
 };
+
 
 /// One control step as seen by a trace writer. Views are valid during the callback only.
 struct StepView {
@@ -47,6 +54,7 @@ struct StepView {
   const std::vector<control::Target>* targets = nullptr;
   const control::Diagnostics* diag = nullptr;
   const collision::ProximityReport* report = nullptr;
+  const VecX* q_cmd = nullptr;  ///< sim = "mujoco": the servos' command (q is the simulated state); else null
 };
 
 class TraceSink {
@@ -66,12 +74,20 @@ struct EpisodeResult {
   double mean_time_to_reach = 0.0;  ///< [s] over reached targets (first time within tolerance)
   bool red_zone_entered = false;
   bool emergency_stop = false;
-  long nan_count = 0;
+  long nan_count = 0;                ///< NaN in the command (replaced by 0); with sim mujoco also MuJoCo warnings
   long joint_limit_violations = 0;
   double peak_qdot_jump = 0.0;      ///< max_i |qdot_k - qdot_{k-1}| over the episode [rad/s]
   double peak_acceleration = 0.0;   ///< [rad/s^2]
   double peak_jerk = 0.0;           ///< [rad/s^3]
   bool walked = false;
+  // ---- sim = "mujoco" only (0 otherwise) ----
+  long sim_contacts = 0;             ///< MuJoCo self-contact onsets (a geom pair starts to penetrate)
+  double sim_max_penetration = 0.0;  ///< [m] deepest MuJoCo penetration
+  double tracking_error_max = 0.0;   ///< max |q_cmd - q_sim| over control steps and DOFs [rad or m]
+  double tracking_error_rms = 0.0;   ///< rms of q_cmd - q_sim over control steps and DOFs
+  double effector_tracking_max = 0.0;  ///< max |x_eff(q_cmd) - x_eff(q_sim)| [m]
+  double sim_distance_max_diff = 0.0;  ///< max |MuJoCo distance - ours| over matched fine pairs [m]
+  long sim_distance_unmatched = 0;   ///< fine pairs one side sees well inside the margin and the other not
 };
 
 /// Owns backend, controller and buffers; reusable across episodes (no allocation per step).

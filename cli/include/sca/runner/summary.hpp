@@ -36,6 +36,10 @@ struct SummaryTotals {
   double min_distance = 0.0, max_final_error = 0.0;  ///< valid when episodes > 0
   double time_to_reach_weighted = 0.0;               ///< sum of mean_time_to_reach * targets_reached
   double peak_qdot_jump = 0.0, peak_acceleration = 0.0, peak_jerk = 0.0;
+  // sim = "mujoco" (zero otherwise)
+  long sim_contacts = 0, sim_contact_episodes = 0, sim_distance_unmatched = 0;
+  double sim_max_penetration = 0.0, tracking_error_max = 0.0, tracking_error_sq_steps = 0.0;
+  double effector_tracking_max = 0.0, sim_distance_max_diff = 0.0;
   void add(const EpisodeResult& r);
   bool safetyFailure() const {
     return red_zone_violations > 0 || emergency_stops > 0 || nan_count > 0 || joint_limit_violations > 0;

@@ -41,6 +41,9 @@ const std::vector<std::string>& backendNames();
 /// Throw InputError("<what>: unknown controller 'x' (known: ...)") for unknown names.
 void checkControllerName(const std::string& name, const std::string& what);
 void checkBackendName(const std::string& name, const std::string& what);
+/// Known simulations ("kinematic", "mujoco") and the same check.
+const std::vector<std::string>& simNames();
+void checkSimName(const std::string& name, const std::string& what);
 /// Validates the timing and parameters of a config (after command-line overrides).
 void checkRunConfig(const RunConfig& config, const std::string& what);
 

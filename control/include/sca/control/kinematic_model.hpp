@@ -27,6 +27,15 @@ struct Joint {
   int q_index = -1;              ///< index into q, -1 for fixed joints
 };
 
+/// A link's mass properties as the URDF's <inertial> gives them (dynamics
+/// only: the kinematic loop ignores them; the MuJoCo backend uses them).
+struct LinkInertial {
+  bool given = false;                          ///< the URDF has an <inertial> for this link
+  double mass = 0.0;                           ///< [kg]
+  Pose X_LI = Pose::Identity();                ///< inertial frame (centre of mass) in the link frame
+  Eigen::Matrix3d I_I = Eigen::Matrix3d::Zero();  ///< [kg m^2] about the centre of mass, inertial frame
+};
+
 /// Load error whose what() is one line naming the file and the problem.
 struct ModelError : std::runtime_error {
   using std::runtime_error::runtime_error;
@@ -45,6 +54,10 @@ struct KinematicModel {
   std::vector<int> joint_of_q;           ///< q index -> index into joints
   VecX q_lower, q_upper;                 ///< position limits (+-inf for continuous)
   VecX qdot_max;                         ///< velocity limits (> 0; +inf when the URDF gives none)
+  /// Dynamics only (may be empty for hand-built models; then: unlimited, none given).
+  VecX effort_max;                       ///< q index -> effort limit [N m or N] (+inf when the URDF gives none or 0)
+  VecX damping;                          ///< q index -> URDF <dynamics damping> (0 when absent)
+  std::vector<LinkInertial> link_inertial;  ///< link id -> URDF <inertial> (given = false when absent)
 
   int linkIndex(const std::string& name) const;   ///< -1 when unknown
   int qIndex(const std::string& joint) const;     ///< -1 when unknown or fixed
