@@ -66,6 +66,8 @@ int main(int argc, char** argv) {
   c_batch->add_option("--controller", batch.controller, "Override the controller");
   c_batch->add_option("--backend", batch.backend, "Override the distance backend (ssl|fcl)");
   c_batch->add_option("--sim", batch.sim, "kinematic (default: q += qdot dt) or mujoco (servos in a MuJoCo physics simulation)");
+  c_batch->add_option("--effectors", batch.effectors, "Effector links A,B (with --robot; default: the manifest's)");
+  c_batch->add_option("--chains", batch.chains, "Chains of the manifest the controller may move, e.g. torso,left_arm (with --robot; default: all)");
   c_batch->add_option("--shard", batch.shard, "Run every N-th episode from K (K/N)");
   c_batch->add_option("--threads", batch.threads, "Worker threads (default: all cores)");
   c_batch->add_flag("--quiet,-q", batch.quiet, "No progress bar, no table");

@@ -1,5 +1,7 @@
 // sca batch (many episodes on all cores, optionally one shard of a sweep) and
 // sca merge (shards -> the output of the unsharded run).
+#include <sca/collision/utf8.hpp>
+#include <sca/control/robot.hpp>
 #include <sca/runner/commands.hpp>
 #include <sca/runner/input_error.hpp>
 #include <sca/runner/parallel_runner.hpp>
@@ -27,6 +29,76 @@ void parseShard(const std::string& text, long& k, long& n) {
     throw InputError("--shard: expected K/N with 0 <= K < N, got '" + text + "'");
 }
 
+static std::vector<std::string> splitList(const std::string& text) {
+  std::vector<std::string> v;
+  std::string cur;
+  for (char c : text + ",") {
+    if (c == ',') {
+      if (!cur.empty()) v.push_back(cur);
+      cur.clear();
+    } else if (c != ' ') {
+      cur += c;
+    }
+  }
+  return v;
+}
+
+/// Issue 6: the command line may choose the effector links and the chains
+/// the controller moves; either way it says what it runs with.
+static void selectEffectorsAndChains(control::RobotDescription& robot, const std::string& effectors,
+                              const std::string& chains, std::ostream& out) {
+  const control::KinematicModel& kin = robot.kin;
+  if (!effectors.empty()) {
+    const std::vector<std::string> names = splitList(effectors);
+    if (names.empty()) throw InputError("--effectors: empty list");
+    std::vector<int> links;
+    for (const std::string& n : names) {
+      const int l = kin.linkIndex(n);
+      if (l < 0) throw InputError("--effectors: unknown link '" + collision::printable(n) + "' in " + robot.name);
+      if (std::find(links.begin(), links.end(), l) != links.end())
+        throw InputError("--effectors: link '" + collision::printable(n) + "' listed twice");
+      links.push_back(l);
+    }
+    robot.effector_names = names;
+    robot.effector_links = links;
+  }
+  if (!chains.empty()) {
+    const std::vector<std::string> names = splitList(chains);
+    if (names.empty()) throw InputError("--chains: empty list");
+    std::vector<char> movable(static_cast<std::size_t>(kin.nq), 0);
+    for (const std::string& n : names) {
+      auto it = std::find_if(robot.chains.begin(), robot.chains.end(), [&n](const auto& c) { return c.first == n; });
+      if (it == robot.chains.end()) {
+        std::string known;
+        for (const auto& c : robot.chains) known += (known.empty() ? "" : ", ") + c.first;
+        throw InputError("--chains: no chain '" + collision::printable(n) + "' in " + robot.name + "'s manifest (known: " +
+                         (known.empty() ? "none" : known) + ")");
+      }
+      for (int i : it->second) movable[static_cast<std::size_t>(i)] = 1;
+    }
+    for (int i : robot.walking_q) movable[static_cast<std::size_t>(i)] = 1;
+    robot.locked_q.clear();
+    for (int i = 0; i < kin.nq; ++i)
+      if (!movable[static_cast<std::size_t>(i)]) robot.locked_q.push_back(i);
+    // Pairs that became rigid with the extra locked joints are not checked.
+    auto& pairs = robot.collision.allowed_pairs;
+    pairs.erase(std::remove_if(pairs.begin(), pairs.end(),
+                               [&robot](const std::pair<int, int>& p) { return control::rigidlyJoined(robot, p.first, p.second); }),
+                pairs.end());
+  }
+  out << "effectors:";
+  for (const std::string& n : robot.effector_names) out << " " << n;
+  out << (effectors.empty() ? " (the manifest's)" : " (--effectors)") << "; movable joints: "
+      << (kin.nq - static_cast<int>(robot.locked_q.size())) << " of " << kin.nq;
+  if (!robot.chains.empty()) {
+    const std::vector<std::string> chosen = splitList(chains);
+    out << ", chains:";
+    for (const auto& c : robot.chains)
+      if (chosen.empty() || std::find(chosen.begin(), chosen.end(), c.first) != chosen.end()) out << " " << c.first;
+  }
+  out << "\n";
+}
+
 int batchCommand(const BatchOptions& o, std::ostream& out) {
   if (o.file.empty() == o.robot.empty())
     throw InputError("batch: give either a target FILE or --robot MODEL --random N (not both)");
@@ -40,6 +112,8 @@ int batchCommand(const BatchOptions& o, std::ostream& out) {
       throw InputError("--random/--seed: only with --robot (a target file has its own 'random' key)");
     if (o.duration > 0.0 || o.clearance >= 0.0)
       throw InputError("--duration/--clearance: only with --robot (set them in the target file)");
+    if (!o.effectors.empty() || !o.chains.empty())
+      throw InputError("--effectors/--chains: only with --robot (the target file's robot.yaml names them)");
     TargetFile tf = readTargetFile(o.file);
     config = tf.config;
     robot = std::move(tf.robot);
@@ -57,6 +131,7 @@ int batchCommand(const BatchOptions& o, std::ostream& out) {
     if (!std::isfinite(o.duration) || o.duration < 0.0 || o.duration > 3600.0)
       throw InputError("--duration: must be in (0, 3600] s");
     robot = loadRobotOrThrow(o.robot, "--robot");
+    selectEffectorsAndChains(robot, o.effectors, o.chains, out);
     if (o.duration > 0.0) config.duration = o.duration;
     info.robot = o.robot;
     info.random_n = o.random;

@@ -28,6 +28,8 @@ struct BatchOptions {
   double duration = 0.0;            ///< <= 0: the default
   std::string controller, backend;
   std::string sim;                  ///< empty: kinematic; "mujoco": physics simulation
+  std::string effectors;            ///< "A,B": effector links (with --robot); empty: the manifest's
+  std::string chains;               ///< "torso,left_arm": the manifest's chains to move (with --robot); empty: all
   std::string shard;                ///< "K/N", empty: 0/1
   int threads = 0;                  ///< <= 0: hardware concurrency
   bool quiet = false;
