@@ -218,17 +218,17 @@ TEST(LockedJoints, HoldTheirPostureInEveryController) {
   const auto unlocked = runner::randomEpisodes(asimo(), 8, 3, control::ControllerParams{}.yellow_zone, 3.0);
   EXPECT_NE(episodes[0].targets[0].x_W, unlocked[0].targets[0].x_W);
   struct Watch : runner::TraceSink {
-    const control::RobotDescription* robot = nullptr;
+    explicit Watch(const control::RobotDescription& r) : robot(r) {}
+    const control::RobotDescription& robot;
     double max_motion = 0.0, max_other = 0.0;
     void onStep(const runner::StepView& v) override {
-      for (int i : robot->locked_q) max_motion = std::max(max_motion, std::abs((*v.q)[i] - robot->q_rest[i]));
+      for (int i : robot.locked_q) max_motion = std::max(max_motion, std::abs((*v.q)[i] - robot.q_rest[i]));
       max_other = std::max(max_other, v.qdot->cwiseAbs().maxCoeff());
     }
   };
   for (const auto& name : control::controllerNames()) {
     runner::EpisodeRunner run(robot, test::config(name));
-    Watch w;
-    w.robot = &robot;
+    Watch w(robot);
     for (const auto& ep : episodes) run.run(ep, &w);
     EXPECT_EQ(w.max_motion, 0.0) << name;
     EXPECT_GT(w.max_other, 0.1) << name << ": the other joints should move";
