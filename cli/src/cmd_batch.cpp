@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <sstream>
 #include <thread>
 
 namespace sca::runner {
@@ -44,9 +45,9 @@ static std::vector<std::string> splitList(const std::string& text) {
 }
 
 /// Issue 6: the command line may choose the effector links and the chains
-/// the controller moves; either way it says what it runs with.
-static void selectEffectorsAndChains(control::RobotDescription& robot, const std::string& effectors,
-                              const std::string& chains, std::ostream& out) {
+/// the controller moves; returns the line that says what the run uses.
+static std::string selectEffectorsAndChains(control::RobotDescription& robot, const std::string& effectors,
+                                            const std::string& chains) {
   const control::KinematicModel& kin = robot.kin;
   if (!effectors.empty()) {
     const std::vector<std::string> names = splitList(effectors);
@@ -86,6 +87,7 @@ static void selectEffectorsAndChains(control::RobotDescription& robot, const std
                                [&robot](const std::pair<int, int>& p) { return control::rigidlyJoined(robot, p.first, p.second); }),
                 pairs.end());
   }
+  std::ostringstream out;
   out << "effectors:";
   for (const std::string& n : robot.effector_names) out << " " << n;
   out << (effectors.empty() ? " (the manifest's)" : " (--effectors)") << "; movable joints: "
@@ -97,6 +99,7 @@ static void selectEffectorsAndChains(control::RobotDescription& robot, const std
       if (chosen.empty() || std::find(chosen.begin(), chosen.end(), c.first) != chosen.end()) out << " " << c.first;
   }
   out << "\n";
+  return out.str();
 }
 
 int batchCommand(const BatchOptions& o, std::ostream& out) {
@@ -107,6 +110,7 @@ int batchCommand(const BatchOptions& o, std::ostream& out) {
   RunConfig config;
   control::RobotDescription robot;
   std::vector<Episode> episodes;
+  std::string chosen;  // with --robot: the effectors and chains in use (printed unless --quiet)
   if (!o.file.empty()) {
     if (o.random > 0 || o.seed_given)
       throw InputError("--random/--seed: only with --robot (a target file has its own 'random' key)");
@@ -131,7 +135,7 @@ int batchCommand(const BatchOptions& o, std::ostream& out) {
     if (!std::isfinite(o.duration) || o.duration < 0.0 || o.duration > 3600.0)
       throw InputError("--duration: must be in (0, 3600] s");
     robot = loadRobotOrThrow(o.robot, "--robot");
-    selectEffectorsAndChains(robot, o.effectors, o.chains, out);
+    chosen = selectEffectorsAndChains(robot, o.effectors, o.chains);
     if (o.duration > 0.0) config.duration = o.duration;
     info.robot = o.robot;
     info.random_n = o.random;
@@ -162,6 +166,7 @@ int batchCommand(const BatchOptions& o, std::ostream& out) {
     }
   }
   { EpisodeRunner probe(robot, config); }  // constructor errors surface before DIR exists
+  if (!o.quiet) out << chosen;
 
   info.sweep_episodes = static_cast<long>(episodes.size());
   std::vector<long> indices;
