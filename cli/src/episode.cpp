@@ -1,6 +1,7 @@
 // The kinematic simulation loop of one episode and the paper's random test set.
 #include <sca/control/kinematics.hpp>
 #include <sca/runner/episode.hpp>
+#include <sca/runner/posture_check.hpp>
 #include <sca/runner/sim_mujoco.hpp>
 
 #include <algorithm>
@@ -27,46 +28,6 @@ size_t reportCapacity(const collision::CollisionModel& m) {
   for (const auto& r : m.fine_range_of_link) fmax = std::max(fmax, r.second - r.first);
   return m.allowed_pairs.size() * static_cast<size_t>(1 + fmax * fmax) + 16;
 }
-
-// The controllers' PostureCheck (control/controller.hpp) on a backend of its
-// own, so checking a planned posture never disturbs the loop's backend state.
-class BackendPostureCheck final : public control::PostureCheck {
- public:
-  BackendPostureCheck(const std::string& backend, const collision::CollisionModel& model)
-      : backend_(collision::makeBackend(backend, model)) {
-    report_.entries.reserve(reportCapacity(model));
-  }
-  bool closestPair(const control::KinematicData& data, const std::vector<char>& moved,
-                   collision::PairDistance& out) noexcept override {
-    backend_->update(data.X_WL);
-    backend_->query(options_, report_);
-    auto counts = [&moved](const collision::PairDistance& e) {
-      const auto a = static_cast<size_t>(e.link_a), b = static_cast<size_t>(e.link_b);
-      return (a < moved.size() && moved[a] != 0) || (b < moved.size() && moved[b] != 0);
-    };
-    bool found = false;
-    for (const collision::PairDistance& e : report_.entries) {
-      if (!counts(e) || (found && !(e.distance < out.distance))) continue;
-      // A coarse entry counts unless the pair has fine entries (which are finer).
-      bool refined = false;
-      if (e.layer == collision::Layer::Coarse)
-        for (const collision::PairDistance& f : report_.entries)
-          if (f.layer == collision::Layer::Fine && f.link_a == e.link_a && f.link_b == e.link_b) {
-            refined = true;
-            break;
-          }
-      if (refined) continue;
-      out = e;
-      found = true;
-    }
-    return found;
-  }
-
- private:
-  std::unique_ptr<collision::DistanceBackend> backend_;
-  collision::ProximityReport report_;
-  collision::QueryOptions options_{0.2, 0.1};
-};
 }  // namespace
 
 struct EpisodeRunner::Impl {

@@ -8,6 +8,7 @@
 #include <sca/control/kinematics.hpp>
 #include <sca/control/nullspace_task_interval.hpp>
 #include <sca/control/posture_search.hpp>
+#include <sca/runner/posture_check.hpp>
 #include <sca/control/collision_pairs.hpp>
 
 #include <cmath>
@@ -20,31 +21,16 @@ using sca::test::asimo;
 
 namespace {
 
-/// The check the runner gives the controller, rebuilt here on the ssl backend.
-class SslCheck final : public control::PostureCheck {
+/// The check the runner gives the controller, counting its calls.
+class SslCheck final : public runner::BackendPostureCheck {
  public:
-  explicit SslCheck(const control::RobotDescription& robot) : backend_(collision::makeBackend("ssl", robot.collision)) {
-    report_.entries.reserve(8192);
-  }
+  explicit SslCheck(const control::RobotDescription& robot) : runner::BackendPostureCheck("ssl", robot.collision) {}
   bool closestPair(const control::KinematicData& data, const std::vector<char>& moved,
                    collision::PairDistance& out) noexcept override {
     ++calls;
-    backend_->update(data.X_WL);
-    backend_->query({0.2, 0.1}, report_);
-    bool found = false;
-    for (const auto& e : report_.entries) {
-      const bool counts = moved[static_cast<size_t>(e.link_a)] != 0 || moved[static_cast<size_t>(e.link_b)] != 0;
-      if (!counts || e.layer != collision::Layer::Fine || (found && !(e.distance < out.distance))) continue;
-      out = e;
-      found = true;
-    }
-    return found;
+    return runner::BackendPostureCheck::closestPair(data, moved, out);
   }
   int calls = 0;
-
- private:
-  std::unique_ptr<collision::DistanceBackend> backend_;
-  collision::ProximityReport report_;
 };
 
 /// Smallest fine-layer distance over pairs touching a moved link, at q.

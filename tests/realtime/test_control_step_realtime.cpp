@@ -7,6 +7,7 @@
 #include <sca/control/kinematics.hpp>
 #include <sca/control/nullspace_task_interval.hpp>
 #include <sca/control/robot.hpp>
+#include <sca/runner/posture_check.hpp>
 
 #include <gtest/gtest.h>
 
@@ -115,38 +116,12 @@ INSTANTIATE_TEST_SUITE_P(
 // The reconfiguration of a stalled arm (posture search, then the move) runs
 // inside the control step as well: it must not allocate either. Both hands
 // overhead: the arms stall at their shoulder limits and are reconfigured.
-namespace {
-class SslPostureCheck final : public sca::control::PostureCheck {
- public:
-  explicit SslPostureCheck(const sca::control::RobotDescription& robot)
-      : backend_(sca::collision::makeBackend("ssl", robot.collision)) {
-    report_.entries.reserve(4096);
-  }
-  bool closestPair(const sca::control::KinematicData& data, const std::vector<char>& moved,
-                   sca::collision::PairDistance& out) noexcept override {
-    backend_->update(data.X_WL);
-    backend_->query({0.2, 0.1}, report_);
-    bool found = false;
-    for (const auto& e : report_.entries) {
-      const bool counts = moved[static_cast<size_t>(e.link_a)] != 0 || moved[static_cast<size_t>(e.link_b)] != 0;
-      if (!counts || e.layer != sca::collision::Layer::Fine || (found && !(e.distance < out.distance))) continue;
-      out = e;
-      found = true;
-    }
-    return found;
-  }
-
- private:
-  std::unique_ptr<sca::collision::DistanceBackend> backend_;
-  sca::collision::ProximityReport report_;
-};
-}  // namespace
 
 TEST(ControlStepReconfiguration, AllocatesNothingWhileSearchingAndMoving) {
   const auto& robot = asimo();
   sca::control::ControllerParams params;
   sca::control::NullspaceTaskIntervalController controller(robot, params);
-  SslPostureCheck check(robot);
+  sca::runner::BackendPostureCheck check("ssl", robot.collision);
   auto backend = sca::collision::makeBackend("ssl", robot.collision);
   sca::control::KinematicData data(robot.kin);
   sca::collision::ProximityReport report;
