@@ -4,6 +4,7 @@
 // the control step against the number of DOF on synthetic trees (21..60).
 //   build-*/bench/bench_control --benchmark_min_time=0.2
 #include <benchmark/benchmark.h>
+#include <sca/runner/control_loop.hpp>
 #include <sca/collision/backend.hpp>
 #include <sca/control/controller.hpp>
 #include <sca/control/kinematics.hpp>
@@ -33,45 +34,21 @@ const char* const kBackends[] = {"ssl", "fcl"};
 /// a real run. Each benchmark iteration is one full control step.
 void controlLoop(benchmark::State& state, const control::RobotDescription& robot, const std::string& controller_name,
                  const std::string& backend_name) {
-  control::ControllerParams params;
-  auto controller = control::makeController(controller_name, robot, params);
-  auto backend = collision::makeBackend(backend_name, robot.collision);
-  control::KinematicData data(robot.kin);
-  collision::ProximityReport report;
-  collision::QueryOptions options;
-  options.warning_zone = params.warning_zone;
+  const control::ControllerParams params;
+  runner::ControlLoop loop(robot, controller_name, backend_name, params);
   const auto episodes = runner::randomEpisodes(robot, 16, 2007, params.yellow_zone, 2.0);
-  control::VecX q = robot.q_rest, qdot = control::VecX::Zero(robot.kin.nq);
-  control::Diagnostics diag;
-  std::vector<control::Target> targets(robot.effector_links.size());
-  control::StepInput in;
-  in.model = &robot.kin;
-  in.data = &data;
-  in.q = &q;
-  in.targets = &targets;
-  in.report = &report;
-  in.dt = 0.005;
-  controller->reset(q);
   long k = 0;
   std::size_t episode = 0;
   auto step = [&] {
-    if (k % 400 == 0) {
-      for (const auto& t : episodes[episode++ % episodes.size()].targets) {
-        targets[static_cast<std::size_t>(t.effector)].active = true;
-        targets[static_cast<std::size_t>(t.effector)].x_W = t.x_W;
-      }
-    }
+    if (k % 400 == 0)
+      for (const auto& t : episodes[episode++ % episodes.size()].targets) loop.setTarget(t.effector, t.x_W);
     ++k;
-    control::forwardKinematics(robot.kin, q, data);
-    backend->update(data.X_WL);
-    backend->query(options, report);
-    controller->step(in, qdot, diag);
-    q += qdot * in.dt;
+    loop.step();
   };
   for (int w = 0; w < 50; ++w) step();  // warm-up: first-touch allocations
   for (auto _ : state) {
     step();
-    benchmark::DoNotOptimize(qdot.data());
+    benchmark::DoNotOptimize(loop.qdot().data());
   }
   state.SetLabel(controller_name + "/" + backend_name);
   state.counters["dof"] = robot.kin.nq;

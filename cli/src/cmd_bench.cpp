@@ -5,6 +5,7 @@
 #include <sca/control/controller.hpp>
 #include <sca/control/kinematics.hpp>
 #include <sca/runner/bench_command.hpp>
+#include <sca/runner/control_loop.hpp>
 #include <sca/runner/episode.hpp>
 #include <sca/runner/input_error.hpp>
 #include <sca/runner/json_writer.hpp>
@@ -91,42 +92,20 @@ Percentiles timeQuery(const control::RobotDescription& robot, const std::string&
 /// (new targets every 2 s of simulated time).
 Percentiles timeControl(const control::RobotDescription& robot, const std::string& controller_name,
                         const std::string& backend_name, long n, std::uint64_t seed) {
-  control::ControllerParams params;
-  auto controller = control::makeController(controller_name, robot, params);
-  auto backend = collision::makeBackend(backend_name, robot.collision);
-  control::KinematicData data(robot.kin);
-  collision::ProximityReport report;
-  collision::QueryOptions options;
-  options.warning_zone = params.warning_zone;
+  const control::ControllerParams params;
+  ControlLoop loop(robot, controller_name, backend_name, params);
   const auto episodes = randomEpisodes(robot, 8, seed, params.yellow_zone, 2.0);
-  control::VecX q = robot.q_rest, qdot = control::VecX::Zero(robot.kin.nq);
-  control::Diagnostics diag;
-  std::vector<control::Target> targets(robot.effector_links.size());
-  control::StepInput in;
-  in.model = &robot.kin;
-  in.data = &data;
-  in.q = &q;
-  in.targets = &targets;
-  in.report = &report;
-  in.dt = 0.005;
-  controller->reset(q);
   std::vector<double> us;
   us.reserve(static_cast<std::size_t>(n));
   std::size_t episode = 0;
   for (long k = -100; k < n; ++k) {
-    if ((k + 100) % 400 == 0) {
-      for (const auto& t : episodes[episode++ % episodes.size()].targets) {
-        targets[static_cast<std::size_t>(t.effector)].active = true;
-        targets[static_cast<std::size_t>(t.effector)].x_W = t.x_W;
-      }
-    }
+    if ((k + 100) % 400 == 0)
+      for (const auto& t : episodes[episode++ % episodes.size()].targets) loop.setTarget(t.effector, t.x_W);
     const auto t0 = Clock::now();
-    control::forwardKinematics(robot.kin, q, data);
-    backend->update(data.X_WL);
-    backend->query(options, report);
-    controller->step(in, qdot, diag);
+    loop.sense();
+    loop.act();
     const auto t1 = Clock::now();
-    q += qdot * in.dt;
+    loop.integrate();
     if (k >= 0) us.push_back(micros(t0, t1));
   }
   return percentiles(std::move(us));

@@ -7,7 +7,7 @@
 #include <sca/control/kinematics.hpp>
 #include <sca/control/nullspace_task_interval.hpp>
 #include <sca/control/robot.hpp>
-#include <sca/runner/posture_check.hpp>
+#include <sca/runner/control_loop.hpp>
 
 #include <gtest/gtest.h>
 
@@ -27,42 +27,18 @@ const sca::control::RobotDescription& asimo() {
 /// the body, so the yellow zone, the fine layer and the task interval are all
 /// exercised. Returns the final q; counts allocations from step `warmup` on.
 struct LoopResult {
-  VecX q;
+  std::vector<double> q;  // not a VecX: GCC 12 sees a false use-after-free in its destructor here
   long allocations = 0;
   double min_distance = 1e9;
 };
 
 LoopResult runLoop(const std::string& controller_name, const std::string& backend_name, int steps, int warmup) {
   const auto& robot = asimo();
-  sca::control::ControllerParams params;
-  auto controller = sca::control::makeController(controller_name, robot, params);
-  auto backend = sca::collision::makeBackend(backend_name, robot.collision);
-  sca::control::KinematicData data(robot.kin);
-  sca::collision::ProximityReport report;
-  report.entries.reserve(4096);
-  sca::collision::QueryOptions options;
-  options.warning_zone = params.warning_zone;
-
-  VecX q = robot.q_rest;
-  VecX qdot = VecX::Zero(robot.kin.nq);
-  sca::control::Diagnostics diag;
-  std::vector<sca::control::Target> targets(robot.effector_links.size());
+  sca::runner::ControlLoop loop(robot, controller_name, backend_name);
   // Targets in front of the belly, crossing over to the other side: the
   // straight path of each hand passes near the torso and the other arm.
-  for (size_t e = 0; e < targets.size(); ++e) {
-    targets[e].active = true;
-    const double side = (e == 0) ? -1.0 : 1.0;
-    targets[e].x_W = Vec3(0.18, side * 0.05, 0.75);
-  }
-  sca::control::StepInput in;
-  in.model = &robot.kin;
-  in.data = &data;
-  in.q = &q;
-  in.targets = &targets;
-  in.report = &report;
-  in.dt = 0.005;
-  controller->reset(q);
-
+  for (int e = 0; e < static_cast<int>(robot.effector_links.size()); ++e)
+    loop.setTarget(e, Vec3(0.18, (e == 0 ? -1.0 : 1.0) * 0.05, 0.75));
   LoopResult result;
   sca_test::g_counting = false;
   for (int k = 0; k < steps; ++k) {
@@ -70,16 +46,13 @@ LoopResult runLoop(const std::string& controller_name, const std::string& backen
       sca_test::g_allocations = 0;
       sca_test::g_counting = true;
     }
-    sca::control::forwardKinematics(robot.kin, q, data);
-    backend->update(data.X_WL);
-    backend->query(options, report);
-    controller->step(in, qdot, diag);
-    q += qdot * in.dt;
+    loop.step();
+    const auto& report = loop.report();
     if (report.has_min && report.min.distance < result.min_distance) result.min_distance = report.min.distance;
   }
   sca_test::g_counting = false;
   result.allocations = sca_test::g_allocations.exchange(0);
-  result.q = q;
+  result.q.assign(loop.q().data(), loop.q().data() + loop.q().size());
   return result;
 }
 
@@ -98,7 +71,7 @@ TEST_P(ControlStep, IsBitIdenticalForTheSameInput) {
   const LoopResult a = runLoop(controller, backend, 300, 300);
   const LoopResult b = runLoop(controller, backend, 300, 300);
   ASSERT_EQ(a.q.size(), b.q.size());
-  EXPECT_EQ(0, std::memcmp(a.q.data(), b.q.data(), sizeof(double) * static_cast<size_t>(a.q.size())));
+  EXPECT_EQ(0, std::memcmp(a.q.data(), b.q.data(), sizeof(double) * a.q.size()));
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -119,39 +92,19 @@ INSTANTIATE_TEST_SUITE_P(
 
 TEST(ControlStepReconfiguration, AllocatesNothingWhileSearchingAndMoving) {
   const auto& robot = asimo();
-  sca::control::ControllerParams params;
-  sca::control::NullspaceTaskIntervalController controller(robot, params);
-  sca::runner::BackendPostureCheck check("ssl", robot.collision);
-  auto backend = sca::collision::makeBackend("ssl", robot.collision);
-  sca::control::KinematicData data(robot.kin);
-  sca::collision::ProximityReport report;
-  report.entries.reserve(4096);
-  std::vector<sca::control::Target> targets(2);
-  targets[0] = {true, Vec3(-0.036769185455615375, 0.4604425292466346, 1.468179631721568)};
-  targets[1] = {true, Vec3(-0.12531791794372804, -0.3039320891917772, 1.4557325934878538)};
-  VecX q = robot.q_rest, qdot = VecX::Zero(robot.kin.nq);
-  sca::control::Diagnostics diag;
-  sca::control::StepInput in;
-  in.model = &robot.kin;
-  in.data = &data;
-  in.q = &q;
-  in.targets = &targets;
-  in.report = &report;
-  in.posture_check = &check;
-  controller.reset(q);
+  sca::runner::ControlLoop loop(robot, "nullspace-task-interval", "ssl");
+  loop.setTarget(0, Vec3(-0.036769185455615375, 0.4604425292466346, 1.468179631721568));
+  loop.setTarget(1, Vec3(-0.12531791794372804, -0.3039320891917772, 1.4557325934878538));
   sca_test::g_counting = false;
   for (int k = 0; k < 1200; ++k) {
     if (k == 20) {
       sca_test::g_allocations = 0;
       sca_test::g_counting = true;
     }
-    sca::control::forwardKinematics(robot.kin, q, data);
-    backend->update(data.X_WL);
-    backend->query({0.2, params.warning_zone}, report);
-    controller.step(in, qdot, diag);
-    q += qdot * in.dt;
+    loop.step();
   }
   sca_test::g_counting = false;
   EXPECT_EQ(sca_test::g_allocations.exchange(0), 0);
-  EXPECT_GE(controller.reconfigurations(), 1) << "the loop never reconfigured an arm";
+  const auto& c = dynamic_cast<const sca::control::NullspaceTaskIntervalController&>(loop.controller());
+  EXPECT_GE(c.reconfigurations(), 1) << "the loop never reconfigured an arm";
 }
