@@ -81,11 +81,7 @@ static std::string selectEffectorsAndChains(control::RobotDescription& robot, co
     robot.locked_q.clear();
     for (int i = 0; i < kin.nq; ++i)
       if (!movable[static_cast<std::size_t>(i)]) robot.locked_q.push_back(i);
-    // Pairs that became rigid with the extra locked joints are not checked.
-    auto& pairs = robot.collision.allowed_pairs;
-    pairs.erase(std::remove_if(pairs.begin(), pairs.end(),
-                               [&robot](const std::pair<int, int>& p) { return control::rigidlyJoined(robot, p.first, p.second); }),
-                pairs.end());
+    control::dropRigidPairs(robot);  // pairs made rigid by the extra locked joints
   }
   std::ostringstream out;
   out << "effectors:";

@@ -12,9 +12,7 @@ ControlLoop::ControlLoop(const control::RobotDescription& robot, const std::stri
       backend_(collision::makeBackend(backend, robot.collision)),
       check_(backend, robot.collision),
       data_(robot.kin) {
-  int fmax = 1;
-  for (const auto& r : robot.collision.fine_range_of_link) fmax = std::max(fmax, r.second - r.first);
-  report_.entries.reserve(robot.collision.allowed_pairs.size() * static_cast<size_t>(1 + fmax * fmax) + 16);
+  report_.entries.reserve(collision::maxReportEntries(robot.collision));
   options_.warning_zone = params.warning_zone;
   q_ = robot.q_rest;
   qdot_.setZero(robot.kin.nq);

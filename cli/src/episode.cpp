@@ -23,11 +23,6 @@ constexpr double kLimitSlack = 1e-9; // [rad or m]
 // and contact jitter keep them above kRestSpeed long after the command stops.
 constexpr double kSimRestSpeed = 1e-3;  // [rad/s or m/s]
 
-size_t reportCapacity(const collision::CollisionModel& m) {
-  int fmax = 1;
-  for (const auto& r : m.fine_range_of_link) fmax = std::max(fmax, r.second - r.first);
-  return m.allowed_pairs.size() * static_cast<size_t>(1 + fmax * fmax) + 16;
-}
 }  // namespace
 
 struct EpisodeRunner::Impl {
@@ -66,7 +61,7 @@ struct EpisodeRunner::Impl {
       sim = std::make_unique<MujocoSim>(r, so);
       qvel_sim.setZero(r.kin.nq);
     }
-    report.entries.reserve(reportCapacity(r.collision));
+    report.entries.reserve(collision::maxReportEntries(r.collision));
     const int nq = r.kin.nq;
     q.setZero(nq);
     qdot.setZero(nq);
@@ -304,13 +299,8 @@ std::vector<Episode> randomEpisodes(const control::RobotDescription& robot, int 
   // base, legs and head none) and that the controller may move (not in
   // locked_q); only they are randomised, the rest stay at rest.
   std::vector<int> arm;
-  for (int i = 0; i < nq; ++i) {
-    int count = 0;
-    for (int link : robot.effector_links) count += kin.moves(i, link) ? 1 : 0;
-    const bool walking = std::find(robot.walking_q.begin(), robot.walking_q.end(), i) != robot.walking_q.end();
-    const bool locked = std::find(robot.locked_q.begin(), robot.locked_q.end(), i) != robot.locked_q.end();
-    if (count == 1 && !walking && !locked) arm.push_back(i);
-  }
+  for (int i = 0; i < nq; ++i)
+    if (control::isArmJoint(robot, i)) arm.push_back(i);
   std::mt19937_64 rng(seed);
   // Own uniform mapping (std::uniform_real_distribution differs between
   // standard libraries): the top 53 bits of the 64-bit draw.
@@ -319,7 +309,7 @@ std::vector<Episode> randomEpisodes(const control::RobotDescription& robot, int 
   auto backend = collision::makeBackend("ssl", robot.collision);
   control::KinematicData data(kin);
   collision::ProximityReport report;
-  report.entries.reserve(reportCapacity(robot.collision));
+  report.entries.reserve(collision::maxReportEntries(robot.collision));
   const collision::QueryOptions opt{std::max(0.2, 2.0 * clearance), 0.1};
 
   std::vector<Episode> out;

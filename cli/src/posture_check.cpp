@@ -5,9 +5,7 @@ namespace sca::runner {
 
 BackendPostureCheck::BackendPostureCheck(const std::string& backend, const collision::CollisionModel& model)
     : backend_(collision::makeBackend(backend, model)) {
-  int fmax = 1;
-  for (const auto& r : model.fine_range_of_link) fmax = std::max(fmax, r.second - r.first);
-  report_.entries.reserve(model.allowed_pairs.size() * static_cast<size_t>(1 + fmax * fmax) + 16);
+  report_.entries.reserve(collision::maxReportEntries(model));
 }
 
 bool BackendPostureCheck::closestPair(const control::KinematicData& data, const std::vector<char>& moved,

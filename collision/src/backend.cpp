@@ -7,7 +7,6 @@
 
 namespace sca::collision {
 
-namespace detail {
 std::size_t maxReportEntries(const CollisionModel& model) {
   std::size_t n = 0;
   for (const auto& [a, b] : model.allowed_pairs) {
@@ -17,7 +16,6 @@ std::size_t maxReportEntries(const CollisionModel& model) {
   }
   return n;
 }
-}  // namespace detail
 
 std::unique_ptr<DistanceBackend> makeBackend(const std::string& name, const CollisionModel& model) {
   if (model.coarse_of_link.size() != model.link_names.size() ||

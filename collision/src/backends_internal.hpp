@@ -13,8 +13,4 @@ std::unique_ptr<DistanceBackend> makeSslBackend(const CollisionModel& model);
 enum class FclMode { Broadphase, AllPairs };
 std::unique_ptr<DistanceBackend> makeFclBackend(const CollisionModel& model, FclMode mode);
 
-/// Upper bound on the number of report entries of one query: every allowed
-/// link pair once coarse, plus every fine primitive pair of every allowed pair.
-std::size_t maxReportEntries(const CollisionModel& model);
-
 }  // namespace sca::collision::detail

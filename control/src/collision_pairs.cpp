@@ -110,7 +110,7 @@ bool clearRestPosture(const RobotDescription& robot, double clearance, VecX& q_o
   for (int i : robot.walking_q) movable[static_cast<std::size_t>(i)] = 0;
   auto backend = collision::makeBackend("ssl", robot.collision);
   collision::ProximityReport rep;
-  rep.entries.reserve(robot.collision.allowed_pairs.size() * 64 + 16);
+  rep.entries.reserve(collision::maxReportEntries(robot.collision));
   KinematicData data(kin);
   Eigen::Matrix<double, 3, Eigen::Dynamic> Ja(3, kin.nq), Jb(3, kin.nq);
   VecX q = robot.q_rest, dq(kin.nq), g(kin.nq);

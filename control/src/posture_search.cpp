@@ -41,14 +41,8 @@ PostureSearch::PostureSearch(const RobotDescription& robot) : robot_(robot), dat
   moved_.assign(ne, std::vector<char>(kin.link_names.size(), 0));
   size_t widest = 0;
   for (size_t e = 0; e < ne; ++e) {
-    for (int i = 0; i < kin.nq; ++i) {
-      int count = 0;
-      for (int link : robot.effector_links) count += kin.moves(i, link) ? 1 : 0;
-      const bool walking = std::find(robot.walking_q.begin(), robot.walking_q.end(), i) != robot.walking_q.end();
-      const bool locked = std::find(robot.locked_q.begin(), robot.locked_q.end(), i) != robot.locked_q.end();
-      if (count == 1 && !walking && !locked && kin.moves(i, robot.effector_links[e]) && movesPoint(i, e))
-        arm_[e].push_back(i);
-    }
+    for (int i = 0; i < kin.nq; ++i)
+      if (isArmJoint(robot, i) && kin.moves(i, robot.effector_links[e]) && movesPoint(i, e)) arm_[e].push_back(i);
     for (size_t l = 0; l < kin.link_names.size(); ++l)
       for (int i : arm_[e])
         if (kin.moves(i, static_cast<int>(l))) moved_[e][l] = 1;

@@ -132,6 +132,22 @@ std::vector<int> jointList(const Manifest& mf, const KinematicModel& kin, const 
 
 }  // namespace
 
+bool isArmJoint(const RobotDescription& robot, int i) {
+  int count = 0;
+  for (int link : robot.effector_links) count += robot.kin.moves(i, link) ? 1 : 0;
+  const auto has = [i](const std::vector<int>& v) { return std::find(v.begin(), v.end(), i) != v.end(); };
+  return count == 1 && !has(robot.walking_q) && !has(robot.locked_q);
+}
+
+std::size_t dropRigidPairs(RobotDescription& robot) {
+  auto& pairs = robot.collision.allowed_pairs;
+  const std::size_t before = pairs.size();
+  pairs.erase(std::remove_if(pairs.begin(), pairs.end(),
+                             [&robot](const std::pair<int, int>& p) { return rigidlyJoined(robot, p.first, p.second); }),
+              pairs.end());
+  return before - pairs.size();
+}
+
 bool rigidlyJoined(const RobotDescription& robot, int a, int b) {
   const KinematicModel& kin = robot.kin;
   for (int i = 0; i < kin.nq; ++i) {
@@ -285,16 +301,8 @@ RobotDescription loadRobot(const std::string& path, const std::string& srdf) {
   // locked joints hold) keep a constant distance. Checking them only costs
   // time, and one resting inside the yellow or red zone would hold the
   // avoidance (or the emergency stop) on for ever, so they are dropped.
-  {
-    auto& pairs = robot.collision.allowed_pairs;
-    const std::size_t before = pairs.size();
-    pairs.erase(std::remove_if(pairs.begin(), pairs.end(),
-                               [&robot](const std::pair<int, int>& p) { return rigidlyJoined(robot, p.first, p.second); }),
-                pairs.end());
-    if (pairs.size() != before)
-      robot.notes.push_back(std::to_string(before - pairs.size()) +
-                            " link pairs dropped: no movable joint moves them relative to each other");
-  }
+  if (const std::size_t dropped = dropRigidPairs(robot))
+    robot.notes.push_back(std::to_string(dropped) + " link pairs dropped: no movable joint moves them relative to each other");
   return robot;
 }
 

@@ -25,6 +25,11 @@ class DistanceBackend {
   virtual void query(const QueryOptions& options, ProximityReport& report) noexcept = 0;
 };
 
+/// Upper bound on the number of report entries of one query: every allowed
+/// link pair once coarse, plus every fine primitive pair of every allowed pair.
+/// Reserve a ProximityReport with it and no query ever reallocates.
+std::size_t maxReportEntries(const CollisionModel& model);
+
 /// "ssl" or "fcl"; throws std::invalid_argument for other names.
 std::unique_ptr<DistanceBackend> makeBackend(const std::string& name, const CollisionModel& model);
 

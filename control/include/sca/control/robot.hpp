@@ -31,6 +31,15 @@ struct RobotDescription {
   VecX w_diag;                       ///< diagonal of W (eq. 4)
 };
 
+/// An arm joint of the description: it moves exactly one effector and the
+/// controller may move it (not a walking DOF, not in locked_q). Torso joints
+/// move several effectors; legs and head none.
+bool isArmJoint(const RobotDescription& robot, int q_index);
+
+/// Removes from collision.allowed_pairs every rigidly joined pair (below);
+/// returns how many went.
+std::size_t dropRigidPairs(RobotDescription& robot);
+
 /// True when no movable joint (every joint not in locked_q) moves links a and
 /// b relative to each other: both are moved by exactly the same movable
 /// joints, so their distance is constant once the locked joints hold.
