@@ -12,19 +12,21 @@
 namespace sca::control {
 
 namespace {
-constexpr double kStopFactor = 2.0;   // approach guard: d_stop = kStopFactor * red_zone
-constexpr double kBrakeTime = 0.15;   // [s] approach guard time constant
-constexpr double kHoldBand = 0.2;  // centre hold band above the yellow zone, fraction of d_yz
+constexpr double kStopFactor = 2.0;  // approach guard: d_stop = kStopFactor * red_zone
+constexpr double kBrakeTime = 0.15;  // [s] approach guard time constant
+constexpr double kHoldBand = 0.2;    // centre hold band above the yellow zone, fraction of d_yz
 // Reconfiguration of a stalled arm (superviseArms).
-constexpr double kSettle = 1e-3;       // [m] an effector closer than this is not stalled (the reach tolerance)
-constexpr double kProgress = 2e-4;     // [m] improvement of the best error that counts as progress
-constexpr int kMaxTries = 3;           // reconfigurations per target
-constexpr int kSearchIterations = 8;   // IK iterations of the posture search per control step
-constexpr double kMoveGain = 6.0;      // [1/s] joint-space pull towards the found posture
-constexpr double kMoveSpeed = 3.0;     // [rad/s] its speed cap per joint (the safety stage scales qdot to the URDF limits)
-constexpr double kMoveBlend = 0.3;     // [s] blend-in and -out of the pull (no qdot step)
-constexpr double kMoveDone = 0.03;     // [rad] the move ends this close to the posture
-constexpr double kMoveTimeout = 3.0;   // [s] ... or after this long (blocked by avoidance)
+constexpr double kSettle = 1e-3;      // [m] an effector closer than this is not stalled (the reach tolerance)
+constexpr double kProgress = 2e-4;    // [m] improvement of the best error that counts as progress
+constexpr int kMaxTries = 3;          // reconfigurations per target
+constexpr int kSearchIterations = 8;  // IK iterations of the posture search per control step
+constexpr double kMoveGain = 6.0;     // [1/s] joint-space pull towards the found posture
+constexpr double kMoveSpeed = 3.0;    // [rad/s] its speed cap per joint (the safety stage scales qdot to the URDF limits)
+constexpr double kMoveBlend = 0.4;    // [s] blend-in and -out of the pull (no qdot step)
+constexpr double kArmMoveBlend = 0.3; // [s] the same for a move of the arm alone (a shorter move; measured:
+                                      // 0.4 cost H1 7 of 200 targets, 0.3 for whole-body moves broke the qdot-jump bound)
+constexpr double kMoveDone = 0.03;    // [rad] the move ends this close to the posture
+constexpr double kMoveTimeout = 3.0;  // [s] ... or after this long (blocked by avoidance)
 }  // namespace
 
 NullspaceTaskIntervalController::NullspaceTaskIntervalController(const RobotDescription& robot,
@@ -87,7 +89,7 @@ void NullspaceTaskIntervalController::superviseArms(const StepInput& in, const C
     Target T;
     if (in.targets != nullptr && se < in.targets->size()) T = (*in.targets)[se];
     const bool act = T.active && T.x_W.allFinite();
-    if (!act || !a.had_target || T.x_W != a.target) {  // no target, or a new one: start afresh
+    if (act != a.had_target || (act && T.x_W != a.target)) {  // a new target, or none: start afresh
       if (a.phase == Phase::Search) search_.cancel();
       const double pull = a.pull;  // a task faded out by a move fades back in
       a = ArmState{};
@@ -95,7 +97,13 @@ void NullspaceTaskIntervalController::superviseArms(const StepInput& in, const C
       a.had_target = act;
       a.target = T.x_W;
       a.best_err = std::numeric_limits<double>::infinity();
+      // The arm's centre returns to rest; so does the trunk's, unless another
+      // arm holds a found posture for its present target (which includes it).
       for (int i : search_.armJoints(e)) q_home_[i] = robot.q_rest[i];
+      bool trunk_held = false;
+      for (size_t k = 0; k < arms_.size(); ++k) trunk_held = trunk_held || (k != se && arms_[k].tries > 0);
+      if (!trunk_held)
+        for (int i : search_.trunkJoints()) q_home_[i] = robot.q_rest[i];
     }
     if (!act) {
       core_.setTaskScale(e, 1.0);
@@ -111,9 +119,12 @@ void NullspaceTaskIntervalController::superviseArms(const StepInput& in, const C
         } else {
           a.stall += in.dt;
         }
+        bool others_busy = false;  // one reconfiguration at a time: the search moves the whole upper body
+        for (size_t k = 0; k < arms_.size(); ++k)
+          others_busy = others_busy || (k != se && arms_[k].phase != Phase::Track);
         if (P.reconfigure_after > 0.0 && err > kSettle && a.stall >= P.reconfigure_after && a.tries < kMaxTries &&
-            search_.state() != PostureSearch::State::Running && !core_.walking() && !latched_) {
-          search_.start(e, q, T.x_W);
+            search_.state() != PostureSearch::State::Running && !others_busy && !core_.walking() && !latched_) {
+          search_.start(e, q, *in.targets);
           a.phase = Phase::Search;
         }
         break;
@@ -121,7 +132,7 @@ void NullspaceTaskIntervalController::superviseArms(const StepInput& in, const C
       case Phase::Search: {
         const PostureSearch::State st = search_.iterate(kSearchIterations, in.posture_check, P.yellow_zone);
         if (st == PostureSearch::State::Found) {
-          for (int i : search_.armJoints(e)) q_home_[i] = search_.result()[i];
+          for (int i : search_.resultJoints()) q_home_[i] = search_.result()[i];
           a.phase = Phase::Move;
           a.t_phase = 0.0;
           ++a.tries;
@@ -138,7 +149,7 @@ void NullspaceTaskIntervalController::superviseArms(const StepInput& in, const C
       case Phase::Move: {
         a.t_phase += in.dt;
         double dist = 0.0;
-        for (int i : search_.armJoints(e)) dist = std::max(dist, std::abs(q[i] - q_home_[i]));
+        for (int i : search_.resultJoints()) dist = std::max(dist, std::abs(q[i] - q_home_[i]));
         if (dist < kMoveDone || a.t_phase > kMoveTimeout || latched_) {
           a.rejoin = true;
           a.phase = Phase::Track;
@@ -148,7 +159,8 @@ void NullspaceTaskIntervalController::superviseArms(const StepInput& in, const C
         break;
       }
     }
-    a.pull = a.phase == Phase::Move ? std::min(1.0, a.pull + in.dt / kMoveBlend) : std::max(0.0, a.pull - in.dt / kMoveBlend);
+    const double blend = search_.resultJoints().size() == search_.armJoints(e).size() ? kArmMoveBlend : kMoveBlend;
+    a.pull = a.phase == Phase::Move ? std::min(1.0, a.pull + in.dt / blend) : std::max(0.0, a.pull - in.dt / blend);
     // The target is released and taken up again through the weight of its
     // task rows, s = (1 - pull) exp(-6 pull): the damped J# then behaves as
     // if its damping grew like lambda / s, so the task fades out (and back
@@ -164,7 +176,7 @@ void NullspaceTaskIntervalController::superviseArms(const StepInput& in, const C
 }
 
 void NullspaceTaskIntervalController::guardApproach(const StepInput& in, const ControllerParams& P,
-                                                     VecX& qdot) noexcept {
+                                                    VecX& qdot) noexcept {
   // One constraint per fine-layer pair inside the warning zone (two arms can
   // approach the body at once, and only one of them is the minimum pair),
   // enforced by two sweeps of successive projections.
@@ -174,10 +186,10 @@ void NullspaceTaskIntervalController::guardApproach(const StepInput& in, const C
       if (e.layer != collision::Layer::Fine || !(e.distance < P.warning_zone)) continue;
       pointJacobian(*in.model, *in.data, e.link_b, e.p_b_W, Jb_);
       pointJacobian(*in.model, *in.data, e.link_a, e.p_a_W, Ja_);
-      Jb_ -= Ja_;                                      // Jp of this pair (eq. 7)
-      Jn_.noalias() = Jb_.transpose() * e.normal_W;    // (n^T Jp)^T
+      Jb_ -= Ja_;                                         // Jp of this pair (eq. 7)
+      Jn_.noalias() = Jb_.transpose() * e.normal_W;       // (n^T Jp)^T
       for (int i : core_.robot().locked_q) Jn_[i] = 0.0;  // locked joints hold
-      const double rate = Jn_.dot(qdot);               // d' for this qdot
+      const double rate = Jn_.dot(qdot);                  // d' for this qdot
       const double rate_min = -(e.distance - d_stop) / kBrakeTime;
       if (rate >= rate_min) continue;
       // Minimum W-norm correction: dqdot = W^-1 Jn (rate_min - rate) / (Jn^T W^-1 Jn).
@@ -261,7 +273,7 @@ void NullspaceTaskIntervalController::step(const StepInput& in, VecX& qdot, Diag
   if (!avoid && hold) {
     for (int e = 0; e < core_.numEffectors(); ++e)
       if (arms_[static_cast<size_t>(e)].phase == Phase::Move)
-        for (int i : search_.armJoints(e)) q_centre_[i] = lowPass(q_centre_[i], q_home_[i], ac);
+        for (int i : search_.resultJoints()) q_centre_[i] = lowPass(q_centre_[i], q_home_[i], ac);
   }
   for (int i : robot.walking_q) q_centre_[i] = q[i];
   core_.setCentringXi(q_centre_);  // eqs. (3)-(4)
@@ -274,7 +286,7 @@ void NullspaceTaskIntervalController::step(const StepInput& in, VecX& qdot, Diag
   for (int e = 0; e < core_.numEffectors(); ++e) {
     const ArmState& a = arms_[static_cast<size_t>(e)];
     if (!(a.pull > 0.0)) continue;
-    for (int i : search_.armJoints(e))
+    for (int i : search_.resultJoints())
       core_.xi()[i] += a.pull * std::clamp(-kMoveGain * (q[i] - q_home_[i]), -kMoveSpeed, kMoveSpeed);
   }
 
@@ -355,16 +367,25 @@ void NullspaceTaskIntervalController::step(const StepInput& in, VecX& qdot, Diag
   // the smallest W-weighted correction along Jn = n^T Jp. It never acts on a
   // pair that is separating, so retreating motions keep their full speed.
   // It acts from the warning zone on, where the fine model is in use.
+  //
+  // The guard acts on the qdot that the velocity limits leave: the
+  // prioritised stage (which gives up nullspace share first) runs before it,
+  // because shrinking the nullspace share after the guard can undo the
+  // guard's correction (measured: a reconfiguration move whose pull the
+  // guard had cancelled was half removed again, and the arm reached the red
+  // zone). After the guard only the plain stage runs: a uniform scaling
+  // s <= 1 keeps d' >= s rate_min >= rate_min, since rate_min < 0.
+  // Red zone: freeze arm and upper-body motion, emergency stop for the episode.
+  if (zone == Zone::Red) latched_ = true;
+  int bad = 0;
+  if (!latched_) bad += applyJointSafetyPrioritized(robot.kin, q, in.dt, core_.nullPart(), qdot);
   if (pair_.valid && pair_.d < P.warning_zone) guardApproach(in, P, qdot);
 
   holdLockedJoints(robot, qdot);
-  // Red zone: freeze arm and upper-body motion, emergency stop for the episode.
-  if (zone == Zone::Red) latched_ = true;
-  if (latched_) freezeUpperBody(robot, qdot);
   // Frozen joints must stay frozen: the prioritised stage would put their
   // nullspace share back, so a latched emergency stop uses the plain one.
-  const int bad = latched_ ? applyJointSafety(robot.kin, q, in.dt, qdot)
-                           : applyJointSafetyPrioritized(robot.kin, q, in.dt, core_.nullPart(), qdot);
+  if (latched_) freezeUpperBody(robot, qdot);
+  bad += applyJointSafety(robot.kin, q, in.dt, qdot);
 
   fillDiagnostics(core_, pair_, zone, q_centre_, diag);
   diag.f_virtual = f_virtual;

@@ -1,5 +1,5 @@
-// Posture search for a stalled effector: seeded damped least-squares IK over
-// one arm's joints (see posture_search.hpp).
+// Posture search for a stalled effector: seeded, weighted damped
+// least-squares IK over the upper body (see posture_search.hpp).
 #include <sca/control/posture_search.hpp>
 
 #include <algorithm>
@@ -25,7 +25,8 @@ PostureSearch::PostureSearch(const RobotDescription& robot) : robot_(robot), dat
   // posture and at the middle of every range.
   VecX q_mid = robot.q_rest;
   for (int i = 0; i < kin.nq; ++i)
-    if (std::isfinite(kin.q_lower[i]) && std::isfinite(kin.q_upper[i])) q_mid[i] = 0.5 * (kin.q_lower[i] + kin.q_upper[i]);
+    if (std::isfinite(kin.q_lower[i]) && std::isfinite(kin.q_upper[i]))
+      q_mid[i] = 0.5 * (kin.q_lower[i] + kin.q_upper[i]);
   auto movesPoint = [&](int i, size_t e) {
     const int link = robot.effector_links[e];
     const VecX* postures[2] = {&robot.q_rest, &q_mid};
@@ -37,29 +38,52 @@ PostureSearch::PostureSearch(const RobotDescription& robot) : robot_(robot), dat
     return false;
   };
   const size_t ne = robot.effector_links.size();
+  const auto has = [](const std::vector<int>& v, int i) { return std::find(v.begin(), v.end(), i) != v.end(); };
   arm_.resize(ne);
-  moved_.assign(ne, std::vector<char>(kin.link_names.size(), 0));
-  size_t widest = 0;
-  for (size_t e = 0; e < ne; ++e) {
+  for (size_t e = 0; e < ne; ++e)
     for (int i = 0; i < kin.nq; ++i)
       if (isArmJoint(robot, i) && kin.moves(i, robot.effector_links[e]) && movesPoint(i, e)) arm_[e].push_back(i);
-    for (size_t l = 0; l < kin.link_names.size(); ++l)
-      for (int i : arm_[e])
-        if (kin.moves(i, static_cast<int>(l))) moved_[e][l] = 1;
-    widest = std::max(widest, arm_[e].size());
-  }
+  // The search moves the whole upper body: the trunk (joints that move
+  // several effectors) and every arm, so that the posture it finds is one the
+  // body can hold with all targets at once (an arm-only search assumes the
+  // trunk somewhere it may not be: measured on the 2007 set, the trunk stood
+  // 0.2-0.8 rad from the assumed posture after the move, the hand 5-24 cm off).
   for (int i = 0; i < kin.nq; ++i) {
+    if (has(robot.walking_q, i) || has(robot.locked_q, i)) continue;
     int count = 0;
     for (int link : robot.effector_links) count += kin.moves(i, link) ? 1 : 0;
-    const bool walking = std::find(robot.walking_q.begin(), robot.walking_q.end(), i) != robot.walking_q.end();
-    if (count >= 2 && !walking) trunk_.push_back(i);
+    if (count >= 2) trunk_.push_back(i);
+    if (count == 0) free_.push_back(i);  // moves no effector (the head): it settles at its centre
   }
-  q_base_.setZero(kin.nq);
-  q_s_ = q_found_ = q_base_;
+  for (int i = 0; i < kin.nq; ++i) {
+    bool in_arm = false;
+    for (const auto& a : arm_) in_arm = in_arm || has(a, i);
+    if (in_arm || has(trunk_, i)) body_.push_back(i);
+  }
+  moved_.assign(kin.link_names.size(), 0);
+  for (size_t l = 0; l < kin.link_names.size(); ++l)
+    for (int i : body_)
+      if (kin.moves(i, static_cast<int>(l))) moved_[l] = 1;
+  const auto rows = static_cast<Eigen::Index>(3 * ne);
+  const auto nb = static_cast<Eigen::Index>(body_.size());
+  active_.assign(ne, 0);
+  x_target_.assign(ne, Vec3::Zero());
+  q_start_.setZero(kin.nq);
+  q_s_ = q_found_ = q_start_;
   Jtmp_.setZero(3, kin.nq);
-  Ja_.setZero(3, static_cast<Eigen::Index>(widest));
-  dq_.setZero(static_cast<Eigen::Index>(widest));
+  Js_.setZero(rows, nb);
+  A_.setZero(rows, rows);
+  ldlt_ = Eigen::LDLT<Eigen::MatrixXd>(rows);
+  err_.setZero(rows);
+  w_ = err_;
+  dq_.setZero(nb);
   jn_ = v_ = dq_;
+  w_isqrt_.setZero(nb);
+  mask_.setOnes(nb);
+  for (Eigen::Index c = 0; c < nb; ++c) {
+    const double w = robot.w_diag.size() == kin.nq ? robot.w_diag[body_[static_cast<size_t>(c)]] : 1.0;
+    w_isqrt_[c] = 1.0 / std::sqrt(w > 0.0 ? w : 1.0);
+  }
   reset();
 }
 
@@ -80,23 +104,39 @@ double PostureSearch::uniform() noexcept {
 }
 
 void PostureSearch::start(int e, const VecX& q, const Vec3& x_target) noexcept {
+  std::fill(active_.begin(), active_.end(), 0);
+  begin(e, q, x_target);
+}
+
+void PostureSearch::start(int e, const VecX& q, const std::vector<Target>& targets) noexcept {
+  for (size_t k = 0; k < active_.size(); ++k) {
+    const bool act = k < targets.size() && targets[k].active && targets[k].x_W.allFinite();
+    active_[k] = act ? 1 : 0;
+    if (act) x_target_[k] = targets[k].x_W;
+  }
+  begin(e, q, e >= 0 && static_cast<size_t>(e) < targets.size() ? targets[static_cast<size_t>(e)].x_W : Vec3::Zero());
+}
+
+void PostureSearch::begin(int e, const VecX& q, const Vec3& x_target) noexcept {
   effector_ = e;
-  x_target_ = x_target;
-  // The rest of the body as it will be once both effectors are settled: the
-  // trunk (joints that move several effectors) at its rest posture, where
-  // the nullspace criterion returns it, the other arms and the base where
-  // they are now.
-  q_base_ = q;
-  for (int i : trunk_) q_base_[i] = robot_.q_rest[i];
+  const bool valid = e >= 0 && static_cast<size_t>(e) < arm_.size() && x_target.allFinite();
+  if (valid) {
+    active_[static_cast<size_t>(e)] = 1;
+    x_target_[static_cast<size_t>(e)] = x_target;
+  }
+  // The body as it is now, except the joints that move no effector: no task
+  // holds them, so once the targets are settled they are at their centre
+  // (the rest posture).
+  q_start_ = q;
+  for (int i : free_) q_start_[i] = robot_.q_rest[i];
   seeds_ = 0;
-  state_ = arm_[static_cast<size_t>(e)].empty() ? State::Failed : State::Running;
+  state_ = valid && !arm_[static_cast<size_t>(e)].empty() ? State::Running : State::Failed;
   if (state_ == State::Running) newSeed();
 }
 
 void PostureSearch::newSeed() noexcept {
   const KinematicModel& kin = robot_.kin;
-  q_s_ = q_base_;
-  for (int i : arm_[static_cast<size_t>(effector_)]) {
+  const auto randomise = [&](int i) {
     double lo = kin.q_lower[i], hi = kin.q_upper[i];
     if (!std::isfinite(lo) || !std::isfinite(hi)) {
       lo = -kPi;
@@ -104,26 +144,53 @@ void PostureSearch::newSeed() noexcept {
     }
     const double m = kSeedMargin * (hi - lo);
     q_s_[i] = lo + m + (hi - lo - 2.0 * m) * uniform();
-  }
+  };
+  // The stalled arm always starts at a random posture, the other arms where
+  // they are. When the arm has redundancy of its own (more than three joints
+  // move its point), the seeds search the whole upper body, with the trunk
+  // alternately where it is now (where the other arms' targets hold it) and
+  // at rest (where the nullspace criterion returns it when the targets
+  // allow). An arm of three joints has none: its three shoulder axes meet,
+  // so they move its point on a sphere and only the trunk can change the
+  // radius, which couples both arms through the trunk and left the stacked
+  // IK short by 1-2 mm (measured on H1: 149/200 targets reached against 178
+  // with the arm-only search); its seeds move the arm alone, the trunk at rest.
+  q_s_ = q_start_;
+  const auto& arm = arm_[static_cast<size_t>(effector_)];
+  arm_only_ = arm.size() <= 3;
+  if (arm_only_ || seeds_ % 2 == 1)
+    for (int i : trunk_) q_s_[i] = robot_.q_rest[i];
   ++seeds_;
   iter_ = 0;
+  for (int i : arm) randomise(i);
+  for (size_t c = 0; c < body_.size(); ++c)
+    mask_[static_cast<Eigen::Index>(c)] =
+        !arm_only_ || std::find(arm.begin(), arm.end(), body_[c]) != arm.end() ? 1.0 : 0.0;
 }
 
 PostureSearch::State PostureSearch::iterate(int iterations, PostureCheck* check, double clearance) noexcept {
   if (state_ != State::Running) return state_;
   const KinematicModel& kin = robot_.kin;
-  const std::vector<int>& arm = arm_[static_cast<size_t>(effector_)];
-  const std::vector<char>& moved = moved_[static_cast<size_t>(effector_)];
-  const int na = static_cast<int>(arm.size());
-  const int link = robot_.effector_links[static_cast<size_t>(effector_)];
+  const auto nb = static_cast<Eigen::Index>(body_.size());
+  const size_t ne = active_.size();
   for (int it = 0; it < iterations; ++it) {
     forwardKinematics(kin, q_s_, data_);
-    const Vec3 x = data_.X_WL[static_cast<size_t>(link)].translation();
-    const Vec3 err = x_target_ - x;
-    const bool near = check != nullptr && check->closestPair(data_, moved, pair_);
+    // Task error of every effector with a target (rows of the others stay zero).
+    double worst = 0.0;
+    for (size_t k = 0; k < ne; ++k) {
+      const auto r = static_cast<Eigen::Index>(3 * k);
+      if (!active_[k] || (arm_only_ && static_cast<int>(k) != effector_)) {
+        err_.segment<3>(r).setZero();
+        continue;
+      }
+      err_.segment<3>(r) = x_target_[k] - data_.X_WL[static_cast<size_t>(robot_.effector_links[k])].translation();
+      worst = std::max(worst, err_.segment<3>(r).norm());
+    }
+    const bool near = check != nullptr && check->closestPair(data_, moved_, pair_);
     const double d = near ? pair_.distance : std::numeric_limits<double>::infinity();
-    if (err.norm() < kTolerance && d > clearance) {
+    if (worst < kTolerance && d > clearance) {
       q_found_ = q_s_;
+      found_arm_only_ = arm_only_;
       state_ = State::Found;
       return state_;
     }
@@ -136,35 +203,71 @@ PostureSearch::State PostureSearch::iterate(int iterations, PostureCheck* check,
       continue;
     }
     ++iter_;
-    // Task step, damped least squares over the arm joints:
-    //   dq = Ja# err,  Ja# = Ja^T (Ja Ja^T + lambda^2 I)^-1.
-    pointJacobian(kin, data_, link, x, J_);
-    for (int c = 0; c < na; ++c) Ja_.col(c) = J_.col(arm[static_cast<size_t>(c)]);
-    A_.noalias() = Ja_.leftCols(na) * Ja_.leftCols(na).transpose();
-    A_.diagonal().array() += kLambda * kLambda;
-    ldlt_.compute(A_);
-    dq_.head(na).noalias() = Ja_.leftCols(na).transpose() * ldlt_.solve(err);
-    // Clearance step in the task's nullspace: the closest pair closer than
+    // Task step, damped least squares over the body joints with the tasks of
+    // all effectors stacked (rows of effectors without a target are zero, so
+    // their part of A is lambda^2 I and solves to zero):
+    //   dq = Js# err,  Js# = Js^T (Js Js^T + lambda^2 I)^-1.
+    // The joints are weighted as the controller weighs them (W of eq. 4), so
+    // the search moves the trunk and the virtual base as reluctantly as the
+    // controller would: with Js scaled to Js W^-1/2 the step is
+    //   dq = W^-1/2 Js'^T (Js' Js'^T + lambda^2 I)^-1 err.
+    // A joint at a limit that the step would push further is taken out (its
+    // column zeroed, one re-solve), so the others do its share instead of
+    // stalling against it.
+    for (size_t k = 0; k < ne; ++k) {
+      const auto r = static_cast<Eigen::Index>(3 * k);
+      if (!active_[k] || (arm_only_ && static_cast<int>(k) != effector_)) {
+        Js_.middleRows<3>(r).setZero();
+        continue;
+      }
+      const int link = robot_.effector_links[k];
+      pointJacobian(kin, data_, link, data_.X_WL[static_cast<size_t>(link)].translation(), J_);
+      for (Eigen::Index c = 0; c < nb; ++c) Js_.block<3, 1>(r, c) = J_.col(body_[static_cast<size_t>(c)]) * (w_isqrt_[c] * mask_[c]);
+    }
+    for (int pass = 0; pass < 2; ++pass) {
+      A_.noalias() = Js_ * Js_.transpose();
+      A_.diagonal().array() += kLambda * kLambda;
+      ldlt_.compute(A_);
+      w_ = ldlt_.solve(err_);
+      dq_.noalias() = Js_.transpose() * w_;
+      bool blocked = false;
+      for (Eigen::Index c = 0; c < nb; ++c) {
+        const int i = body_[static_cast<size_t>(c)];
+        const double step = dq_[c] * w_isqrt_[c];
+        if ((step < 0.0 && q_s_[i] <= kin.q_lower[i]) || (step > 0.0 && q_s_[i] >= kin.q_upper[i])) {
+          Js_.col(c).setZero();
+          blocked = true;
+        }
+      }
+      if (!blocked) break;
+    }
+    // Clearance step in the tasks' nullspace: the closest pair closer than
     // clearance + kClearanceMargin is pushed apart along its normal by the
     // minimum-norm joint step of its distance Jacobian Jn = n^T (J_b - J_a)
-    // (eq. 7), projected by I - Ja# Ja so the effector keeps its position.
+    // (eq. 7), projected by I - Js# Js so the effectors keep their positions.
     if (near && d < clearance + kClearanceMargin) {
       pointJacobian(kin, data_, pair_.link_b, pair_.p_b_W, J_);
       pointJacobian(kin, data_, pair_.link_a, pair_.p_a_W, Jtmp_);
       J_ -= Jtmp_;
-      for (int c = 0; c < na; ++c) jn_[c] = pair_.normal_W.dot(J_.col(arm[static_cast<size_t>(c)]));
-      const double jj = jn_.head(na).squaredNorm();
+      for (Eigen::Index c = 0; c < nb; ++c) {
+        const int i = body_[static_cast<size_t>(c)];
+        const bool at_limit = q_s_[i] <= kin.q_lower[i] || q_s_[i] >= kin.q_upper[i];
+        jn_[c] = at_limit ? 0.0 : pair_.normal_W.dot(J_.col(i)) * (w_isqrt_[c] * mask_[c]);
+      }
+      const double jj = jn_.squaredNorm();
       if (jj > 1e-12) {
-        v_.head(na) = jn_.head(na) * ((clearance + kClearanceMargin - d) / jj);
-        const Vec3 jv = Ja_.leftCols(na) * v_.head(na);
-        v_.head(na).noalias() -= Ja_.leftCols(na).transpose() * ldlt_.solve(jv);
-        dq_.head(na) += v_.head(na);
+        v_ = jn_ * ((clearance + kClearanceMargin - d) / jj);
+        w_.noalias() = Js_ * v_;
+        err_ = ldlt_.solve(w_);
+        v_.noalias() -= Js_.transpose() * err_;
+        dq_ += v_;
       }
     }
-    const double step = dq_.head(na).cwiseAbs().maxCoeff();
-    if (step > kMaxStep) dq_.head(na) *= kMaxStep / step;
-    for (int c = 0; c < na; ++c) {
-      const int i = arm[static_cast<size_t>(c)];
+    dq_.array() *= w_isqrt_.array();  // back from the weighted coordinates
+    const double step = dq_.cwiseAbs().maxCoeff();
+    if (step > kMaxStep) dq_ *= kMaxStep / step;
+    for (Eigen::Index c = 0; c < nb; ++c) {
+      const int i = body_[static_cast<size_t>(c)];
       q_s_[i] = std::clamp(q_s_[i] + dq_[c], kin.q_lower[i], kin.q_upper[i]);
     }
   }

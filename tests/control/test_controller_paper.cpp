@@ -109,12 +109,11 @@ TEST(RandomTargets, HundredBothArmsAllControllers) {
       EXPECT_EQ(red, 0);
       EXPECT_GE(mind, control::ControllerParams{}.red_zone);
       // The paper reports every target reached. With the reconfiguration of
-      // stalled arms (posture search, README) 198 of 200 are reached here
-      // (99.0%); the two left are still on the move or held a few mm off at
-      // the yellow border when the 6 s end. The floor below is a regression
-      // guard at the measured rate, NOT the paper's 100%: issue 4 stays open
-      // on this point (README).
-      EXPECT_GE(rate, 0.985);
+      // stalled arms (whole-body posture search, README) 199 of 200 are
+      // reached here (99.5%). The floor below is a regression guard at the
+      // measured rate, NOT the paper's 100%: issue 4 stays open on this point
+      // (README).
+      EXPECT_GE(rate, 0.995);
     }
     if (name == "none") {
       EXPECT_GT(red, 0) << "the avoidance should matter on some targets";

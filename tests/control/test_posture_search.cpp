@@ -52,8 +52,8 @@ double clearanceAt(const control::RobotDescription& robot, const control::VecX& 
 }
 
 /// Hand positions of random left-arm postures (rest elsewhere) with clearance above `clearance`.
-std::vector<control::Vec3> reachableTargets(const control::RobotDescription& robot, const std::vector<int>& arm,
-                                            int n, double clearance, unsigned seed) {
+std::vector<control::Vec3> reachableTargets(const control::RobotDescription& robot, const std::vector<int>& arm, int n,
+                                            double clearance, unsigned seed) {
   std::mt19937 rng(seed);
   std::vector<control::Vec3> out;
   control::KinematicData data(robot.kin);
@@ -111,15 +111,60 @@ TEST(PostureSearch, FindsReachingPosturesWithinLimitsAndClearance) {
       EXPECT_GE(q[i], robot.kin.q_lower[i]);
       EXPECT_LE(q[i], robot.kin.q_upper[i]);
     }
-    EXPECT_GT(clearanceAt(robot, q, arm), clearance);
-    // Joints outside the arm keep the start posture (the trunk its rest posture).
+    EXPECT_GT(clearanceAt(robot, q, s.bodyJoints()), clearance);
+    // Joints outside the body (walking DOFs, legs, head) keep the start
+    // posture, here the rest posture.
+    const auto& body = s.bodyJoints();
     for (int i = 0; i < robot.kin.nq; ++i)
-      if (std::find(arm.begin(), arm.end(), i) == arm.end()) {
+      if (std::find(body.begin(), body.end(), i) == body.end()) {
         EXPECT_EQ(q[i], robot.q_rest[i]) << robot.kin.q_names[i];
       }
   }
   std::printf("posture search: %d of %zu reachable targets found\n", found, targets.size());
-  EXPECT_GE(found, 27);  // measured 30/30; a few may need more than kMaxSeeds seeds
+  EXPECT_GE(found,
+            27);  // measured 30/30; a few may need more than kMaxSeeds seeds
+}
+
+// With both hands given targets, the search for the left hand keeps the right
+// hand on its target: the posture it finds is one the body can hold with
+// both (the trunk moves for the left hand only as far as the right arm can
+// make up for it). Oracle: forward kinematics of the result.
+TEST(PostureSearch, KeepsTheOtherEffectorOnItsTarget) {
+  const auto& robot = asimo();
+  const double clearance = control::ControllerParams{}.yellow_zone;
+  control::PostureSearch s(robot);
+  SslCheck check(robot);
+  const auto targets_l = reachableTargets(robot, s.armJoints(0), 10, clearance, 23);
+  control::KinematicData data(robot.kin);
+  // The start: the right hand on a target it reaches with the waist turned.
+  control::VecX q0 = robot.q_rest;
+  const auto waist =
+      std::find(robot.kin.q_names.begin(), robot.kin.q_names.end(), "waist_yaw") - robot.kin.q_names.begin();
+  ASSERT_LT(waist, robot.kin.nq);
+  q0[waist] = 0.35;
+  control::forwardKinematics(robot.kin, q0, data);
+  std::vector<control::Target> targets(2);
+  targets[1] = {true, data.X_WL[static_cast<size_t>(robot.effector_links[1])].translation()};
+  int found = 0, trunk_moved = 0;
+  for (const auto& x : targets_l) {
+    targets[0] = {true, x};
+    s.start(0, q0, targets);
+    if (runToEnd(s, &check, clearance, nullptr) != control::PostureSearch::State::Found) continue;
+    ++found;
+    control::forwardKinematics(robot.kin, s.result(), data);
+    EXPECT_LT((data.X_WL[static_cast<size_t>(robot.effector_links[0])].translation() - x).norm(),
+              control::PostureSearch::kTolerance);
+    EXPECT_LT((data.X_WL[static_cast<size_t>(robot.effector_links[1])].translation() - targets[1].x_W).norm(),
+              control::PostureSearch::kTolerance);
+    EXPECT_GT(clearanceAt(robot, s.result(), s.bodyJoints()), clearance);
+    if (std::abs(s.result()[waist] - q0[waist]) > 1e-3) ++trunk_moved;
+  }
+  std::printf(
+      "posture search with the other hand held: %d of %zu found, %d "
+      "moved the waist\n",
+      found, targets_l.size(), trunk_moved);
+  EXPECT_GE(found, 8);
+  EXPECT_GT(trunk_moved, 0) << "the trunk is one of the search's variables";
 }
 
 TEST(PostureSearch, GivesUpOnAnUnreachableTargetWithinItsBudget) {
@@ -161,8 +206,10 @@ TEST(Reconfiguration, ReachesOverheadTargetsAJointLimitMinimumHolds) {
   const auto with = runner::EpisodeRunner(robot, cfg).run(ep);
   cfg.params.reconfigure_after = 0.0;  // off
   const auto without = runner::EpisodeRunner(robot, cfg).run(ep);
-  std::printf("overhead: with reconfiguration %d/2 (error %.4f m), without %d/2 (error %.4f m)\n",
-              with.targets_reached, with.final_error, without.targets_reached, without.final_error);
+  std::printf(
+      "overhead: with reconfiguration %d/2 (error %.4f m), without "
+      "%d/2 (error %.4f m)\n",
+      with.targets_reached, with.final_error, without.targets_reached, without.final_error);
   EXPECT_GT(without.final_error, 0.005) << "the local minimum should hold the arms without reconfiguration";
   EXPECT_EQ(with.status, "reached");
   EXPECT_LT(with.final_error, 1e-3);

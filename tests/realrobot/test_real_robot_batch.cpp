@@ -66,6 +66,6 @@ INSTANTIATE_TEST_SUITE_P(
     SharedRobots, RealRobotBatch,
     ::testing::Values(BatchCase{"unitree_h1", "h1_description/urdf/h1.urdf", ".", 0.92},
                       BatchCase{"icub", "example-robot-data/robots/icub_description/robots/icub.urdf",
-                                "example-robot-data/robots", 0.58},
-                      BatchCase{"unitree_g1", "g1_description/g1_29dof_rev_1_0.urdf", ".", 0.90}),
+                                "example-robot-data/robots", 0.95},
+                      BatchCase{"unitree_g1", "g1_description/g1_29dof_rev_1_0.urdf", ".", 0.95}),
     [](const auto& info) { return std::string(info.param.folder); });

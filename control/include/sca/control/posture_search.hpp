@@ -10,20 +10,25 @@
 // roll and yaw hit their limits, 5-35 mm short). No nullspace pull escapes
 // that: it needs another branch of the inverse kinematics.
 //
-// PostureSearch finds one: damped least-squares IK over the arm joints of one
-// effector (the joints that move it and no other effector), from seeded
-// random starting postures within the limits, with the rest of the body at
-// the current posture. A solution is accepted when the effector is within
-// kTolerance of the target and, if a PostureCheck is given, the posture
-// keeps a minimum self-distance on every pair involving a link the arm
-// moves (the rest of the body keeps its current posture, so its own pairs
-// are not the search's business). The work is split into a bounded number of
-// iterations per control step (iterate), so a step stays within the
-// real-time budget; nothing allocates after construction and the seed
-// sequence is reset with the episode, so runs are deterministic.
-#include <sca/control/controller.hpp>
-
+// PostureSearch finds one: weighted damped least-squares IK over the upper
+// body (the trunk, the joints that move several effectors, and every arm),
+// with the tasks of all effectors that have targets stacked, from seeded
+// random starting postures of the stalled arm (the trunk alternately where it
+// is and at rest, the other arms where they are). The joints are weighted by
+// W (eq. 4), as the controller weighs them, and the joints that move no
+// effector (the head) are set to their rest posture, where they settle. A
+// solution is accepted when every effector with a target is within
+// kTolerance of it and, if a PostureCheck is given, the posture keeps a
+// minimum self-distance on every pair involving a link the body joints move.
+// An arm-only search (the first version) assumed the trunk at rest; measured
+// on the 2007 set, the trunk stood 0.2-0.8 rad from there once the other arm
+// held its target, and the hand ended 5-24 cm off after the move.
+// The work is split into a bounded number of iterations per control step
+// (iterate), so a step stays within the real-time budget; nothing allocates
+// after construction and the seed sequence is reset with the episode, so
+// runs are deterministic.
 #include <cstdint>
+#include <sca/control/controller.hpp>
 #include <vector>
 
 namespace sca::control {
@@ -39,9 +44,12 @@ class PostureSearch {
 
   /// Start of an episode: idle, seed sequence restarted.
   void reset();
-  /// Search a posture for effector e reaching x_target, starting from q
-  /// (non-arm joints stay at q).
+  /// Search a posture for effector e reaching x_target, starting from q;
+  /// no other effector has a target.
   void start(int e, const VecX& q, const Vec3& x_target) noexcept;
+  /// Search a posture for effector e reaching targets[e] while every other
+  /// effector with an active target reaches it too, starting from q.
+  void start(int e, const VecX& q, const std::vector<Target>& targets) noexcept;
   /// Up to `iterations` IK iterations; `check` may be null (no distance test).
   State iterate(int iterations, PostureCheck* check, double clearance) noexcept;
   void cancel() noexcept { state_ = State::Idle; }
@@ -49,28 +57,44 @@ class PostureSearch {
   State state() const { return state_; }
   int effector() const { return effector_; }
   const VecX& result() const { return q_found_; }
-  /// q indices of the joints that move effector e and no other (walking DOFs excluded).
+  /// q indices of the joints that move effector e and no other (walking DOFs
+  /// excluded).
   const std::vector<int>& armJoints(int e) const { return arm_[static_cast<size_t>(e)]; }
+  /// q indices of the trunk: joints that move several effectors (walking and
+  /// locked DOFs excluded).
+  const std::vector<int>& trunkJoints() const { return trunk_; }
+  /// q indices the search moves: the trunk and every arm (result() differs from
+  /// the start only there).
+  const std::vector<int>& bodyJoints() const { return body_; }
+  /// The joints the found posture changed: the stalled arm's alone when it came from an arm-only seed, else the body's.
+  const std::vector<int>& resultJoints() const { return found_arm_only_ ? arm_[static_cast<size_t>(effector_)] : body_; }
 
  private:
+  void begin(int e, const VecX& q, const Vec3& x_target) noexcept;
   void newSeed() noexcept;
   double uniform() noexcept;
 
   const RobotDescription& robot_;
   KinematicData data_;
   std::vector<std::vector<int>> arm_;
-  std::vector<int> trunk_;  // joints that move several effectors (walking DOFs excluded)
-  std::vector<std::vector<char>> moved_;  // per effector: links its arm joints move
+  std::vector<int> trunk_;      // joints that move several effectors (walking DOFs excluded)
+  std::vector<int> free_;       // joints that move no effector (set to their rest posture)
+  std::vector<int> body_;       // trunk and arms: the search's variables
+  std::vector<char> moved_;     // links the body joints move
+  std::vector<char> active_;    // per effector: has a target in this search
+  std::vector<Vec3> x_target_;  // per effector
   State state_ = State::Idle;
   int effector_ = -1, seeds_ = 0, iter_ = 0;
   std::uint64_t rng_ = 0;
-  Vec3 x_target_ = Vec3::Zero();
-  VecX q_base_, q_s_, q_found_;
+  VecX q_start_, q_s_, q_found_;
   Eigen::Matrix<double, 3, Eigen::Dynamic> J_, Jtmp_;
-  Eigen::MatrixXd Ja_;  // 3 x (arm joints of the current effector), max size
-  Eigen::VectorXd dq_, jn_, v_;
-  Eigen::Matrix3d A_;
-  Eigen::LDLT<Eigen::Matrix3d> ldlt_;
+  Eigen::MatrixXd Js_;  // (3 x effectors) x body joints: the stacked task Jacobian
+  Eigen::MatrixXd A_;
+  Eigen::LDLT<Eigen::MatrixXd> ldlt_;
+  Eigen::VectorXd err_, w_, dq_, jn_, v_;
+  Eigen::VectorXd w_isqrt_;
+  Eigen::VectorXd mask_;  // per body joint: 1 when this seed moves it
+  bool arm_only_ = false, found_arm_only_ = false;  // W^-1/2 of the body joints
   collision::PairDistance pair_;
 };
 
