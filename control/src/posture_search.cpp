@@ -14,6 +14,7 @@ constexpr double kLambda = 0.02;      // DLS damping of the search [m]
 constexpr double kMaxStep = 0.3;      // [rad] largest joint step per iteration
 constexpr double kSeedMargin = 0.05;  // seeds keep this fraction of each range off the limits
 constexpr double kPi = 3.141592653589793;
+constexpr double kCheckBelow = 0.1;   // [m] the clearance is checked once every task error is below this
 constexpr double kClearanceMargin = 0.01;  // [m] the clearance step aims this far beyond the clearance
 }  // namespace
 
@@ -186,7 +187,12 @@ PostureSearch::State PostureSearch::iterate(int iterations, PostureCheck* check,
       err_.segment<3>(r) = x_target_[k] - data_.X_WL[static_cast<size_t>(robot_.effector_links[k])].translation();
       worst = std::max(worst, err_.segment<3>(r).norm());
     }
-    const bool near = check != nullptr && check->closestPair(data_, moved_, pair_);
+    // The self-distance only matters for a posture near the targets: far from
+    // them (the first iterations from a random seed) the task step dominates,
+    // and the distance query, most of an iteration's cost, is skipped
+    // (measured: 8 iterations without it 13 us, with it 30 us; reach on the
+    // random sets unchanged at 0.1 m, lower at 0.02 m).
+    const bool near = check != nullptr && worst < kCheckBelow && check->closestPair(data_, moved_, pair_);
     const double d = near ? pair_.distance : std::numeric_limits<double>::infinity();
     if (worst < kTolerance && d > clearance) {
       q_found_ = q_s_;
