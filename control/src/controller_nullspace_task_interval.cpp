@@ -17,7 +17,9 @@ constexpr double kBrakeTime = 0.15;  // [s] approach guard time constant
 constexpr double kHoldBand = 0.2;    // centre hold band above the yellow zone, fraction of d_yz
 // Reconfiguration of a stalled arm (superviseArms).
 constexpr double kSettle = 1e-3;      // [m] an effector closer than this is not stalled (the reach tolerance)
-constexpr double kProgress = 2e-4;    // [m] improvement of the best error that counts as progress
+constexpr double kProgress = 2e-4;    // [m] improvement of the best error that counts as progress (at least)
+constexpr double kProgressRatio = 0.3; // ... and, within kCreepBand, this fraction of its excess over kSettle
+constexpr double kCreepBand = 0.02;    // [m] the band of the ratio test (a hand creeping in)
 constexpr int kMaxTries = 3;          // reconfigurations per target
 constexpr int kSearchIterations = 8;  // IK iterations of the posture search per control step
 constexpr double kMoveGain = 6.0;     // [1/s] joint-space pull towards the found posture
@@ -113,7 +115,18 @@ void NullspaceTaskIntervalController::superviseArms(const StepInput& in, const C
     const double err = (T.x_W - x).norm();
     switch (a.phase) {
       case Phase::Track: {
-        if (err < a.best_err - kProgress) {
+        // Progress: the best error shrinks by at least kProgress, and, for a
+        // hand within kCreepBand of its target, by kProgressRatio of its
+        // excess over the tolerance, within reconfigure_after. A hand that
+        // creeps in slower than that (a time constant above about 1.4 s)
+        // counts as stalled: measured on the 2007 and seed-42 sets, hands
+        // creeping along the yellow border at 0.2-0.5 mm per 0.5 s started
+        // their search too late to finish within the episode. Farther out
+        // the ratio is not applied: a hand being deflected around the body
+        // (Fig. 6) makes slow progress for a while and needs no search.
+        const double needed =
+            a.best_err < kCreepBand ? std::max(kProgress, kProgressRatio * (a.best_err - kSettle)) : kProgress;
+        if (!std::isfinite(a.best_err) || err < a.best_err - needed) {
           a.best_err = err;
           a.stall = 0.0;
         } else {

@@ -108,12 +108,10 @@ TEST(RandomTargets, HundredBothArmsAllControllers) {
     if (name == "nullspace-task-interval") {
       EXPECT_EQ(red, 0);
       EXPECT_GE(mind, control::ControllerParams{}.red_zone);
-      // The paper reports every target reached. With the reconfiguration of
-      // stalled arms (whole-body posture search, README) 199 of 200 are
-      // reached here (99.5%). The floor below is a regression guard at the
-      // measured rate, NOT the paper's 100%: issue 4 stays open on this point
-      // (README).
-      EXPECT_GE(rate, 0.995);
+      // The paper reports every target reached, and so does this set (issue
+      // 4), with the reconfiguration of stalled arms (whole-body posture
+      // search, README).
+      EXPECT_EQ(reached, targets);
     }
     if (name == "none") {
       EXPECT_GT(red, 0) << "the avoidance should matter on some targets";
