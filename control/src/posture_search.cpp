@@ -15,6 +15,7 @@ constexpr double kMaxStep = 0.3;      // [rad] largest joint step per iteration
 constexpr double kSeedMargin = 0.05;  // seeds keep this fraction of each range off the limits
 constexpr double kPi = 3.141592653589793;
 constexpr double kCheckBelow = 0.1;   // [m] the clearance is checked once every task error is below this
+constexpr double kSettleBand = 0.01;  // [m] task errors below this: the clearance step only restores the clearance
 constexpr double kClearanceMargin = 0.01;  // [m] the clearance step aims this far beyond the clearance
 }  // namespace
 
@@ -251,7 +252,14 @@ PostureSearch::State PostureSearch::iterate(int iterations, PostureCheck* check,
     // clearance + kClearanceMargin is pushed apart along its normal by the
     // minimum-norm joint step of its distance Jacobian Jn = n^T (J_b - J_a)
     // (eq. 7), projected by I - Js# Js so the effectors keep their positions.
-    if (near && d < clearance + kClearanceMargin) {
+    //
+    // Once the pair is clear and the tasks are within kSettleBand, the step
+    // stops aiming for the margin: the damped projector is not an exact
+    // nullspace, so pushing on leaves the tasks 0.2-0.5 mm off and the
+    // posture is never accepted (measured: iCub 194 -> 200 and G1 195 -> 200
+    // of 200 targets).
+    const bool push = d < clearance || worst > kSettleBand;
+    if (near && d < clearance + kClearanceMargin && push) {
       pointJacobian(kin, data_, pair_.link_b, pair_.p_b_W, J_);
       pointJacobian(kin, data_, pair_.link_a, pair_.p_a_W, Jtmp_);
       J_ -= Jtmp_;
