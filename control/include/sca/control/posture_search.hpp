@@ -20,6 +20,9 @@
 // solution is accepted when every effector with a target is within
 // kTolerance of it and, if a PostureCheck is given, the posture keeps a
 // minimum self-distance on every pair involving a link the body joints move.
+// An arm whose point only three joints move (no redundancy of its own, H1)
+// is searched alone with the trunk at rest (see newSeed); resultJoints()
+// says which joints the found posture sets.
 // An arm-only search (the first version) assumed the trunk at rest; measured
 // on the 2007 set, the trunk stood 0.2-0.8 rad from there once the other arm
 // held its target, and the hand ended 5-24 cm off after the move.
