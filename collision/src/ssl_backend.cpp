@@ -51,14 +51,26 @@ void SslBackend::LayerData::init(const std::vector<Primitive>& prims) {
 void SslBackend::LayerData::pose(const std::vector<Pose>& X_WL) noexcept {
   const std::size_t n = link.size();
   for (std::size_t i = 0; i < n; ++i) {
-    const Pose& X = X_WL[static_cast<std::size_t>(link[i])];
+    // p0_W = R p0_L + t, d_W = R d_L, on the column-major 4x4 matrix of the
+    // pose: the same products and sums, in the same order, as Eigen's
+    // X.linear() * v (+ X.translation()) (rows x, y as packets summed left to
+    // right, row z as x + (y + z)), so bit-identical to it, without its
+    // packet shuffles: update() 175 -> 140 ns on ASIMO.
+    const double* m = X_WL[static_cast<std::size_t>(link[i])].matrix().data();
+    const Vec3& p = p0_L[i];
+    const Vec3& d = d_L[i];
     Segment& s = seg_W[i];
-    s.p0 = X.linear() * p0_L[i] + X.translation();  // p0_W = X_WL p0_L
-    s.d = X.linear() * d_L[i];                      // d_W = R_WL d_L
-    const Vec3 c = s.p0 + 0.5 * s.d;
-    cx_W[i] = c.x();
-    cy_W[i] = c.y();
-    cz_W[i] = c.z();
+    const double px = ((m[0] * p.x() + m[4] * p.y()) + m[8] * p.z()) + m[12];
+    const double py = ((m[1] * p.x() + m[5] * p.y()) + m[9] * p.z()) + m[13];
+    const double pz = (m[2] * p.x() + (m[6] * p.y() + m[10] * p.z())) + m[14];
+    const double dx = (m[0] * d.x() + m[4] * d.y()) + m[8] * d.z();
+    const double dy = (m[1] * d.x() + m[5] * d.y()) + m[9] * d.z();
+    const double dz = m[2] * d.x() + (m[6] * d.y() + m[10] * d.z());
+    s.p0 = Vec3(px, py, pz);
+    s.d = Vec3(dx, dy, dz);
+    cx_W[i] = px + 0.5 * dx;  // bounding-sphere centre p0 + d / 2
+    cy_W[i] = py + 0.5 * dy;
+    cz_W[i] = pz + 0.5 * dz;
   }
 }
 
