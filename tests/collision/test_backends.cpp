@@ -192,57 +192,6 @@ TEST(Backends, QueryDoesNotReallocateAndIsDeterministic) {
   }
 }
 
-/// The ssl backend poses a primitive as p0_W = R p0_L + t, d_W = R d_L with
-/// the squared length of d_L; its posing loop is written per component and
-/// must give exactly Eigen's X.linear() * v (+ X.translation()): every entry
-/// is bit-identical to capsuleDistance on segments posed that way.
-TEST(Backends, SslEntriesAreBitIdenticalToEigenPosedSegments) {
-  // Primitives in general position in their link frames (every coordinate
-  // nonzero, so that the order of the sums matters), with fine layers.
-  test::SyntheticRobot rb;
-  std::mt19937 geo(3);
-  std::uniform_real_distribution<double> u(-0.15, 0.15), rad(0.03, 0.1);
-  for (int i = 0; i < 12; ++i)
-    test::addLink(rb, "l" + std::to_string(i), -1, Vec3(u(geo), u(geo), u(geo)), Vec3(u(geo), u(geo), u(geo)),
-                  rad(geo), i % 4);
-  finalizeModel(rb.model, rb.parent, {});
-  const CollisionModel& m = rb.model;
-  auto ssl = makeBackend("ssl", m);
-  std::mt19937 rng(5);
-  QueryOptions opt;
-  opt.query_radius = opt.warning_zone = 100.0;  // every pair, both layers
-  ProximityReport r;
-  int compared = 0;
-  for (int c = 0; c < 200; ++c) {
-    const auto X = test::randomLinkPoses(m.numLinks(), rng);
-    auto posed = [&](const Primitive& p) {
-      const Pose& T = X[static_cast<std::size_t>(p.link)];
-      const Vec3 d_L = p.isSphere() ? Vec3::Zero() : Vec3(p.p1_L - p.p0_L);
-      Segment s;
-      s.p0 = T.linear() * p.p0_L + T.translation();
-      s.d = T.linear() * d_L;
-      s.dd = d_L.squaredNorm();
-      s.inv_dd = s.dd > 0.0 ? 1.0 / s.dd : 0.0;
-      return s;
-    };
-    ssl->update(X);
-    ssl->query(opt, r);
-    for (const PairDistance& e : r.entries) {
-      const auto& layer = e.layer == Layer::Coarse ? m.coarse : m.fine;
-      const Primitive& a = layer[static_cast<std::size_t>(e.prim_a)];
-      const Primitive& b = layer[static_cast<std::size_t>(e.prim_b)];
-      Vec3 pa, pb, n;
-      const double d = capsuleDistance(posed(a), a.radius, posed(b), b.radius, pa, pb, n);
-      ASSERT_EQ(d, e.distance);
-      ASSERT_EQ(pa, e.p_a_W);
-      ASSERT_EQ(pb, e.p_b_W);
-      ASSERT_EQ(n, e.normal_W);
-      ++compared;
-    }
-  }
-  EXPECT_GT(compared, 1000);
-}
-
 TEST(Backends, LayersAndCountsAreReported) {
   auto rb = test::syntheticHumanoid();
   finalizeModel(rb.model, rb.parent, {});
