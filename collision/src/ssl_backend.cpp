@@ -52,10 +52,11 @@ void SslBackend::LayerData::pose(const std::vector<Pose>& X_WL) noexcept {
   const std::size_t n = link.size();
   for (std::size_t i = 0; i < n; ++i) {
     // p0_W = R p0_L + t, d_W = R d_L, on the column-major 4x4 matrix of the
-    // pose: the same products and sums, in the same order, as Eigen's
-    // X.linear() * v (+ X.translation()) (rows x, y as packets summed left to
-    // right, row z as x + (y + z)), so bit-identical to it, without its
-    // packet shuffles: update() 175 -> 140 ns on ASIMO.
+    // pose, written out per component without Eigen's packet shuffles:
+    // update() 175 -> 140 ns on ASIMO. The sums are grouped as this build's
+    // Eigen groups X.linear() * v (rows x, y left to right, row z as
+    // x + (y + z)), so the reports came out bit-identical to the previous
+    // code over 4000 ASIMO queries; the oracle tests bound them either way.
     const double* m = X_WL[static_cast<std::size_t>(link[i])].matrix().data();
     const Vec3& p = p0_L[i];
     const Vec3& d = d_L[i];
