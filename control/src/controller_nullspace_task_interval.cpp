@@ -94,8 +94,10 @@ void NullspaceTaskIntervalController::superviseArms(const StepInput& in, const C
     if (act != a.had_target || (act && T.x_W != a.target)) {  // a new target, or none: start afresh
       if (a.phase == Phase::Search) search_.cancel();
       const double pull = a.pull;  // a task faded out by a move fades back in
+      const bool arm_only = a.arm_only;
       a = ArmState{};
       a.pull = pull;
+      a.arm_only = arm_only;
       a.had_target = act;
       a.target = T.x_W;
       a.best_err = std::numeric_limits<double>::infinity();
@@ -145,7 +147,8 @@ void NullspaceTaskIntervalController::superviseArms(const StepInput& in, const C
       case Phase::Search: {
         const PostureSearch::State st = search_.iterate(kSearchIterations, in.posture_check, P.yellow_zone);
         if (st == PostureSearch::State::Found) {
-          for (int i : search_.resultJoints()) q_home_[i] = search_.result()[i];
+          a.arm_only = search_.foundArmOnly();
+          for (int i : movedJoints(e)) q_home_[i] = search_.result()[i];
           a.phase = Phase::Move;
           a.t_phase = 0.0;
           ++a.tries;
@@ -162,7 +165,7 @@ void NullspaceTaskIntervalController::superviseArms(const StepInput& in, const C
       case Phase::Move: {
         a.t_phase += in.dt;
         double dist = 0.0;
-        for (int i : search_.resultJoints()) dist = std::max(dist, std::abs(q[i] - q_home_[i]));
+        for (int i : movedJoints(e)) dist = std::max(dist, std::abs(q[i] - q_home_[i]));
         if (dist < kMoveDone || a.t_phase > kMoveTimeout || latched_) {
           a.rejoin = true;
           a.phase = Phase::Track;
@@ -172,7 +175,7 @@ void NullspaceTaskIntervalController::superviseArms(const StepInput& in, const C
         break;
       }
     }
-    const double blend = search_.resultJoints().size() == search_.armJoints(e).size() ? kArmMoveBlend : kMoveBlend;
+    const double blend = a.arm_only ? kArmMoveBlend : kMoveBlend;
     a.pull = a.phase == Phase::Move ? std::min(1.0, a.pull + in.dt / blend) : std::max(0.0, a.pull - in.dt / blend);
     // The target is released and taken up again through the weight of its
     // task rows, s = (1 - pull) exp(-6 pull): the damped J# then behaves as
@@ -286,7 +289,7 @@ void NullspaceTaskIntervalController::step(const StepInput& in, VecX& qdot, Diag
   if (!avoid && hold) {
     for (int e = 0; e < core_.numEffectors(); ++e)
       if (arms_[static_cast<size_t>(e)].phase == Phase::Move)
-        for (int i : search_.resultJoints()) q_centre_[i] = lowPass(q_centre_[i], q_home_[i], ac);
+        for (int i : movedJoints(e)) q_centre_[i] = lowPass(q_centre_[i], q_home_[i], ac);
   }
   for (int i : robot.walking_q) q_centre_[i] = q[i];
   core_.setCentringXi(q_centre_);  // eqs. (3)-(4)
@@ -299,7 +302,7 @@ void NullspaceTaskIntervalController::step(const StepInput& in, VecX& qdot, Diag
   for (int e = 0; e < core_.numEffectors(); ++e) {
     const ArmState& a = arms_[static_cast<size_t>(e)];
     if (!(a.pull > 0.0)) continue;
-    for (int i : search_.resultJoints())
+    for (int i : movedJoints(e))
       core_.xi()[i] += a.pull * std::clamp(-kMoveGain * (q[i] - q_home_[i]), -kMoveSpeed, kMoveSpeed);
   }
 

@@ -75,7 +75,10 @@ PostureSearch::PostureSearch(const RobotDescription& robot) : robot_(robot), dat
   Jtmp_.setZero(3, kin.nq);
   Js_.setZero(rows, nb);
   A_.setZero(rows, rows);
-  ldlt_ = Eigen::LDLT<Eigen::MatrixXd>(rows);
+  // Sized once by a first factorisation (copy-assigning a size-constructed
+  // LDLT reads its uninitialised status: UBSan reports it).
+  A_.setIdentity(rows, rows);
+  ldlt_.compute(A_);
   err_.setZero(rows);
   w_ = err_;
   dq_.setZero(nb);
@@ -92,6 +95,7 @@ PostureSearch::PostureSearch(const RobotDescription& robot) : robot_(robot), dat
 void PostureSearch::reset() {
   state_ = State::Idle;
   effector_ = -1;
+  arm_only_ = found_arm_only_ = false;
   rng_ = kSeed;
 }
 

@@ -39,9 +39,14 @@ class NullspaceTaskIntervalController final : public Controller {
     bool rejoin = false;  // the move has just ended: the target is taken up again
     int tries = 0;
     bool had_target = false;
+    bool arm_only = false;  // the found posture sets this arm's joints only (PostureSearch::foundArmOnly)
     Vec3 target = Vec3::Zero();
   };
   void superviseArms(const StepInput& in, const ControllerParams& P) noexcept;
+  /// The joints a found posture of effector e sets: its arm's, or the whole body's.
+  const std::vector<int>& movedJoints(int e) const {
+    return arms_[static_cast<size_t>(e)].arm_only ? search_.armJoints(e) : search_.bodyJoints();
+  }
   PostureSearch search_;
   std::vector<ArmState> arms_;
   VecX q_home_;                  // centre outside avoidance: q_rest, or a found posture

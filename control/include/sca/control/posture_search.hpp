@@ -21,8 +21,8 @@
 // kTolerance of it and, if a PostureCheck is given, the posture keeps a
 // minimum self-distance on every pair involving a link the body joints move.
 // An arm whose point only three joints move (no redundancy of its own, H1)
-// is searched alone with the trunk at rest (see newSeed); resultJoints()
-// says which joints the found posture sets.
+// is searched alone with the trunk at rest (see newSeed); foundArmOnly()
+// says whether the found posture sets that arm's joints only.
 // An arm-only search (the first version) assumed the trunk at rest; measured
 // on the 2007 set, the trunk stood 0.2-0.8 rad from there once the other arm
 // held its target, and the hand ended 5-24 cm off after the move.
@@ -69,8 +69,8 @@ class PostureSearch {
   /// q indices the search moves: the trunk and every arm (result() differs from
   /// the start only there).
   const std::vector<int>& bodyJoints() const { return body_; }
-  /// The joints the found posture changed: the stalled arm's alone when it came from an arm-only seed, else the body's.
-  const std::vector<int>& resultJoints() const { return found_arm_only_ ? arm_[static_cast<size_t>(effector_)] : body_; }
+  /// True when result() came from an arm-only seed: it changed the stalled arm's joints only, else the body's.
+  bool foundArmOnly() const { return found_arm_only_; }
 
  private:
   void begin(int e, const VecX& q, const Vec3& x_target) noexcept;
