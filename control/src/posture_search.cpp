@@ -156,9 +156,10 @@ void PostureSearch::newSeed() noexcept {
   // move its point), the seeds search the whole upper body, with the trunk
   // alternately where it is now (where the other arms' targets hold it) and
   // at rest (where the nullspace criterion returns it when the targets
-  // allow). An arm of three joints has none: its three shoulder axes meet,
-  // so they move its point on a sphere and only the trunk can change the
-  // radius, which couples both arms through the trunk and left the stacked
+  // allow). An arm of three joints has none: its three shoulder axes nearly
+  // meet (H1: within 1.7 cm), so they move its point on about a sphere and
+  // mostly the trunk changes the radius, which couples both arms through the
+  // trunk and left the stacked
   // IK short by 1-2 mm (measured on H1: 149/200 targets reached against 178
   // with the arm-only search); its seeds move the arm alone, the trunk at rest.
   q_s_ = q_start_;
