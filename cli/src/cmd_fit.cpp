@@ -60,7 +60,8 @@ int fitCommand(const FitOptions& o, std::ostream& out) {
     const fs::path dir = out_path.parent_path();
     const fs::path manifest = dir / "robot.yaml";
     try {
-      const control::ArmGuess arms = control::guessArms(kin);
+      control::ArmGuess arms = control::guessArms(kin);
+      control::placeHandPoints(arms, kin, fit);
       out << "chains: " << arms.explanation << "\n";
       const std::string urdf_rel = fs::relative(fs::absolute(o.urdf), dir).string();
       control::writeManifest(manifest.string(), kin.name, urdf_rel, out_path.filename().string(), kin, arms,

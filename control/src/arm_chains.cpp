@@ -113,6 +113,53 @@ ArmGuess guessArms(const KinematicModel& kin) {
   return g;
 }
 
+int jointsMovingHandOrigin(const KinematicModel& kin, const ArmGuess& arms, int side) {
+  // Judged at two postures, q = 0 (clamped into the limits) and the middle of
+  // every range: a stretched arm at q = 0 has its yaw axes through the hand.
+  VecX q0 = VecX::Zero(kin.nq), q_mid = VecX::Zero(kin.nq);
+  for (int i = 0; i < kin.nq; ++i) {
+    q0[i] = std::clamp(0.0, kin.q_lower[i], kin.q_upper[i]);
+    q_mid[i] = std::isfinite(kin.q_lower[i]) && std::isfinite(kin.q_upper[i]) ? 0.5 * (kin.q_lower[i] + kin.q_upper[i])
+                                                                              : q0[i];
+  }
+  KinematicData data(kin);
+  std::vector<char> moves(arms.arm_q[side].size(), 0);
+  for (const VecX* q : {&q0, &q_mid}) {
+    forwardKinematics(kin, *q, data);
+    const Vec3 p = data.X_WL[static_cast<std::size_t>(arms.hand_link[side])].translation();
+    for (std::size_t k = 0; k < moves.size(); ++k) {
+      const auto i = static_cast<std::size_t>(arms.arm_q[side][k]);
+      const Joint& j = kin.joints[static_cast<std::size_t>(kin.joint_of_q[i])];
+      if (j.type == JointType::Prismatic || (p - data.origin_W[i]).cross(data.axis_W[i]).norm() > 1e-3) moves[k] = 1;
+    }
+  }
+  return static_cast<int>(std::count(moves.begin(), moves.end(), 1));
+}
+
+void placeHandPoints(ArmGuess& arms, const KinematicModel& kin, const ModelFit& fit) {
+  for (int side = 0; side < 2; ++side) {
+    const int link = arms.hand_link[side];
+    const int moving = jointsMovingHandOrigin(kin, arms, side);
+    if (moving >= 4) continue;
+    const std::string& link_name = kin.link_names[static_cast<std::size_t>(link)];
+    const auto lf = std::find_if(fit.links.begin(), fit.links.end(), [&](const LinkFit& f) { return f.link == link_name; });
+    if (lf == fit.links.end()) continue;
+    const collision::Capsule& c = lf->layers.coarse;
+    const Vec3 end = c.p1.norm() >= c.p0.norm() ? c.p1 : c.p0;
+    if (end.norm() < 0.02) continue;
+    std::string name = side == 0 ? "left_hand" : "right_hand";
+    if (kin.linkIndex(name) >= 0) name = link_name + "_tip";
+    for (int k = 2; kin.linkIndex(name) >= 0; ++k) name = link_name + "_tip" + std::to_string(k);
+    arms.hand_point_set[side] = true;
+    arms.hand_point[side] = end;
+    arms.hand_point_name[side] = name;
+    std::ostringstream os;
+    os << "; " << (side == 0 ? "left" : "right") << " hand point '" << name << "': the far end of the capsule of '" << link_name
+       << "', " << end.norm() << " m from its origin (only " << moving << " arm joints move the origin)";
+    arms.explanation += os.str();
+  }
+}
+
 void writeManifest(const std::string& path, const std::string& name, const std::string& urdf,
                    const std::string& collision, const KinematicModel& kin, const ArmGuess& arms, bool virtual_base) {
   std::ofstream os(path);
@@ -131,9 +178,18 @@ void writeManifest(const std::string& path, const std::string& name, const std::
      << "collision: " << collision << "\n"
      << "floating_root: fixed\n";
   if (virtual_base) os << "virtual_base: true\n";
-  os << "effectors: [" << kin.link_names[static_cast<std::size_t>(arms.hand_link[0])] << ", "
-     << kin.link_names[static_cast<std::size_t>(arms.hand_link[1])] << "]\n"
-     << "# The joints the controller may move; the others hold the rest posture.\n"
+  os << "effectors:\n";
+  for (int side = 0; side < 2; ++side) {
+    const std::string& link = kin.link_names[static_cast<std::size_t>(arms.hand_link[side])];
+    if (!arms.hand_point_set[side]) {
+      os << "  - " << link << "\n";
+      continue;
+    }
+    const Vec3& x = arms.hand_point[side];
+    os << "  - {name: " << arms.hand_point_name[side] << ", link: " << link << ", xyz: [" << x.x() << ", " << x.y()
+       << ", " << x.z() << "]}\n";
+  }
+  os << "# The joints the controller may move; the others hold the rest posture.\n"
      << "chains:\n";
   if (!arms.torso_q.empty()) os << "  torso: " << list(arms.torso_q) << "\n";
   os << "  left_arm: " << list(arms.arm_q[0]) << "\n"

@@ -37,6 +37,26 @@ bool KinematicModel::moves(int i, int link) const {
   return supports[static_cast<std::size_t>(link)][static_cast<std::size_t>(i)] != 0;
 }
 
+int addFixedFrame(KinematicModel& kin, const std::string& name, int parent_link, const Pose& X_PF) {
+  if (kin.linkIndex(name) >= 0) throw ModelError(kin.name + ": frame '" + name + "': a link of that name exists");
+  if (parent_link < 0 || parent_link >= static_cast<int>(kin.link_names.size()))
+    throw ModelError(kin.name + ": frame '" + name + "': unknown parent link");
+  const int id = static_cast<int>(kin.link_names.size());
+  Joint j;
+  j.name = name + "_fixed";
+  j.type = JointType::Fixed;
+  j.parent_link = parent_link;
+  j.child_link = id;
+  j.X_PJ = X_PF;
+  kin.link_names.push_back(name);
+  kin.parent_link.push_back(parent_link);
+  kin.parent_joint.push_back(static_cast<int>(kin.joints.size()));
+  kin.joints.push_back(j);  // last: after its parent's joint, the order stays topological
+  if (!kin.link_inertial.empty()) kin.link_inertial.emplace_back();
+  kin.supports.push_back(kin.supports[static_cast<std::size_t>(parent_link)]);
+  return id;
+}
+
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();

@@ -194,20 +194,48 @@ RobotDescription loadRobot(const std::string& path, const std::string& srdf) {
     robot.kin = loadUrdf(resolve(robot.folder, mf.str(root["urdf"], "urdf")), urdf_options, &robot.notes);
   else
     robot.kin = loadUrdf(resolve(robot.folder, mf.str(root["urdf"], "urdf")));
-  const KinematicModel& kin = robot.kin;
-  robot.name = root["name"] ? mf.str(root["name"], "name") : kin.name;
+  robot.name = root["name"] ? mf.str(root["name"], "name") : robot.kin.name;
 
-  // Effectors: links whose origin tracks a target.
+  // Effectors: links whose origin tracks a target. An entry may instead be a
+  // point on a link, {name: N, link: L, xyz: [x, y, z]} (L's frame, m): it
+  // becomes a fixed frame N on L (addFixedFrame), for a URDF whose arm ends
+  // without a hand link (H1's forearm; see arm_chains.hpp).
   for (const YAML::Node& e : mf.list(root["effectors"], "effectors")) {
-    const std::string name = mf.str(e, "effector");
-    const int link = kin.linkIndex(name);
-    if (link < 0) mf.fail(e, "effector '" + name + "' is not a link of the URDF");
+    std::string name;
+    int link = -1;
+    if (e.IsMap()) {
+      for (const auto& kv : e) {
+        const std::string key = kv.first.Scalar();
+        if (key != "name" && key != "link" && key != "xyz") mf.fail(kv.first, "effector: unknown key '" + key + "'");
+      }
+      for (const char* required : {"name", "link", "xyz"})
+        if (!e[required]) mf.fail(e, std::string("effector point: missing key '") + required + "'");
+      name = mf.str(e["name"], "effector name");
+      const std::string on = mf.str(e["link"], "effector link");
+      const int parent = robot.kin.linkIndex(on);
+      if (parent < 0) mf.fail(e["link"], "effector '" + name + "': link '" + on + "' is not a link of the URDF");
+      if (robot.kin.linkIndex(name) >= 0) mf.fail(e["name"], "effector point '" + name + "': a link of that name exists");
+      const std::vector<YAML::Node> xyz = mf.list(e["xyz"], "effector xyz");
+      if (xyz.size() != 3) mf.fail(e["xyz"], "effector '" + name + "': xyz must be [x, y, z]");
+      Pose X = Pose::Identity();
+      for (int k = 0; k < 3; ++k) {
+        const double v = mf.number(xyz[static_cast<size_t>(k)], "effector xyz");
+        if (std::abs(v) > 100.0) mf.fail(xyz[static_cast<size_t>(k)], "effector '" + name + "': xyz beyond 100 m");
+        X.translation()[k] = v;
+      }
+      link = addFixedFrame(robot.kin, name, parent, X);
+    } else {
+      name = mf.str(e, "effector");
+      link = robot.kin.linkIndex(name);
+      if (link < 0) mf.fail(e, "effector '" + name + "' is not a link of the URDF");
+    }
     if (std::find(robot.effector_links.begin(), robot.effector_links.end(), link) != robot.effector_links.end())
       mf.fail(e, "effector '" + name + "' listed twice");
     robot.effector_names.push_back(name);
     robot.effector_links.push_back(link);
   }
   if (robot.effector_links.empty()) mf.fail(root["effectors"], "effectors: the list is empty");
+  const KinematicModel& kin = robot.kin;
 
   if (root["walking_joints"]) robot.walking_q = jointList(mf, kin, root["walking_joints"], "walking_joints");
   else if (urdf_options.virtual_base)

@@ -1,6 +1,7 @@
 // loadRobot: the manifest robot.yaml, resolved paths, and every bad input
 // rejected with one line "file:line: problem".
 #include <sca/collision/sidecar.hpp>
+#include <sca/control/kinematics.hpp>
 #include <sca/control/robot.hpp>
 
 #include "urdf_fixtures.hpp"
@@ -154,6 +155,76 @@ TEST(LoadRobotBadInput, UnknownLinkInEffectors) {
   ModelCopy c;
   c.manifest = replaced(c.manifest, "effectors: [l_hand, r_hand]", "effectors: [l_hand, r_paw]");
   expectLoadError(c, "robot.yaml", lineOf(c.manifest, "r_paw"), "effector 'r_paw' is not a link");
+}
+
+// An effector may be a point on a link (H1's forearm has no hand link): a
+// fixed frame on that link, which moves and has the Jacobian of that point.
+TEST(LoadRobot, EffectorPointIsAFixedFrameOnItsLink) {
+  ModelCopy c;
+  c.manifest = replaced(c.manifest, "effectors: [l_hand, r_hand]",
+                        "effectors:\n  - {name: l_tip, link: l_hand, xyz: [0.01, -0.02, -0.12]}\n  - r_hand");
+  const RobotDescription a = loadRobot(c.write());
+  const RobotDescription ref = loadRobot(kAsimo);
+  ASSERT_EQ(a.effector_names, (std::vector<std::string>{"l_tip", "r_hand"}));
+  const int tip = a.effector_links[0], hand = a.kin.linkIndex("l_hand");
+  EXPECT_EQ(a.kin.link_names[static_cast<std::size_t>(tip)], "l_tip");
+  EXPECT_EQ(a.kin.parent_link[static_cast<std::size_t>(tip)], hand);
+  EXPECT_EQ(a.kin.nq, ref.kin.nq);
+  EXPECT_EQ(a.collision.coarse_of_link[static_cast<std::size_t>(tip)], -1);  // a frame has no geometry
+  EXPECT_EQ(a.collision.allowed_pairs.size(), ref.collision.allowed_pairs.size());
+  for (int i = 0; i < a.kin.nq; ++i) EXPECT_EQ(a.kin.moves(i, tip), a.kin.moves(i, hand)) << a.kin.q_names[i];
+  KinematicData data(a.kin);
+  VecX q = a.q_rest;
+  for (int i = 0; i < a.kin.nq; ++i) q[i] += 0.1 * std::sin(1.0 + i);
+  forwardKinematics(a.kin, q, data);
+  const Vec3 expected = data.X_WL[static_cast<std::size_t>(hand)] * Vec3(0.01, -0.02, -0.12);
+  EXPECT_LT((data.X_WL[static_cast<std::size_t>(tip)].translation() - expected).norm(), 1e-12);
+  Eigen::Matrix<double, 3, Eigen::Dynamic> J_tip(3, a.kin.nq), J_hand(3, a.kin.nq);
+  pointJacobian(a.kin, data, tip, expected, J_tip);
+  pointJacobian(a.kin, data, hand, expected, J_hand);
+  EXPECT_LT((J_tip - J_hand).norm(), 1e-12);
+  EXPECT_GT(J_tip.col(a.kin.qIndex("l_wrist_yaw")).norm(), 0.01);  // off its axis: the wrist yaw moves the point
+}
+
+TEST(LoadRobotBadInput, EffectorPointOnUnknownLink) {
+  ModelCopy c;
+  c.manifest = replaced(c.manifest, "effectors: [l_hand, r_hand]",
+                        "effectors: [r_hand, {name: tip, link: l_paw, xyz: [0, 0, -0.1]}]");
+  expectLoadError(c, "robot.yaml", lineOf(c.manifest, "l_paw"), "link 'l_paw' is not a link of the URDF");
+}
+
+TEST(LoadRobotBadInput, EffectorPointNameTaken) {
+  ModelCopy c;
+  c.manifest = replaced(c.manifest, "effectors: [l_hand, r_hand]",
+                        "effectors: [r_hand, {name: l_forearm, link: l_hand, xyz: [0, 0, -0.1]}]");
+  expectLoadError(c, "robot.yaml", lineOf(c.manifest, "name: l_forearm"), "a link of that name exists");
+}
+
+TEST(LoadRobotBadInput, EffectorPointWithTwoCoordinates) {
+  ModelCopy c;
+  c.manifest = replaced(c.manifest, "effectors: [l_hand, r_hand]",
+                        "effectors: [r_hand, {name: tip, link: l_hand, xyz: [0, -0.1]}]");
+  expectLoadError(c, "robot.yaml", lineOf(c.manifest, "name: tip"), "xyz must be [x, y, z]");
+}
+
+TEST(LoadRobotBadInput, EffectorPointNaN) {
+  ModelCopy c;
+  c.manifest = replaced(c.manifest, "effectors: [l_hand, r_hand]",
+                        "effectors: [r_hand, {name: tip, link: l_hand, xyz: [0, .nan, 0]}]");
+  expectLoadError(c, "robot.yaml", lineOf(c.manifest, "name: tip"), "not a finite number");
+}
+
+TEST(LoadRobotBadInput, EffectorPointMissingKey) {
+  ModelCopy c;
+  c.manifest = replaced(c.manifest, "effectors: [l_hand, r_hand]", "effectors: [r_hand, {name: tip, link: l_hand}]");
+  expectLoadError(c, "robot.yaml", lineOf(c.manifest, "name: tip"), "missing key 'xyz'");
+}
+
+TEST(LoadRobotBadInput, EffectorPointUnknownKey) {
+  ModelCopy c;
+  c.manifest = replaced(c.manifest, "effectors: [l_hand, r_hand]",
+                        "effectors: [r_hand, {name: tip, link: l_hand, xyz: [0, 0, 0], rpy: [0, 0, 0]}]");
+  expectLoadError(c, "robot.yaml", lineOf(c.manifest, "name: tip"), "unknown key 'rpy'");
 }
 
 TEST(LoadRobotBadInput, UnknownJointInWalkingJoints) {

@@ -19,7 +19,7 @@ struct BatchCase {
   const char* folder;
   const char* urdf;          // inside the folder
   const char* package_root;  // inside the folder
-  double reach_guard;        // issue 6 asks for 0.99; H1 holds a regression guard at its measured 0.92 (README)
+  double reach_guard;        // issue 6: at least 99 % reached within 1 mm
 };
 
 class RealRobotBatch : public ::testing::TestWithParam<BatchCase> {};
@@ -64,7 +64,7 @@ TEST_P(RealRobotBatch, FitPairsThenHundredTargetsWithoutRedZone) {
 
 INSTANTIATE_TEST_SUITE_P(
     SharedRobots, RealRobotBatch,
-    ::testing::Values(BatchCase{"unitree_h1", "h1_description/urdf/h1.urdf", ".", 0.92},
+    ::testing::Values(BatchCase{"unitree_h1", "h1_description/urdf/h1.urdf", ".", 0.99},
                       BatchCase{"icub", "example-robot-data/robots/icub_description/robots/icub.urdf",
                                 "example-robot-data/robots", 0.99},
                       BatchCase{"unitree_g1", "g1_description/g1_29dof_rev_1_0.urdf", ".", 0.99}),

@@ -5,6 +5,7 @@
 #include <sca/control/arm_chains.hpp>
 #include <sca/control/collision_pairs.hpp>
 #include <sca/control/fit_model.hpp>
+#include <sca/control/kinematics.hpp>
 #include <sca/control/robot.hpp>
 #include <sca/control/urdf_options.hpp>
 
@@ -95,10 +96,30 @@ TEST_P(RealRobot, FitEnclosesEveryVertexLinesUpAndLoads) {
   const fs::path out = fs::temp_directory_path() / ("sca_real_" + std::string(GetParam().folder) + "_" + std::to_string(::getpid()));
   fs::create_directories(out);
   writeSidecar((out / "m.collision.yaml").string(), fit);
-  const ArmGuess arms = guessArms(kin);
+  ArmGuess arms = guessArms(kin);
+  placeHandPoints(arms, kin, fit);
   writeManifest((out / "robot.yaml").string(), kin.name, fs::absolute(urdf).string(), "m.collision.yaml", kin, arms, false);
   const RobotDescription robot = loadRobot(out.string());
-  EXPECT_EQ(robot.effector_links.size(), 2u);
+  ASSERT_EQ(robot.effector_links.size(), 2u);
+  // Each hand point is one that at least four arm joints move (H1's elbow
+  // link origin is moved by three: its point goes to the forearm's end), at
+  // the middle of every joint range.
+  {
+    VecX q_mid = robot.q_rest;
+    for (int i = 0; i < robot.kin.nq; ++i)
+      if (std::isfinite(robot.kin.q_lower[i]) && std::isfinite(robot.kin.q_upper[i]))
+        q_mid[i] = 0.5 * (robot.kin.q_lower[i] + robot.kin.q_upper[i]);
+    KinematicData data(robot.kin);
+    forwardKinematics(robot.kin, q_mid, data);
+    Eigen::Matrix<double, 3, Eigen::Dynamic> J(3, robot.kin.nq);
+    for (int side = 0; side < 2; ++side) {
+      const int link = robot.effector_links[static_cast<std::size_t>(side)];
+      pointJacobian(robot.kin, data, link, data.X_WL[static_cast<std::size_t>(link)].translation(), J);
+      int moving = 0;
+      for (int i : arms.arm_q[side]) moving += J.col(i).norm() > 1e-3 ? 1 : 0;
+      EXPECT_GE(moving, 4) << robot.effector_names[static_cast<std::size_t>(side)];
+    }
+  }
   EXPECT_FALSE(robot.locked_q.empty());  // legs (and head) hold their posture
   PairOptions po;
   po.samples = 200;

@@ -66,6 +66,12 @@ struct KinematicModel {
   std::vector<std::vector<char>> supports;        ///< supports[link][i] = moves(i, link)
 };
 
+/// Adds a massless link `name` fixed to `parent_link` at X_PF (a frame, as a
+/// URDF fixed joint to an empty link would; e.g. a hand point on a forearm
+/// that has no hand link). Returns its link id (the last). Throws ModelError
+/// when the name is taken or the parent unknown.
+int addFixedFrame(KinematicModel& kin, const std::string& name, int parent_link, const Pose& X_PF);
+
 /// Reads a URDF with urdfdom. Mimic, floating and planar joints are rejected
 /// with a ModelError, as are several roots, missing files and malformed XML.
 KinematicModel loadUrdf(const std::string& path);
