@@ -11,6 +11,7 @@
 #include <sca/runner/posture_check.hpp>
 #include <sca/control/collision_pairs.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -88,6 +89,16 @@ TEST(PostureSearch, ArmJointsAreTheJointsThatMoveOneHandPosition) {
   // The wrist yaw turns about an axis through the hand origin: it cannot move it.
   const std::vector<std::string> expected = {"l_shoulder_pitch", "l_shoulder_roll", "l_shoulder_yaw", "l_elbow_pitch"};
   EXPECT_EQ(names, expected);
+  // ... but it turns the hand's geometry, so the body the clearance step may
+  // move includes it (and the head, which moves no effector, stays out).
+  const auto& body = s.bodyJoints();
+  const auto in_body = [&](const char* j) {
+    return std::find(body.begin(), body.end(), robot.kin.qIndex(j)) != body.end();
+  };
+  EXPECT_TRUE(in_body("l_wrist_yaw"));
+  EXPECT_TRUE(in_body("r_wrist_yaw"));
+  EXPECT_TRUE(in_body("l_elbow_pitch"));
+  EXPECT_FALSE(in_body("neck_yaw"));
 }
 
 TEST(PostureSearch, FindsReachingPosturesWithinLimitsAndClearance) {

@@ -11,7 +11,9 @@
 // that: it needs another branch of the inverse kinematics.
 //
 // PostureSearch finds one: weighted damped least-squares IK over the upper
-// body (the trunk, the joints that move several effectors, and every arm),
+// body (the trunk, the joints that move several effectors, every arm, and
+// the wrists, which turn a hand about its point: only the clearance step
+// moves them),
 // with the tasks of all effectors that have targets stacked, from seeded
 // random starting postures of the stalled arm (the trunk alternately where it
 // is and at rest, the other arms where they are). The joints are weighted by
@@ -20,8 +22,9 @@
 // solution is accepted when every effector with a target is within
 // kTolerance of it and, if a PostureCheck is given, the posture keeps a
 // minimum self-distance on every pair involving a link the body joints move.
-// An arm whose point only three joints move (no redundancy of its own, H1)
-// is searched alone with the trunk at rest (see newSeed); foundArmOnly()
+// An arm whose point only three joints move (no redundancy of its own: H1
+// with its elbow as the point, as before sca fit put the point at the end of
+// the forearm) is searched alone with the trunk at rest (see newSeed); foundArmOnly()
 // says whether the found posture sets that arm's joints only.
 // An arm-only search (the first version) assumed the trunk at rest; measured
 // on the 2007 set, the trunk stood 0.2-0.8 rad from there once the other arm
@@ -81,6 +84,7 @@ class PostureSearch {
   KinematicData data_;
   std::vector<std::vector<int>> arm_;
   std::vector<int> trunk_;      // joints that move several effectors (walking DOFs excluded)
+  std::vector<int> wrist_;      // arm joints that move an effector's link but not its point
   std::vector<int> free_;       // joints that move no effector (set to their rest posture)
   std::vector<int> body_;       // trunk and arms: the search's variables
   std::vector<char> moved_;     // links the body joints move
