@@ -29,6 +29,11 @@ constexpr double kArmMoveBlend = 0.3; // [s] the same for a move of the arm alon
                                       // 0.4 cost H1 7 of 200 targets, 0.3 for whole-body moves broke the qdot-jump bound)
 constexpr double kMoveDone = 0.03;    // [rad] the move ends this close to the posture
 constexpr double kMoveTimeout = 3.0;  // [s] ... or after this long (blocked by avoidance)
+constexpr double kMoveDiverge = 0.3;  // [rad] ... or once pushed this much farther from it than it has been
+                                      // (measured on H1, 1,000 targets: a move that avoidance drove 4 rad
+                                      // away ran to its timeout with the hands released, 0.5 m off; ending it
+                                      // took seed 2007 from 1,985 to 1,993 of 2,000 and seed 5 from 1,982 to
+                                      // 1,985; 0.15 and 0.5 rad gave 1,990)
 }  // namespace
 
 NullspaceTaskIntervalController::NullspaceTaskIntervalController(const RobotDescription& robot,
@@ -78,8 +83,11 @@ void NullspaceTaskIntervalController::superviseArms(const StepInput& in, const C
   // is faded out for the move (so it does not hold the arm on the old
   // branch), the found posture becomes the arm's joint
   // centre outside avoidance, and avoidance (joint-centre shift, approach
-  // guard, red-zone freeze) keeps acting throughout. After the move the
-  // target is taken up again from the new branch. At most kMaxTries per
+  // guard, red-zone freeze) keeps acting throughout. The move ends at the
+  // posture, after kMoveTimeout, or once avoidance has pushed the body
+  // kMoveDiverge farther from the posture than it had come (a blocked move
+  // would otherwise leave the hand released until the timeout). After the
+  // move the target is taken up again from the new branch. At most kMaxTries per
   // target; a search that fails ends the attempts (the target is then held
   // with a bounded error, as before).
   const RobotDescription& robot = core_.robot();
@@ -151,6 +159,7 @@ void NullspaceTaskIntervalController::superviseArms(const StepInput& in, const C
           for (int i : movedJoints(e)) q_home_[i] = search_.result()[i];
           a.phase = Phase::Move;
           a.t_phase = 0.0;
+          a.move_best = std::numeric_limits<double>::infinity();
           ++a.tries;
           ++reconfigurations_;
           search_.cancel();
@@ -166,7 +175,8 @@ void NullspaceTaskIntervalController::superviseArms(const StepInput& in, const C
         a.t_phase += in.dt;
         double dist = 0.0;
         for (int i : movedJoints(e)) dist = std::max(dist, std::abs(q[i] - q_home_[i]));
-        if (dist < kMoveDone || a.t_phase > kMoveTimeout || latched_) {
+        a.move_best = std::min(a.move_best, dist);
+        if (dist < kMoveDone || a.t_phase > kMoveTimeout || dist > a.move_best + kMoveDiverge || latched_) {
           a.rejoin = true;
           a.phase = Phase::Track;
           a.best_err = std::numeric_limits<double>::infinity();

@@ -36,6 +36,7 @@ class NullspaceTaskIntervalController final : public Controller {
     Phase phase = Phase::Track;
     double best_err = 0.0, stall = 0.0, t_phase = 0.0;
     double pull = 0.0;    // blend factor of the pull towards the found posture
+    double move_best = 0.0;  // closest joint distance to the found posture during the move [rad]
     bool rejoin = false;  // the move has just ended: the target is taken up again
     int tries = 0;
     bool had_target = false;
