@@ -172,14 +172,23 @@ void PostureSearch::newSeed() noexcept {
   q_s_ = q_start_;
   const auto& arm = arm_[static_cast<size_t>(effector_)];
   arm_only_ = arm.size() <= 3;
+  // Every fourth seed also holds the trunk at rest (its columns masked): the
+  // arms alone, each with its target. A DLS step over the trunk as well can
+  // settle with trunk and both arms against their limits, 10 cm short
+  // (measured on iCub: every seed of four searches ended so, while the
+  // targets were reachable with the trunk at rest). 1,000 targets, seeds
+  // 2007 / 5: iCub 1,988 -> 1,991 / 1,983 -> 1,987, H1 1,994 -> 1,992 /
+  // 1,988, G1 unchanged, ASIMO 10,000: 19,964 -> 19,962.
+  const bool trunk_at_rest = seeds_ % 4 == 3;
   if (arm_only_ || seeds_ % 2 == 1)
     for (int i : trunk_) q_s_[i] = robot_.q_rest[i];
   ++seeds_;
   iter_ = 0;
   for (int i : arm) randomise(i);
+  const auto has = [](const std::vector<int>& v, int i) { return std::find(v.begin(), v.end(), i) != v.end(); };
   for (size_t c = 0; c < body_.size(); ++c)
     mask_[static_cast<Eigen::Index>(c)] =
-        !arm_only_ || std::find(arm.begin(), arm.end(), body_[c]) != arm.end() ? 1.0 : 0.0;
+        (!arm_only_ || has(arm, body_[c])) && !(trunk_at_rest && has(trunk_, body_[c])) ? 1.0 : 0.0;
 }
 
 PostureSearch::State PostureSearch::iterate(int iterations, PostureCheck* check, double clearance) noexcept {

@@ -16,7 +16,8 @@
 // moves them),
 // with the tasks of all effectors that have targets stacked, from seeded
 // random starting postures of the stalled arm (the trunk alternately where it
-// is and at rest, the other arms where they are). The joints are weighted by
+// is and at rest, every fourth seed held at rest; the other arms where they
+// are). The joints are weighted by
 // W (eq. 4), as the controller weighs them, and the joints that move no
 // effector (the head) are set to their rest posture, where they settle. A
 // solution is accepted when every effector with a target is within
