@@ -186,45 +186,32 @@ TEST(LoadRobot, EffectorPointIsAFixedFrameOnItsLink) {
   EXPECT_GT(J_tip.col(a.kin.qIndex("l_wrist_yaw")).norm(), 0.01);  // off its axis: the wrist yaw moves the point
 }
 
-TEST(LoadRobotBadInput, EffectorPointOnUnknownLink) {
-  ModelCopy c;
-  c.manifest = replaced(c.manifest, "effectors: [l_hand, r_hand]",
-                        "effectors: [r_hand, {name: tip, link: l_paw, xyz: [0, 0, -0.1]}]");
-  expectLoadError(c, "robot.yaml", lineOf(c.manifest, "l_paw"), "link 'l_paw' is not a link of the URDF");
-}
-
-TEST(LoadRobotBadInput, EffectorPointNameTaken) {
-  ModelCopy c;
-  c.manifest = replaced(c.manifest, "effectors: [l_hand, r_hand]",
-                        "effectors: [r_hand, {name: l_forearm, link: l_hand, xyz: [0, 0, -0.1]}]");
-  expectLoadError(c, "robot.yaml", lineOf(c.manifest, "name: l_forearm"), "a link of that name exists");
-}
-
-TEST(LoadRobotBadInput, EffectorPointWithTwoCoordinates) {
-  ModelCopy c;
-  c.manifest = replaced(c.manifest, "effectors: [l_hand, r_hand]",
-                        "effectors: [r_hand, {name: tip, link: l_hand, xyz: [0, -0.1]}]");
-  expectLoadError(c, "robot.yaml", lineOf(c.manifest, "name: tip"), "xyz must be [x, y, z]");
-}
-
-TEST(LoadRobotBadInput, EffectorPointNaN) {
-  ModelCopy c;
-  c.manifest = replaced(c.manifest, "effectors: [l_hand, r_hand]",
-                        "effectors: [r_hand, {name: tip, link: l_hand, xyz: [0, .nan, 0]}]");
-  expectLoadError(c, "robot.yaml", lineOf(c.manifest, "name: tip"), "not a finite number");
-}
-
-TEST(LoadRobotBadInput, EffectorPointMissingKey) {
-  ModelCopy c;
-  c.manifest = replaced(c.manifest, "effectors: [l_hand, r_hand]", "effectors: [r_hand, {name: tip, link: l_hand}]");
-  expectLoadError(c, "robot.yaml", lineOf(c.manifest, "name: tip"), "missing key 'xyz'");
-}
-
-TEST(LoadRobotBadInput, EffectorPointUnknownKey) {
-  ModelCopy c;
-  c.manifest = replaced(c.manifest, "effectors: [l_hand, r_hand]",
-                        "effectors: [r_hand, {name: tip, link: l_hand, xyz: [0, 0, 0], rpy: [0, 0, 0]}]");
-  expectLoadError(c, "robot.yaml", lineOf(c.manifest, "name: tip"), "unknown key 'rpy'");
+// Bad effector points: each row replaces the effectors line; the error names
+// the line holding `at` and contains `message`.
+TEST(LoadRobotBadInput, EffectorPoints) {
+  struct Row {
+    const char* effectors;
+    const char* at;
+    const char* message;
+  };
+  const Row rows[] = {
+      {"effectors: [r_hand, {name: tip, link: l_paw, xyz: [0, 0, -0.1]}]", "l_paw",
+       "link 'l_paw' is not a link of the URDF"},
+      {"effectors: [r_hand, {name: l_forearm, link: l_hand, xyz: [0, 0, -0.1]}]", "name: l_forearm",
+       "a link of that name exists"},
+      {"effectors: [r_hand, {name: tip, link: l_hand, xyz: [0, -0.1]}]", "name: tip", "xyz must be [x, y, z]"},
+      {"effectors: [r_hand, {name: tip, link: l_hand, xyz: [0, .nan, 0]}]", "name: tip", "not a finite number"},
+      {"effectors: [r_hand, {name: tip, link: l_hand, xyz: [0, 0, 1e3]}]", "name: tip", "xyz beyond 100 m"},
+      {"effectors: [r_hand, {name: tip, link: l_hand}]", "name: tip", "missing key 'xyz'"},
+      {"effectors: [r_hand, {name: tip, link: l_hand, xyz: [0, 0, 0], rpy: [0, 0, 0]}]", "name: tip",
+       "unknown key 'rpy'"},
+  };
+  for (const Row& r : rows) {
+    SCOPED_TRACE(r.effectors);
+    ModelCopy c;
+    c.manifest = replaced(c.manifest, "effectors: [l_hand, r_hand]", r.effectors);
+    expectLoadError(c, "robot.yaml", lineOf(c.manifest, r.at), r.message);
+  }
 }
 
 TEST(LoadRobotBadInput, UnknownJointInWalkingJoints) {
