@@ -21,7 +21,11 @@ constexpr double kProgress = 2e-4;    // [m] improvement of the best error that 
 constexpr double kProgressRatio = 0.3; // ... and, within kCreepBand, this fraction of its excess over kSettle
 constexpr double kCreepBand = 0.02;    // [m] the band of the ratio test (a hand creeping in)
 constexpr int kMaxTries = 3;          // reconfigurations per target
-constexpr int kSearchIterations = 8;  // IK iterations of the posture search per control step
+constexpr int kSearchIterations = 6;  // IK iterations of the posture search per control step: the steps
+                                      // that search set the p99.9 of the control step (measured on ASIMO,
+                                      // `sca bench`: 8 gave 30.0-31.4 us, 6 gives 27.6-27.9 us on quiet runs;
+                                      // reach, 1,000 targets seed 2007: H1 1,992 -> 1,993, iCub 1,991, ASIMO
+                                      // 10,000 19,962 -> 19,958; seed 5: H1 1,988 -> 1,984, iCub 1,987)
 constexpr double kMoveGain = 6.0;     // [1/s] joint-space pull towards the found posture
 constexpr double kMoveSpeed = 3.0;    // [rad/s] its speed cap per joint (the safety stage scales qdot to the URDF limits)
 constexpr double kMoveBlend = 0.4;    // [s] blend-in and -out of the pull (no qdot step)
