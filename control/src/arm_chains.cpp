@@ -150,7 +150,6 @@ void placeHandPoints(ArmGuess& arms, const KinematicModel& kin, const ModelFit& 
     std::string name = side == 0 ? "left_hand" : "right_hand";
     if (kin.linkIndex(name) >= 0) name = link_name + "_tip";
     for (int k = 2; kin.linkIndex(name) >= 0; ++k) name = link_name + "_tip" + std::to_string(k);
-    arms.hand_point_set[side] = true;
     arms.hand_point[side] = end;
     arms.hand_point_name[side] = name;
     std::ostringstream os;
@@ -181,7 +180,7 @@ void writeManifest(const std::string& path, const std::string& name, const std::
   os << "effectors:\n";
   for (int side = 0; side < 2; ++side) {
     const std::string& link = kin.link_names[static_cast<std::size_t>(arms.hand_link[side])];
-    if (!arms.hand_point_set[side]) {
+    if (arms.hand_point_name[side].empty()) {
       os << "  - " << link << "\n";
       continue;
     }

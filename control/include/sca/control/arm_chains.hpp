@@ -32,10 +32,10 @@ struct ArmGuess {
   std::vector<int> torso_q;              ///< root -> torso moving joints
   std::vector<int> arm_q[2];             ///< [0] left (+y), [1] right
   int hand_link[2] = {-1, -1};
-  /// Set by placeHandPoints: the effector is a point on hand_link, not its origin.
-  bool hand_point_set[2] = {false, false};
+  /// Set by placeHandPoints: the effector is a point on hand_link, not its
+  /// origin, when hand_point_name[side] is not empty.
   Vec3 hand_point[2] = {Vec3::Zero(), Vec3::Zero()};  ///< in hand_link's frame
-  std::string hand_point_name[2];        ///< name of the effector frame
+  std::string hand_point_name[2];        ///< name of the effector frame (empty: the link's origin)
   std::string explanation;               ///< one line: what was chosen and why
 };
 
