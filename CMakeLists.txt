@@ -46,6 +46,10 @@ include(GNUInstallDirs)
 # Warning flags for our own targets only (third-party headers are SYSTEM).
 add_library(sca_warnings INTERFACE)
 target_compile_options(sca_warnings INTERFACE -Wall -Wextra -Wpedantic $<$<BOOL:${SCA_WERROR}>:-Werror>)
+# No contraction of a * b + c into one fused operation, in any of our code:
+# the distance kernel's SIMD widths must round like its scalar width
+# (collision/include/sca/collision/capsule_lanes.hpp), also under -march=native.
+add_compile_options(-ffp-contract=off)
 
 add_subdirectory(collision)
 add_subdirectory(control)

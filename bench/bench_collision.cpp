@@ -3,6 +3,7 @@
 //   build-*/bench/bench_collision --benchmark_min_time=0.2
 #include <benchmark/benchmark.h>
 #include <sca/collision/backend.hpp>
+#include <sca/collision/capsule_batch.hpp>
 #include <sca/collision/segment_distance.hpp>
 
 #include <fcl/geometry/shape/capsule.h>
@@ -76,6 +77,38 @@ void sslPairPosed(benchmark::State& state, Kind kind) {
   }
 }
 
+/// The same pairs through capsuleBatch (the backend's exact pass), all 1024
+/// per iteration at one SIMD level: time per iteration / 1024 = per pair.
+void sslPairBatch(benchmark::State& state, Kind kind) {
+  const auto level = static_cast<SimdLevel>(state.range(0));
+  if (!simdLevelAvailable(level)) {
+    state.SkipWithError("SIMD level not available on this processor");
+    return;
+  }
+  const auto pairs = randomPairs(kind, 1);
+  std::vector<Segment> segs;
+  std::vector<double> radius;
+  std::vector<std::int32_t> ia, ib;
+  for (const auto& [a, b] : pairs) {
+    ia.push_back(static_cast<std::int32_t>(segs.size()));
+    segs.push_back(makeSegment(a.p0, a.p1));
+    radius.push_back(a.r);
+    ib.push_back(static_cast<std::int32_t>(segs.size()));
+    segs.push_back(makeSegment(b.p0, b.p1));
+    radius.push_back(b.r);
+  }
+  CapsuleBatchBuffer out(kPairs);
+  const auto* seg = reinterpret_cast<const double*>(segs.data());
+  for (auto _ : state) {
+    capsuleBatch(level, seg, radius.data(), ia.data(), ib.data(), kPairs, out.out());
+    benchmark::DoNotOptimize(out.out().dist[kPairs - 1]);
+    benchmark::ClobberMemory();
+  }
+  state.SetLabel(simdLevelName(level));
+  state.counters["ns_per_pair"] = benchmark::Counter(static_cast<double>(kPairs) * static_cast<double>(state.iterations()),
+                                                     benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
 std::unique_ptr<fcl::CollisionObjectd> fclCapsule(const Cap& c) {
   const Vec3 d = c.p1 - c.p0;
   const double len = d.norm();
@@ -110,6 +143,12 @@ void BM_CapsuleCapsule_sslPosed(benchmark::State& s) { sslPairPosed(s, Kind::Cap
 void BM_SphereCapsule_sslPosed(benchmark::State& s) { sslPairPosed(s, Kind::SphereCapsule); }
 void BM_SphereSphere_sslPosed(benchmark::State& s) { sslPairPosed(s, Kind::SphereSphere); }
 BENCHMARK(BM_CapsuleCapsule_sslPosed);
+void BM_CapsuleCapsule_sslBatch(benchmark::State& s) { sslPairBatch(s, Kind::CapsuleCapsule); }
+void BM_SphereCapsule_sslBatch(benchmark::State& s) { sslPairBatch(s, Kind::SphereCapsule); }
+void BM_SphereSphere_sslBatch(benchmark::State& s) { sslPairBatch(s, Kind::SphereSphere); }
+BENCHMARK(BM_CapsuleCapsule_sslBatch)->DenseRange(0, 2);
+BENCHMARK(BM_SphereCapsule_sslBatch)->DenseRange(0, 2);
+BENCHMARK(BM_SphereSphere_sslBatch)->DenseRange(0, 2);
 BENCHMARK(BM_SphereCapsule_sslPosed);
 BENCHMARK(BM_SphereSphere_sslPosed);
 void BM_SphereSphere_fcl(benchmark::State& s) { fclPair(s, Kind::SphereSphere); }
@@ -169,8 +208,8 @@ BENCHMARK(BM_WholeQuery_SyntheticPosture)->DenseRange(0, 2)->Unit(benchmark::kMi
 
 /// update() + query() on a robot model over 256 random in-limit postures
 /// (forward kinematics done up front), as a control loop sees them.
-void robotQuery(benchmark::State& state, const control::RobotDescription& robot) {
-  auto backend = makeBackend(kBackends[state.range(0)], robot.collision);
+void robotQuery(benchmark::State& state, const control::RobotDescription& robot,
+                std::unique_ptr<DistanceBackend> backend) {
   const auto configs = bench::randomLinkPoses(robot, 256, 7);
   ProximityReport report;
   const QueryOptions opt;
@@ -191,8 +230,22 @@ void robotQuery(benchmark::State& state, const control::RobotDescription& robot)
   state.counters["fine_checked"] = benchmark::Counter(fine, benchmark::Counter::kAvgIterations);
 }
 
-void BM_WholeQuery_Asimo(benchmark::State& state) { robotQuery(state, bench::asimo()); }
+void BM_WholeQuery_Asimo(benchmark::State& state) {
+  robotQuery(state, bench::asimo(), makeBackend(kBackends[state.range(0)], bench::asimo().collision));
+}
 BENCHMARK(BM_WholeQuery_Asimo)->DenseRange(0, 2)->Unit(benchmark::kMicrosecond);
+
+/// ssl on ASIMO at each SIMD level of its exact pass (the same report at each).
+void BM_WholeQuery_AsimoSimd(benchmark::State& state) {
+  const auto level = static_cast<SimdLevel>(state.range(0));
+  if (!simdLevelAvailable(level)) {
+    state.SkipWithError("SIMD level not available on this processor");
+    return;
+  }
+  robotQuery(state, bench::asimo(), makeSslBackend(bench::asimo().collision, level));
+  state.SetLabel(simdLevelName(level));
+}
+BENCHMARK(BM_WholeQuery_AsimoSimd)->DenseRange(0, 2)->Unit(benchmark::kMicrosecond);
 
 void BM_Scaling(benchmark::State& state) {
   const int n = static_cast<int>(state.range(1));
@@ -213,7 +266,10 @@ int main(int argc, char** argv) {
   for (const auto& m : sca::bench::fittedPublicRobots(&skipped)) {
     auto* robot = new sca::control::RobotDescription(sca::control::loadRobot(m.path));  // lives until exit
     benchmark::RegisterBenchmark(("BM_WholeQuery_" + m.name).c_str(),
-                                 [robot](benchmark::State& s) { sca::collision::robotQuery(s, *robot); })
+                                 [robot](benchmark::State& s) {
+                                   sca::collision::robotQuery(
+                                       s, *robot, sca::collision::makeBackend(sca::collision::kBackends[s.range(0)], robot->collision));
+                                 })
         ->DenseRange(0, 2)
         ->Unit(benchmark::kMicrosecond);
   }

@@ -17,12 +17,26 @@ std::size_t maxReportEntries(const CollisionModel& model) {
   return n;
 }
 
-std::unique_ptr<DistanceBackend> makeBackend(const std::string& name, const CollisionModel& model) {
+namespace {
+void requireFinalized(const CollisionModel& model) {
   if (model.coarse_of_link.size() != model.link_names.size() ||
       model.fine_range_of_link.size() != model.link_names.size()) {
     throw std::invalid_argument("makeBackend: the collision model is not finalized (call finalizeModel)");
   }
-  if (name == "ssl") return detail::makeSslBackend(model);
+}
+}  // namespace
+
+std::unique_ptr<DistanceBackend> makeSslBackend(const CollisionModel& model, SimdLevel simd) {
+  requireFinalized(model);
+  if (!simdLevelAvailable(simd))
+    throw std::invalid_argument(std::string("makeSslBackend: SIMD level ") + simdLevelName(simd) +
+                                " is not available on this build or processor");
+  return detail::makeSslBackend(model, simd);
+}
+
+std::unique_ptr<DistanceBackend> makeBackend(const std::string& name, const CollisionModel& model) {
+  requireFinalized(model);
+  if (name == "ssl") return detail::makeSslBackend(model, bestSimdLevel());
   // "fcl" is the faster of the two FCL modes on humanoid-sized models (see
   // bench/bench_collision.cpp): the box-prefiltered all-pairs loop.
   if (name == "fcl" || name == "fcl-allpairs") return detail::makeFclBackend(model, detail::FclMode::AllPairs);

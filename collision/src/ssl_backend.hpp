@@ -7,8 +7,18 @@
 // line each) for the exact distance, and the bounding spheres (centre x, y, z
 // and radius) as separate arrays for the cull that rejects most pairs before
 // any segment arithmetic. Pair indices are resolved once at construction.
+//
+// A query runs in passes so that the exact distances are computed in SIMD
+// batches (capsule_batch.hpp) instead of one dependent pair after another:
+// cull the coarse pairs, batch the survivors, cull the fine pairs of those
+// inside the warning zone, batch them, then walk the pairs in order to build
+// the report. The report is the one of the single sequential loop (query()
+// argues it), entry for entry and bit for bit.
 #include <sca/collision/backend.hpp>
+#include <sca/collision/capsule_batch.hpp>
 #include <sca/collision/segment_distance.hpp>
+
+#include <cstdint>
 
 #include <vector>
 
@@ -16,7 +26,7 @@ namespace sca::collision::detail {
 
 class SslBackend final : public DistanceBackend {
  public:
-  explicit SslBackend(const CollisionModel& model);
+  SslBackend(const CollisionModel& model, SimdLevel simd);
   const char* name() const override { return "ssl"; }
   void update(const std::vector<Pose>& X_WL) noexcept override;
   void query(const QueryOptions& options, ProximityReport& report) noexcept override;
@@ -39,16 +49,35 @@ class SslBackend final : public DistanceBackend {
     /// Skip test of the pair (i, j): true when the bounding spheres are at
     /// least `threshold` apart, i.e. |c_i - c_j| >= threshold + bound_i + bound_j.
     bool farApart(int i, int j, double threshold) const noexcept;
+    const double* segments() const noexcept { return reinterpret_cast<const double*>(seg_W.data()); }
   };
   struct CoarsePair {
     int link_a, link_b;  ///< link ids (link_a < link_b)
     int prim_a, prim_b;  ///< coarse primitive indices
   };
 
+  /// The fine pass of one link pair, one pair after another with a running
+  /// minimum: the smallest fine distance (first in order on ties), into pd.
+  void fineSequential(const CoarsePair& P, double query_radius, PairDistance& pd, ProximityReport& report) noexcept;
+  /// Coarse pair k alone: coarse distance, and the fine pass if inside the warning zone.
+  void pairSequential(const CoarsePair& P, double warning_zone, double query_radius, PairDistance& pd,
+                      ProximityReport& report) noexcept;
+
   LayerData coarse_, fine_;
   std::vector<CoarsePair> pairs_;
   std::vector<std::pair<int, int>> fine_range_of_link_;
   std::size_t max_entries_ = 0;
+  SimdLevel simd_ = SimdLevel::Scalar;
+  // Scratch of query(), sized at construction (padded to the kernel's width).
+  std::vector<std::int32_t> coarse_a_, coarse_b_, coarse_pair_;  ///< coarse survivors: primitives, pair index
+  std::vector<std::int32_t> coarse_keep_;                        ///< per pair: 1 if it survives the cut
+  std::vector<std::int32_t> fine_a_, fine_b_;                    ///< fine survivors: primitives
+  std::vector<std::int32_t> fine_parent_;                        ///< fine survivor -> its coarse survivor
+  std::vector<std::int32_t> entry_;                              ///< report entries: coarse m or kFine | u
+  std::vector<std::uint8_t> has_fine_;                           ///< per pair: both links have fine primitives
+  std::vector<std::int32_t> fine_begin_, fine_end_;              ///< per coarse survivor: its fine survivors
+  CapsuleBatchBuffer coarse_out_, fine_out_;
+  PairDistance pd_;  ///< the sequential passes' result
 };
 
 }  // namespace sca::collision::detail

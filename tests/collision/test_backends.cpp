@@ -9,6 +9,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <map>
 #include <tuple>
@@ -160,6 +161,80 @@ TEST(Backends, AsimoSidecarBothBackendsAgreeOn1000Configurations) {
   CollisionModel m = readSidecar(path, names, ex);
   finalizeModel(m, std::vector<int>(names.size(), -1), ex);
   runConsistency(m, 1000, 2, "asimo sidecar");
+}
+
+/// The ssl query's passes (batched culls, then the report in pair order, then
+/// the minimum over the culled pairs when nothing came within the cut) against
+/// the brute force, with options that send it down each path: the defaults; a
+/// query radius below the warning zone (link pairs in the warning zone whose
+/// fine pairs all lie beyond the query radius take the sequential fine loop);
+/// a cut so small that no pair is within it (the minimum over culled pairs).
+/// And every SIMD level gives the same report, bit for bit.
+TEST(Backends, SslPassesMatchBruteForceAndEverySimdLevelAgrees) {
+  auto rb = test::syntheticHumanoid();
+  finalizeModel(rb.model, rb.parent, {});
+  const CollisionModel& m = rb.model;
+  std::vector<std::unique_ptr<DistanceBackend>> ssl;
+  for (SimdLevel level : {SimdLevel::Scalar, SimdLevel::Avx2, SimdLevel::Avx512})
+    if (simdLevelAvailable(level)) ssl.push_back(makeSslBackend(m, level));
+  ASSERT_FALSE(ssl.empty());
+  struct Case {
+    double query_radius, warning_zone;
+    const char* what;
+  };
+  const Case cases[] = {{0.2, 0.1, "defaults"}, {0.02, 0.1, "query radius inside the warning zone"},
+                        {1e-4, 1e-4, "a cut of 0.1 mm"}, {-1.0, -1.0, "nothing within the cut"},
+                        {0.05, 0.3, "warning zone beyond the query radius"}};
+  std::mt19937 rng(11);
+  int culled_minimum = 0, sequential_fine = 0;
+  for (const Case& c : cases) {
+    QueryOptions opt;
+    opt.query_radius = c.query_radius;
+    opt.warning_zone = c.warning_zone;
+    Stats st;
+    for (int n = 0; n < 300; ++n) {
+      const auto X = test::randomLinkPoses(m.numLinks(), rng);
+      std::vector<ProximityReport> r(ssl.size());
+      for (std::size_t l = 0; l < ssl.size(); ++l) {
+        ssl[l]->update(X);
+        ssl[l]->query(opt, r[l]);
+      }
+      const ProximityReport bf = bruteForce(m, X, opt);
+      expectSameReport(bf, r[0], 1e-12, st, c.what);
+      expectSameReport(r[0], bf, 1e-12, st, c.what);
+      ASSERT_EQ(r[0].entries.size(), bf.entries.size()) << c.what;
+      for (std::size_t k = 0; k < bf.entries.size(); ++k)
+        ASSERT_EQ(key(r[0].entries[k]), key(bf.entries[k])) << c.what << ": entry " << k << " out of order";
+      if (r[0].has_min) {
+        ASSERT_EQ(key(r[0].min), key(bf.min)) << c.what;  // the first smallest, as the loop
+      }
+      culled_minimum += r[0].has_min && r[0].min.distance >= std::max(c.query_radius, c.warning_zone);
+      sequential_fine += r[0].has_min && r[0].min.layer == Layer::Fine && r[0].min.distance >= c.query_radius;
+      for (std::size_t l = 1; l < ssl.size(); ++l) {
+        const char* name = simdLevelName(static_cast<SimdLevel>(l));
+        ASSERT_EQ(r[l].has_min, r[0].has_min) << name;
+        ASSERT_EQ(r[l].coarse_pairs_checked, r[0].coarse_pairs_checked) << name;
+        ASSERT_EQ(r[l].fine_pairs_checked, r[0].fine_pairs_checked) << name;
+        ASSERT_EQ(r[l].entries.size(), r[0].entries.size()) << name;
+        auto same = [&](const PairDistance& a, const PairDistance& b) {
+          ASSERT_EQ(key(a), key(b)) << name;
+          ASSERT_EQ(std::memcmp(&a.distance, &b.distance, sizeof(double)), 0) << name;
+          ASSERT_EQ(std::memcmp(a.p_a_W.data(), b.p_a_W.data(), 3 * sizeof(double)), 0) << name;
+          ASSERT_EQ(std::memcmp(a.p_b_W.data(), b.p_b_W.data(), 3 * sizeof(double)), 0) << name;
+          ASSERT_EQ(std::memcmp(a.normal_W.data(), b.normal_W.data(), 3 * sizeof(double)), 0) << name;
+        };
+        for (std::size_t k = 0; k < r[0].entries.size(); ++k) same(r[l].entries[k], r[0].entries[k]);
+        if (r[0].has_min) {
+          same(r[l].min, r[0].min);
+        }
+      }
+    }
+  }
+  // the two rare paths did run
+  EXPECT_GE(culled_minimum, 300);
+  EXPECT_GT(sequential_fine, 0);
+  std::printf("[ ssl passes ] %zu SIMD levels; minimum from culled pairs %d times, from the sequential fine loop %d times\n",
+              ssl.size(), culled_minimum, sequential_fine);
 }
 
 TEST(Backends, QueryDoesNotReallocateAndIsDeterministic) {

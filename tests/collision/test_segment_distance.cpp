@@ -1,10 +1,13 @@
 // Segment-segment and capsule distances of the ssl backend (segment_distance.hpp)
 // against independent oracles (segment_oracle.hpp), plus the degenerate cases by name.
 #include <gtest/gtest.h>
+#include <sca/collision/capsule_batch.hpp>
 #include <sca/collision/segment_distance.hpp>
 
 #include <array>
 #include <cstdio>
+#include <cstring>
+#include <vector>
 
 #include "random_segments.hpp"
 #include "segment_oracle.hpp"
@@ -215,6 +218,95 @@ TEST(CapsuleDistance, Deterministic) {
     ASSERT_EQ(a1, a2);
     ASSERT_EQ(n1, n2);
   }
+}
+
+/// Every SIMD width of capsuleBatch against capsuleDistance, bit for bit, on
+/// all the generator's cases mixed in one batch (so the flagged parallel and
+/// touching lanes sit among general ones), with a count that leaves a partial
+/// last step, and primitives used by several pairs.
+TEST(CapsuleBatch, EveryWidthIsBitIdenticalToCapsuleDistance) {
+  test::SegmentPairGenerator gen(2026);
+  std::vector<Segment> segs;
+  std::vector<double> radius;
+  std::vector<std::int32_t> ia, ib;
+  constexpr int kN = 4003;
+  for (int i = 0; i < kN; ++i) {
+    const test::SegPair sp = gen.make(static_cast<SegCase>(i % static_cast<int>(SegCase::Count)));
+    const bool reuse = i % 10 == 9;  // pair the last primitive with a new one
+    if (!reuse) {
+      segs.push_back(makeSegment(sp.p0, sp.p1));
+      radius.push_back(gen.uni(0, 0.1));
+    }
+    ia.push_back(static_cast<std::int32_t>(segs.size()) - 1);
+    segs.push_back(makeSegment(sp.q0, sp.q1));
+    radius.push_back(gen.uni(0, 0.1));
+    ib.push_back(static_cast<std::int32_t>(segs.size()) - 1);
+  }
+  while (ia.size() % kCapsuleBatchPad != 0) ia.push_back(0), ib.push_back(0);  // valid padding
+  const auto* seg = reinterpret_cast<const double*>(segs.data());
+  int levels = 0;
+  for (SimdLevel level : {SimdLevel::Scalar, SimdLevel::Avx2, SimdLevel::Avx512}) {
+    if (!simdLevelAvailable(level)) {
+      std::printf("[ CapsuleBatch ] %s: not available here, not run\n", simdLevelName(level));
+      continue;
+    }
+    ++levels;
+    CapsuleBatchBuffer buf(kN);
+    const CapsuleBatchOut& o = buf.out();
+    capsuleBatch(level, seg, radius.data(), ia.data(), ib.data(), kN, o);
+    for (int k = 0; k < kN; ++k) {
+      const auto a = static_cast<std::size_t>(ia[static_cast<std::size_t>(k)]);
+      const auto b = static_cast<std::size_t>(ib[static_cast<std::size_t>(k)]);
+      Vec3 pa, pb, n;
+      const double d = capsuleDistance(segs[a], radius[a], segs[b], radius[b], pa, pb, n);
+      const auto i = static_cast<std::size_t>(k);
+      // memcmp-equal doubles: the same bits, signed zeros included
+      const double got[] = {o.dist[i], o.pax[i], o.pay[i], o.paz[i], o.pbx[i], o.pby[i], o.pbz[i], o.nx[i], o.ny[i], o.nz[i]};
+      const double want[] = {d, pa.x(), pa.y(), pa.z(), pb.x(), pb.y(), pb.z(), n.x(), n.y(), n.z()};
+      ASSERT_EQ(std::memcmp(got, want, sizeof got), 0)
+          << simdLevelName(level) << " pair " << k << " ("
+          << test::segCaseName(static_cast<SegCase>(k % static_cast<int>(SegCase::Count))) << "): distance " << got[0]
+          << " vs " << want[0];
+    }
+  }
+  EXPECT_GE(levels, 1);
+  std::printf("[ CapsuleBatch ] best level here: %s\n", simdLevelName(bestSimdLevel()));
+}
+
+/// The lane kernel flags exactly the cases it cannot answer, and answers the
+/// rest as the branchy exact routine does (to rounding: it groups the sums
+/// differently), spheres included.
+TEST(CapsuleBatch, LaneKernelAgreesWithTheExactRoutineWhereItAnswers) {
+  test::SegmentPairGenerator gen(77);
+  int flagged = 0, answered = 0;
+  for (int c = 0; c < static_cast<int>(SegCase::Count); ++c) {
+    for (int i = 0; i < 3000; ++i) {
+      const test::SegPair sp = gen.make(static_cast<SegCase>(c));
+      const Segment A = makeSegment(sp.p0, sp.p1), B = makeSegment(sp.q0, sp.q1);
+      const double ra = gen.uni(0, 0.1), rb = gen.uni(0, 0.1);
+      const lanes::CapsuleIn<double> in{A.p0.x(), A.p0.y(), A.p0.z(), A.d.x(), A.d.y(), A.d.z(), A.dd, A.inv_dd, ra,
+                                        B.p0.x(), B.p0.y(), B.p0.z(), B.d.x(), B.d.y(), B.d.z(), B.dd, B.inv_dd, rb};
+      lanes::CapsuleOut<double> out;
+      const bool flag = lanes::capsuleLanes(in, out);
+      const bool parallel = A.dd > 0 && B.dd > 0 && A.d.cross(B.d).squaredNorm() <= 1e-24 * A.dd * B.dd;
+      Vec3 pa, pb, n;
+      const double d = capsuleDistanceExact(A, ra, B, rb, pa, pb, n);
+      ASSERT_TRUE(flag || !parallel) << test::segCaseName(static_cast<SegCase>(c)) << " " << i;
+      if (flag) {
+        ++flagged;
+        continue;
+      }
+      ++answered;
+      const double tol = 1e-12 * (1.0 + (sp.p1 - sp.q0).norm() + (sp.p0 - sp.q1).norm());
+      ASSERT_NEAR(out.dist, d, tol) << test::segCaseName(static_cast<SegCase>(c)) << " " << i;
+      ASSERT_GT(d + ra + rb, 1e-12);  // not touching
+      ASSERT_NEAR((Vec3(out.nx, out.ny, out.nz) - n).norm(), 0.0, 1e-6) << test::segCaseName(static_cast<SegCase>(c));
+    }
+  }
+  // 7 cases x 3000: parallel, collinear, crossing and touching axes are
+  // flagged (12,000); general, near-parallel and zero-length are answered.
+  EXPECT_GT(flagged, 11000);
+  EXPECT_GT(answered, 8000);
 }
 
 }  // namespace

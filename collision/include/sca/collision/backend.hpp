@@ -1,6 +1,7 @@
 #pragma once
 // One interface, two backends: "ssl" (hand-rolled sphere-swept lines) and
 // "fcl" (FCL capsules/spheres in a broadphase).
+#include <sca/collision/capsule_batch.hpp>
 #include <sca/collision/model.hpp>
 #include <sca/collision/report.hpp>
 
@@ -30,7 +31,12 @@ class DistanceBackend {
 /// Reserve a ProximityReport with it and no query ever reallocates.
 std::size_t maxReportEntries(const CollisionModel& model);
 
-/// "ssl" or "fcl"; throws std::invalid_argument for other names.
+/// "ssl" or "fcl"; throws std::invalid_argument for other names. "ssl" runs
+/// its exact pass at the widest SIMD level of the processor (bestSimdLevel()).
 std::unique_ptr<DistanceBackend> makeBackend(const std::string& name, const CollisionModel& model);
+
+/// "ssl" at a given SIMD level (the same report bit for bit at every level);
+/// throws std::invalid_argument when the level is not available.
+std::unique_ptr<DistanceBackend> makeSslBackend(const CollisionModel& model, SimdLevel simd);
 
 }  // namespace sca::collision

@@ -10,6 +10,13 @@ namespace sca::collision {
 /// Closest points between two primitives. Distances are signed: negative means
 /// penetration depth. normal_W points from a to b (unit length, never zero).
 struct PairDistance {
+  PairDistance() = default;
+  /// Every field (the backends construct report entries in place with it).
+  PairDistance(int link_a_, int link_b_, int prim_a_, int prim_b_, Layer layer_, const Vec3& p_a, const Vec3& p_b,
+               const Vec3& normal, double distance_) noexcept
+      : link_a(link_a_), link_b(link_b_), prim_a(prim_a_), prim_b(prim_b_), layer(layer_), p_a_W(p_a), p_b_W(p_b),
+        normal_W(normal), distance(distance_) {}
+
   int link_a = -1, link_b = -1;   ///< link ids, link_a < link_b
   int prim_a = -1, prim_b = -1;   ///< index into the layer's primitive array
   Layer layer = Layer::Coarse;

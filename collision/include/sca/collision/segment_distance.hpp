@@ -20,6 +20,7 @@
 // Hot path layout: a Segment carries its direction, squared length and the
 // reciprocal of the squared length, so a pair costs one division (1/|n|^2),
 // and the clamps are selects, not branches.
+#include <sca/collision/capsule_lanes.hpp>
 #include <sca/collision/primitives.hpp>
 
 #include <cmath>
@@ -57,8 +58,10 @@ inline Segment makeSegment(const Vec3& p0, const Vec3& p1) noexcept {
 /// heuristics would call them (measured: ~20% fewer instructions per pair).
 #if defined(__GNUC__) || defined(__clang__)
 #define SCA_HOT_INLINE inline __attribute__((always_inline))
+#define SCA_COLD_INLINE inline __attribute__((noinline))
 #else
 #define SCA_HOT_INLINE inline
+#define SCA_COLD_INLINE inline
 #endif
 
 namespace detail {
@@ -70,14 +73,32 @@ inline double pointSegmentParam(const Vec3& x, const Vec3& a, const Vec3& d, dou
   return dd > 0.0 ? clamp01(d.dot(x - a) / dd) : 0.0;
 }
 
-/// Squared sine of the angle below which two segments count as parallel: the
-/// distance varies by at most sin * length along an overlap, 1e-12 m per metre.
-constexpr double kParallelSin2 = 1e-24;
-/// Axis distance below which the axes count as touching: the normal cannot be
-/// taken from the difference of the closest points [m].
-constexpr double kTouchDistance = 1e-12;
+using lanes::kParallelSin2;
+using lanes::kTouchDistance;
 
 }  // namespace detail
+
+namespace lanes {
+/// One lane: plain doubles, with the operand order of the SIMD lanes.
+template <>
+struct LaneOps<double> {
+  using Mask = bool;
+  static double splat(double x) noexcept { return x; }
+  static double neg(double x) noexcept { return -x; }
+  static double min(double a, double b) noexcept { return a < b ? a : b; }
+  static double max(double a, double b) noexcept { return a > b ? a : b; }
+  static double sqrt(double x) noexcept { return std::sqrt(x); }
+  static bool lt(double a, double b) noexcept { return a < b; }
+  static bool le(double a, double b) noexcept { return a <= b; }
+  static bool eq(double a, double b) noexcept { return a == b; }
+  static bool ne(double a, double b) noexcept { return a != b; }
+  static bool gt(double a, double b) noexcept { return a > b; }
+  static double select(bool m, double a, double b) noexcept { return m ? a : b; }
+  static bool land(bool a, bool b) noexcept { return a && b; }
+  static bool lor(bool a, bool b) noexcept { return a || b; }
+  static bool lnot(bool a) noexcept { return !a; }
+};
+}  // namespace lanes
 
 /// Closest point on segment [a0, a1] to x.
 inline Vec3 closestPointOnSegment(const Vec3& x, const Vec3& a0, const Vec3& a1) noexcept {
@@ -180,7 +201,9 @@ inline Vec3 anyPerpendicular(const Vec3& u) noexcept {
 /// they are the deepest points). Never a zero normal: touching or crossing
 /// axes take the cross product of the directions, oriented from a's centre to
 /// b's; collinear or point axes take a deterministic perpendicular.
-SCA_HOT_INLINE double capsuleDistance(const Segment& A, double r_a, const Segment& B, double r_b, Vec3& p_a, Vec3& p_b,
+/// This form has a branch for every case; capsuleDistance() below is the fast
+/// form and calls it only for the parallel and touching cases.
+SCA_COLD_INLINE double capsuleDistanceExact(const Segment& A, double r_a, const Segment& B, double r_b, Vec3& p_a, Vec3& p_b,
                               Vec3& n) noexcept {
   const SegmentClosest sc = closestSegmentSegment(A, B);
   // 1/axis = axis / dist2: the square root and the division both start from
@@ -209,6 +232,21 @@ SCA_HOT_INLINE double capsuleDistance(const Segment& A, double r_a, const Segmen
   p_a = sc.c_p + r_a * n;
   p_b = sc.c_q - r_b * n;
   return axis - r_a - r_b;
+}
+
+/// The same result: the lane kernel (capsule_lanes.hpp) with one lane, and the
+/// branches of capsuleDistanceExact only for the parallel and touching cases it
+/// flags. Bit-identical to capsuleBatch() at every SIMD width.
+SCA_HOT_INLINE double capsuleDistance(const Segment& A, double r_a, const Segment& B, double r_b, Vec3& p_a, Vec3& p_b,
+                                      Vec3& n) noexcept {
+  const lanes::CapsuleIn<double> in{A.p0.x(), A.p0.y(), A.p0.z(), A.d.x(), A.d.y(), A.d.z(), A.dd, A.inv_dd, r_a,
+                                    B.p0.x(), B.p0.y(), B.p0.z(), B.d.x(), B.d.y(), B.d.z(), B.dd, B.inv_dd, r_b};
+  lanes::CapsuleOut<double> out;
+  if (lanes::capsuleLanes(in, out)) return capsuleDistanceExact(A, r_a, B, r_b, p_a, p_b, n);
+  p_a = Vec3(out.pax, out.pay, out.paz);
+  p_b = Vec3(out.pbx, out.pby, out.pbz);
+  n = Vec3(out.nx, out.ny, out.nz);
+  return out.dist;
 }
 
 inline double capsuleDistance(const Vec3& a0, const Vec3& a1, double r_a, const Vec3& b0,

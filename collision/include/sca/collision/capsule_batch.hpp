@@ -1,0 +1,63 @@
+#pragma once
+// Many capsule pairs at once: the distance query's exact pass over the pairs
+// that survive its culls. One pair is a chain of dependent operations (cross
+// products, a division, a square root): about 100 cycles of latency for some
+// 190 instructions. Side by side in SIMD lanes (4 with AVX2, 8 with AVX-512)
+// the lanes hide each other's latency. The width is chosen at run time from
+// what the processor offers; every width gives the bit-identical result of
+// capsuleDistance() (capsule_lanes.hpp says why), which the tests check.
+#include <cstdint>
+#include <vector>
+
+namespace sca::collision {
+
+/// SIMD width of the batch kernel. Scalar is one pair at a time.
+enum class SimdLevel : std::uint8_t { Scalar = 0, Avx2 = 1, Avx512 = 2 };
+
+const char* simdLevelName(SimdLevel level) noexcept;
+/// True when this build has the kernel and this processor runs it.
+bool simdLevelAvailable(SimdLevel level) noexcept;
+/// The widest available level.
+SimdLevel bestSimdLevel() noexcept;
+
+/// Lanes per kernel step; index and output arrays must have room for n
+/// rounded up to a multiple of kCapsuleBatchPad.
+constexpr int kCapsuleBatchPad = 8;
+
+/// Results, structure of arrays, one entry per pair: signed distance, closest
+/// surface points p_a and p_b, unit normal from a to b. Each array has room for
+/// the padded count.
+struct CapsuleBatchOut {
+  double* dist;
+  double *pax, *pay, *paz;
+  double *pbx, *pby, *pbz;
+  double *nx, *ny, *nz;
+};
+
+/// Owning storage for CapsuleBatchOut.
+class CapsuleBatchBuffer {
+ public:
+  explicit CapsuleBatchBuffer(std::size_t capacity = 0) { resize(capacity); }
+  void resize(std::size_t capacity);
+  std::size_t capacity() const noexcept { return capacity_; }
+  const CapsuleBatchOut& out() const noexcept { return out_; }
+
+ private:
+  std::vector<double> data_;
+  std::size_t capacity_ = 0;
+  CapsuleBatchOut out_{};
+};
+
+/// Posed segments as the backend keeps them: 8 doubles per primitive,
+/// p0 (x, y, z), d = p1 - p0 (x, y, z), |d|^2, 1/|d|^2 (0 for a sphere).
+constexpr int kSegmentStride = 8;
+
+/// For k < n: the capsule distance of primitive ia[k] against ib[k], where
+/// primitive i is the segment at seg + kSegmentStride * i with radius
+/// radius[i]. ia and ib are read up to n rounded up to kCapsuleBatchPad; the
+/// entries past n must be valid primitive indices (their results are written
+/// to the padding of `out` and mean nothing).
+void capsuleBatch(SimdLevel level, const double* seg, const double* radius, const std::int32_t* ia,
+                  const std::int32_t* ib, int n, const CapsuleBatchOut& out) noexcept;
+
+}  // namespace sca::collision

@@ -1,0 +1,114 @@
+// capsuleBatch: the scalar width, the exact fallback of the SIMD widths, and
+// the choice of width at run time.
+#include <sca/collision/capsule_batch.hpp>
+#include <sca/collision/segment_distance.hpp>
+
+#include <cstddef>
+
+#include "capsule_batch_simd.hpp"
+
+namespace sca::collision {
+
+namespace detail {
+#if defined(SCA_HAVE_AVX2_KERNEL)
+void capsuleBatchAvx2(const double* seg, const double* radius, const std::int32_t* ia, const std::int32_t* ib,
+                      int n, const CapsuleBatchOut& out) noexcept;
+#endif
+#if defined(SCA_HAVE_AVX512_KERNEL)
+void capsuleBatchAvx512(const double* seg, const double* radius, const std::int32_t* ia, const std::int32_t* ib,
+                        int n, const CapsuleBatchOut& out) noexcept;
+#endif
+
+namespace {
+static_assert(sizeof(Segment) == kSegmentStride * sizeof(double), "Segment must be 8 packed doubles");
+
+const Segment& segmentAt(const double* seg, std::int32_t i) noexcept {
+  return *reinterpret_cast<const Segment*>(seg + static_cast<std::ptrdiff_t>(kSegmentStride) * i);
+}
+
+void capsuleBatchScalar(const double* seg, const double* radius, const std::int32_t* ia, const std::int32_t* ib,
+                        int n, const CapsuleBatchOut& out) noexcept {
+  for (int k = 0; k < n; ++k) capsulePairInto(seg, radius, ia[k], ib[k], k, out);
+}
+}  // namespace
+
+void capsulePairInto(const double* seg, const double* radius, std::int32_t ia, std::int32_t ib, int k,
+                     const CapsuleBatchOut& out) noexcept {
+  Vec3 pa, pb, n;
+  const double d = capsuleDistance(segmentAt(seg, ia), radius[ia], segmentAt(seg, ib), radius[ib], pa, pb, n);
+  out.dist[k] = d;
+  out.pax[k] = pa.x();
+  out.pay[k] = pa.y();
+  out.paz[k] = pa.z();
+  out.pbx[k] = pb.x();
+  out.pby[k] = pb.y();
+  out.pbz[k] = pb.z();
+  out.nx[k] = n.x();
+  out.ny[k] = n.y();
+  out.nz[k] = n.z();
+}
+
+}  // namespace detail
+
+const char* simdLevelName(SimdLevel level) noexcept {
+  switch (level) {
+    case SimdLevel::Avx2: return "avx2";
+    case SimdLevel::Avx512: return "avx512";
+    case SimdLevel::Scalar: break;
+  }
+  return "scalar";
+}
+
+bool simdLevelAvailable(SimdLevel level) noexcept {
+  switch (level) {
+    case SimdLevel::Scalar: return true;
+    case SimdLevel::Avx2:
+#if defined(SCA_HAVE_AVX2_KERNEL)
+      return __builtin_cpu_supports("avx2");
+#else
+      return false;
+#endif
+    case SimdLevel::Avx512:
+#if defined(SCA_HAVE_AVX512_KERNEL)
+      return __builtin_cpu_supports("avx512f");
+#else
+      return false;
+#endif
+  }
+  return false;
+}
+
+SimdLevel bestSimdLevel() noexcept {
+  for (SimdLevel l : {SimdLevel::Avx512, SimdLevel::Avx2})
+    if (simdLevelAvailable(l)) return l;
+  return SimdLevel::Scalar;
+}
+
+void CapsuleBatchBuffer::resize(std::size_t capacity) {
+  // Padded to whole kernel steps; ten arrays in one block.
+  const std::size_t pad = static_cast<std::size_t>(kCapsuleBatchPad);
+  capacity_ = (capacity + pad - 1) / pad * pad;
+  data_.assign(10 * capacity_, 0.0);
+  double* p = data_.data();
+  double** fields[] = {&out_.dist, &out_.pax, &out_.pay, &out_.paz, &out_.pbx,
+                       &out_.pby,  &out_.pbz, &out_.nx,  &out_.ny,  &out_.nz};
+  for (double** f : fields) {
+    *f = p;
+    p += capacity_;
+  }
+}
+
+void capsuleBatch(SimdLevel level, const double* seg, const double* radius, const std::int32_t* ia,
+                  const std::int32_t* ib, int n, const CapsuleBatchOut& out) noexcept {
+  switch (level) {
+#if defined(SCA_HAVE_AVX512_KERNEL)
+    case SimdLevel::Avx512: detail::capsuleBatchAvx512(seg, radius, ia, ib, n, out); return;
+#endif
+#if defined(SCA_HAVE_AVX2_KERNEL)
+    case SimdLevel::Avx2: detail::capsuleBatchAvx2(seg, radius, ia, ib, n, out); return;
+#endif
+    default: detail::capsuleBatchScalar(seg, radius, ia, ib, n, out); return;
+  }
+}
+
+}  // namespace sca::collision
