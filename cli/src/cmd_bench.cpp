@@ -139,7 +139,8 @@ int benchCommand(const BenchOptions& o, std::ostream& out) {
   char line[256];
   out << "sca bench: " << robot.name << " (" << robot.kin.nq << " DOF, " << robot.collision.coarse.size()
       << " coarse + " << robot.collision.fine.size() << " fine primitives, " << robot.collision.allowed_pairs.size()
-      << " pairs), " << o.samples << " samples per row\n";
+      << " pairs), " << o.samples << " samples per row; ssl's exact pass at SIMD level "
+      << collision::simdLevelName(collision::bestSimdLevel()) << "\n";
   std::snprintf(line, sizeof line, "%-44s %10s %10s %10s\n", "[us]", "median", "p99", "p99.9");
   out << line;
   for (int b = 0; b < 2; ++b) {
@@ -159,6 +160,7 @@ int benchCommand(const BenchOptions& o, std::ostream& out) {
     JsonWriter j;
     j.beginObject();
     j.value("robot", robot.name).value("dof", robot.kin.nq).value("samples", o.samples);
+    j.value("ssl_simd", collision::simdLevelName(collision::bestSimdLevel()));
     j.value("coarse_primitives", static_cast<long>(robot.collision.coarse.size()))
         .value("fine_primitives", static_cast<long>(robot.collision.fine.size()))
         .value("pairs", static_cast<long>(robot.collision.allowed_pairs.size()));

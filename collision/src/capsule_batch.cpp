@@ -13,10 +13,14 @@ namespace detail {
 #if defined(SCA_HAVE_AVX2_KERNEL)
 void capsuleBatchAvx2(const double* seg, const double* radius, const std::int32_t* ia, const std::int32_t* ib,
                       int n, const CapsuleBatchOut& out) noexcept;
+void sphereCullAvx2(const double* spheres, const std::int32_t* ia, const std::int32_t* ib, int n, double threshold,
+                    std::uint8_t* keep) noexcept;
 #endif
 #if defined(SCA_HAVE_AVX512_KERNEL)
 void capsuleBatchAvx512(const double* seg, const double* radius, const std::int32_t* ia, const std::int32_t* ib,
                         int n, const CapsuleBatchOut& out) noexcept;
+void sphereCullAvx512(const double* spheres, const std::int32_t* ia, const std::int32_t* ib, int n, double threshold,
+                      std::uint8_t* keep) noexcept;
 #endif
 
 namespace {
@@ -29,6 +33,14 @@ const Segment& segmentAt(const double* seg, std::int32_t i) noexcept {
 void capsuleBatchScalar(const double* seg, const double* radius, const std::int32_t* ia, const std::int32_t* ib,
                         int n, const CapsuleBatchOut& out) noexcept {
   for (int k = 0; k < n; ++k) capsulePairInto(seg, radius, ia[k], ib[k], k, out);
+}
+void sphereCullScalar(const double* spheres, const std::int32_t* ia, const std::int32_t* ib, int n, double threshold,
+                      std::uint8_t* keep) noexcept {
+  for (int k = 0; k < n; ++k) {
+    const double* a = spheres + static_cast<std::ptrdiff_t>(kSphereStride) * ia[k];
+    const double* b = spheres + static_cast<std::ptrdiff_t>(kSphereStride) * ib[k];
+    keep[k] = lanes::spheresFarApart<double>(a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3], threshold) ? 0 : 1;
+  }
 }
 }  // namespace
 
@@ -108,6 +120,19 @@ void capsuleBatch(SimdLevel level, const double* seg, const double* radius, cons
     case SimdLevel::Avx2: detail::capsuleBatchAvx2(seg, radius, ia, ib, n, out); return;
 #endif
     default: detail::capsuleBatchScalar(seg, radius, ia, ib, n, out); return;
+  }
+}
+
+void sphereCull(SimdLevel level, const double* spheres, const std::int32_t* ia, const std::int32_t* ib, int n,
+                double threshold, std::uint8_t* keep) noexcept {
+  switch (level) {
+#if defined(SCA_HAVE_AVX512_KERNEL)
+    case SimdLevel::Avx512: detail::sphereCullAvx512(spheres, ia, ib, n, threshold, keep); return;
+#endif
+#if defined(SCA_HAVE_AVX2_KERNEL)
+    case SimdLevel::Avx2: detail::sphereCullAvx2(spheres, ia, ib, n, threshold, keep); return;
+#endif
+    default: detail::sphereCullScalar(spheres, ia, ib, n, threshold, keep); return;
   }
 }
 

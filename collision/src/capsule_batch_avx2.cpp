@@ -28,6 +28,7 @@ struct Ops4 {
   static V4 sqrt(V4 x) noexcept { return {_mm256_sqrt_pd(x.v)}; }
   static Mask lt(V4 a, V4 b) noexcept { return _mm256_cmp_pd(a.v, b.v, _CMP_LT_OQ); }
   static Mask le(V4 a, V4 b) noexcept { return _mm256_cmp_pd(a.v, b.v, _CMP_LE_OQ); }
+  static Mask ge(V4 a, V4 b) noexcept { return _mm256_cmp_pd(a.v, b.v, _CMP_GE_OQ); }
   static Mask eq(V4 a, V4 b) noexcept { return _mm256_cmp_pd(a.v, b.v, _CMP_EQ_OQ); }
   static Mask ne(V4 a, V4 b) noexcept { return _mm256_cmp_pd(a.v, b.v, _CMP_NEQ_UQ); }
   static Mask gt(V4 a, V4 b) noexcept { return _mm256_cmp_pd(a.v, b.v, _CMP_GT_OQ); }
@@ -54,6 +55,19 @@ struct Ops4 {
       f[4 * h + 3].v = _mm256_permute2f128_pd(t1, t3, 0x31);
     }
   }
+  /// Four bounding spheres (4 doubles each) as four fields: a 4x4 transpose.
+  static void spheres(const double* base, const std::int32_t* idx, V4 f[4]) noexcept {
+    __m256d r[4];
+    for (int j = 0; j < 4; ++j) r[j] = _mm256_loadu_pd(base + static_cast<std::ptrdiff_t>(kSphereStride) * idx[j]);
+    const __m256d t0 = _mm256_unpacklo_pd(r[0], r[1]);
+    const __m256d t1 = _mm256_unpackhi_pd(r[0], r[1]);
+    const __m256d t2 = _mm256_unpacklo_pd(r[2], r[3]);
+    const __m256d t3 = _mm256_unpackhi_pd(r[2], r[3]);
+    f[0].v = _mm256_permute2f128_pd(t0, t2, 0x20);
+    f[1].v = _mm256_permute2f128_pd(t1, t3, 0x20);
+    f[2].v = _mm256_permute2f128_pd(t0, t2, 0x31);
+    f[3].v = _mm256_permute2f128_pd(t1, t3, 0x31);
+  }
   static V4 gather(const double* base, const std::int32_t* idx) noexcept {
     return {_mm256_i32gather_pd(base, _mm_loadu_si128(reinterpret_cast<const __m128i*>(idx)), 8)};
   }
@@ -65,6 +79,11 @@ struct Ops4 {
 void capsuleBatchAvx2(const double* seg, const double* radius, const std::int32_t* ia, const std::int32_t* ib,
                       int n, const CapsuleBatchOut& out) noexcept {
   capsuleBatchLoop<V4, Ops4>(seg, radius, ia, ib, n, out);
+}
+
+void sphereCullAvx2(const double* spheres, const std::int32_t* ia, const std::int32_t* ib, int n, double threshold,
+                    std::uint8_t* keep) noexcept {
+  sphereCullLoop<V4, Ops4>(spheres, ia, ib, n, threshold, keep);
 }
 
 }  // namespace sca::collision::detail

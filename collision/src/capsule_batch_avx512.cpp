@@ -30,6 +30,7 @@ struct Ops8 {
   static V8 sqrt(V8 x) noexcept { return {_mm512_sqrt_pd(x.v)}; }
   static Mask lt(V8 a, V8 b) noexcept { return _mm512_cmp_pd_mask(a.v, b.v, _CMP_LT_OQ); }
   static Mask le(V8 a, V8 b) noexcept { return _mm512_cmp_pd_mask(a.v, b.v, _CMP_LE_OQ); }
+  static Mask ge(V8 a, V8 b) noexcept { return _mm512_cmp_pd_mask(a.v, b.v, _CMP_GE_OQ); }
   static Mask eq(V8 a, V8 b) noexcept { return _mm512_cmp_pd_mask(a.v, b.v, _CMP_EQ_OQ); }
   static Mask ne(V8 a, V8 b) noexcept { return _mm512_cmp_pd_mask(a.v, b.v, _CMP_NEQ_UQ); }
   static Mask gt(V8 a, V8 b) noexcept { return _mm512_cmp_pd_mask(a.v, b.v, _CMP_GT_OQ); }
@@ -60,6 +61,26 @@ struct Ops8 {
       f[h + 6].v = _mm512_shuffle_f64x2(u1, u3, _MM_SHUFFLE(3, 1, 3, 1));
     }
   }
+  /// Eight bounding spheres (4 doubles each) as four fields: rows paired into
+  /// 512-bit registers in the order 0|2, 1|3, 4|6, 5|7, which makes the two
+  /// shuffle rounds come out in lane order.
+  static void spheres(const double* base, const std::int32_t* idx, V8 f[4]) noexcept {
+    const auto row = [&](int j) {
+      return _mm256_loadu_pd(base + static_cast<std::ptrdiff_t>(kSphereStride) * idx[j]);
+    };
+    const __m512d z0 = _mm512_insertf64x4(_mm512_castpd256_pd512(row(0)), row(2), 1);
+    const __m512d z1 = _mm512_insertf64x4(_mm512_castpd256_pd512(row(1)), row(3), 1);
+    const __m512d z2 = _mm512_insertf64x4(_mm512_castpd256_pd512(row(4)), row(6), 1);
+    const __m512d z3 = _mm512_insertf64x4(_mm512_castpd256_pd512(row(5)), row(7), 1);
+    const __m512d t0 = _mm512_unpacklo_pd(z0, z1);  // x0 x1 z0 z1 | x2 x3 z2 z3
+    const __m512d t1 = _mm512_unpackhi_pd(z0, z1);  // y0 y1 r0 r1 | y2 y3 r2 r3
+    const __m512d t2 = _mm512_unpacklo_pd(z2, z3);
+    const __m512d t3 = _mm512_unpackhi_pd(z2, z3);
+    f[0].v = _mm512_shuffle_f64x2(t0, t2, _MM_SHUFFLE(2, 0, 2, 0));
+    f[2].v = _mm512_shuffle_f64x2(t0, t2, _MM_SHUFFLE(3, 1, 3, 1));
+    f[1].v = _mm512_shuffle_f64x2(t1, t3, _MM_SHUFFLE(2, 0, 2, 0));
+    f[3].v = _mm512_shuffle_f64x2(t1, t3, _MM_SHUFFLE(3, 1, 3, 1));
+  }
   static V8 gather(const double* base, const std::int32_t* idx) noexcept {
     return {_mm512_i32gather_pd(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(idx)), base, 8)};
   }
@@ -71,6 +92,11 @@ struct Ops8 {
 void capsuleBatchAvx512(const double* seg, const double* radius, const std::int32_t* ia, const std::int32_t* ib,
                         int n, const CapsuleBatchOut& out) noexcept {
   capsuleBatchLoop<V8, Ops8>(seg, radius, ia, ib, n, out);
+}
+
+void sphereCullAvx512(const double* spheres, const std::int32_t* ia, const std::int32_t* ib, int n, double threshold,
+                      std::uint8_t* keep) noexcept {
+  sphereCullLoop<V8, Ops8>(spheres, ia, ib, n, threshold, keep);
 }
 
 }  // namespace sca::collision::detail

@@ -48,4 +48,20 @@ inline void capsuleBatchLoop(const double* seg, const double* radius, const std:
   }
 }
 
+/// sphereCull's loop; L::spheres(base, idx, f) loads the kWidth bounding
+/// spheres base + kSphereStride * idx[j] as the four fields f[0..3].
+template <class V, class L>
+inline void sphereCullLoop(const double* spheres, const std::int32_t* ia, const std::int32_t* ib, int n,
+                           double threshold, std::uint8_t* keep) noexcept {
+  constexpr int W = L::kWidth;
+  const V th = L::splat(threshold);
+  for (int k = 0; k < n; k += W) {
+    V a[4], b[4];
+    L::spheres(spheres, ia + k, a);
+    L::spheres(spheres, ib + k, b);
+    const unsigned far = L::bits(lanes::spheresFarApart<V, L>(a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3], th));
+    for (int j = 0; j < W; ++j) keep[k + j] = static_cast<std::uint8_t>(((far >> j) & 1u) ^ 1u);
+  }
+}
+
 }  // namespace sca::collision::detail

@@ -8,11 +8,11 @@
 
 namespace sca::collision::detail {
 
+
 namespace {
-/// Relative slack of the bounding-sphere cull: a pair is skipped only when its
-/// squared centre distance clears the threshold by more than rounding, so the
-/// cull never drops a pair the exact computation would keep.
-constexpr double kCullSlack = 1.0 + 1e-12;
+bool sphereFarApart(const double* a, const double* b, double threshold) noexcept {
+  return lanes::spheresFarApart<double>(a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3], threshold);
+}
 }  // namespace
 
 void SslBackend::LayerData::init(const std::vector<Primitive>& prims) {
@@ -25,9 +25,7 @@ void SslBackend::LayerData::init(const std::vector<Primitive>& prims) {
   radius.resize(n);
   bound.resize(n);
   seg_W.resize(n);
-  cx_W.resize(n);
-  cy_W.resize(n);
-  cz_W.resize(n);
+  sphere_W.resize(kSphereStride * n);
   for (std::size_t i = 0; i < n; ++i) {
     const Primitive& p = prims[i];
     link[i] = p.link;
@@ -42,9 +40,10 @@ void SslBackend::LayerData::init(const std::vector<Primitive>& prims) {
     bound[i] = 0.5 * std::sqrt(dd[i]) + p.radius;
     const Vec3 c = p.p0_L + 0.5 * d_L[i];
     seg_W[i] = Segment{p.p0_L, d_L[i], dd[i], inv_dd[i]};
-    cx_W[i] = c.x();
-    cy_W[i] = c.y();
-    cz_W[i] = c.z();
+    sphere_W[kSphereStride * i + 0] = c.x();
+    sphere_W[kSphereStride * i + 1] = c.y();
+    sphere_W[kSphereStride * i + 2] = c.z();
+    sphere_W[kSphereStride * i + 3] = bound[i];
   }
 }
 
@@ -69,20 +68,16 @@ void SslBackend::LayerData::pose(const std::vector<Pose>& X_WL) noexcept {
     const double dz = m[2] * d.x() + (m[6] * d.y() + m[10] * d.z());
     s.p0 = Vec3(px, py, pz);
     s.d = Vec3(dx, dy, dz);
-    cx_W[i] = px + 0.5 * dx;  // bounding-sphere centre p0 + d / 2
-    cy_W[i] = py + 0.5 * dy;
-    cz_W[i] = pz + 0.5 * dz;
+    double* c = &sphere_W[kSphereStride * i];  // bounding-sphere centre p0 + d / 2
+    c[0] = px + 0.5 * dx;
+    c[1] = py + 0.5 * dy;
+    c[2] = pz + 0.5 * dz;
   }
 }
 
 inline bool SslBackend::LayerData::farApart(int i, int j, double threshold) const noexcept {
-  const auto a = static_cast<std::size_t>(i), b = static_cast<std::size_t>(j);
-  const double dx = cx_W[b] - cx_W[a], dy = cy_W[b] - cy_W[a], dz = cz_W[b] - cz_W[a];
-  const double reach = threshold + bound[a] + bound[b];
-  // lower bound of the distance = |c_b - c_a| - bound_a - bound_b >= threshold,
-  // squared (no square root); reach <= 0 means every distance clears it.
-  // (`|` of the two tests, not `||`: no branch.)
-  return (reach <= 0.0) | (dx * dx + dy * dy + dz * dz >= reach * reach * kCullSlack);
+  return sphereFarApart(sphere_W.data() + kSphereStride * static_cast<std::size_t>(i),
+                        sphere_W.data() + kSphereStride * static_cast<std::size_t>(j), threshold);
 }
 
 SslBackend::SslBackend(const CollisionModel& model, SimdLevel simd)
@@ -102,8 +97,19 @@ SslBackend::SslBackend(const CollisionModel& model, SimdLevel simd)
   coarse_a_.assign(padded(n_coarse), 0);
   coarse_b_.assign(padded(n_coarse), 0);
   coarse_pair_.assign(n_coarse, 0);
-  coarse_keep_.assign(n_coarse, 0);
+  coarse_keep_.assign(padded(n_coarse), 0);
+  pair_a_.assign(padded(n_coarse), 0);
+  pair_b_.assign(padded(n_coarse), 0);
+  for (std::size_t k = 0; k < n_coarse; ++k) {
+    pair_a_[k] = pairs_[k].prim_a;
+    pair_b_[k] = pairs_[k].prim_b;
+  }
   fine_parent_.assign(n_fine, 0);
+  cand_a_.assign(padded(n_fine), 0);
+  cand_b_.assign(padded(n_fine), 0);
+  fine_keep_.assign(padded(n_fine), 0);
+  cand_begin_.assign(n_coarse, 0);
+  cand_end_.assign(n_coarse, 0);
   entry_.assign(n_coarse + n_fine, 0);
   has_fine_.assign(n_coarse, 0);
   for (std::size_t k = 0; k < n_coarse; ++k) {
@@ -189,15 +195,19 @@ void SslBackend::pairSequential(const CoarsePair& P, double warning_zone, double
   if (pd.distance < warning_zone) fineSequential(P, query_radius, pd, report);
 }
 
-// The report is defined by one loop over the allowed pairs in order (the
-// first form of this backend): a coarse pair is computed unless its bounding
-// spheres are at least max(cut, best) apart (cut = max(query radius, warning
-// zone), best = the running minimum); its coarse entry is reported below the
-// query radius; inside the warning zone its fine pairs are computed the same
-// way with max(query radius, running fine minimum), each reported below the
-// query radius, and the smallest fine distance stands for the link pair; the
-// minimum is the first smallest over the pairs. The passes below give that
-// report without the dependency of each pair on the previous one:
+// The report is defined by querySequential(): one loop over the allowed pairs
+// in order. A coarse pair is computed unless its bounding spheres are at
+// least max(cut, best) apart (cut = max(query radius, warning zone), best =
+// the running minimum); its coarse entry is reported below the query radius;
+// inside the warning zone its fine pairs are computed the same way with
+// max(query radius, running fine minimum), each reported below the query
+// radius, and the smallest fine distance stands for the link pair; the
+// minimum is the first smallest over the pairs. It runs at the scalar width,
+// where one pair after another costs nothing extra.
+//
+// With SIMD, query() gives the same report, entry for entry and bit for bit
+// (the tests compare the two), from passes without the dependency of each
+// pair on the previous one:
 //  - Every pair within the cut of its cull survives the first pass and is
 //    computed in one batch. The pairs culled at the cut are at least the cut
 //    away, so they can matter only for the minimum, and only when nothing
@@ -208,9 +218,75 @@ void SslBackend::pairSequential(const CoarsePair& P, double warning_zone, double
 //    (its entries are then none) takes its fine minimum from the sequential
 //    fine loop.
 // The counters count the distances computed, which differ from the loop's.
+void SslBackend::querySequential(const QueryOptions& options, ProximityReport& report) noexcept {
+  const double query_radius = options.query_radius;
+  const double warning_zone = options.warning_zone;
+  // Exact distances are needed below the query radius (report), below the
+  // warning zone (fine pass decision) and for the running minimum.
+  const double cut = std::max(query_radius, warning_zone);
+  double best = std::numeric_limits<double>::infinity();
+  PairDistance pd, f;
+  f.layer = Layer::Fine;
+
+  for (const CoarsePair& P : pairs_) {
+    // Cheap cull: if even the bounding spheres are farther apart than every
+    // threshold we care about, this pair cannot matter. (Relies on a coarse
+    // primitive enclosing its fine ones, as the paper's two layers do.)
+    if (coarse_.farApart(P.prim_a, P.prim_b, std::max(cut, best))) continue;
+
+    ++report.coarse_pairs_checked;
+    const auto ia = static_cast<std::size_t>(P.prim_a), ib = static_cast<std::size_t>(P.prim_b);
+    pd.link_a = P.link_a;
+    pd.link_b = P.link_b;
+    pd.prim_a = P.prim_a;
+    pd.prim_b = P.prim_b;
+    pd.layer = Layer::Coarse;
+    pd.distance = capsuleDistance(coarse_.seg_W[ia], coarse_.radius[ia], coarse_.seg_W[ib], coarse_.radius[ib],
+                                  pd.p_a_W, pd.p_b_W, pd.normal_W);
+    const double coarse = pd.distance;
+    if (coarse < query_radius) report.entries.push_back(pd);
+
+    if (coarse < warning_zone) {
+      // Fine pass (paper, section II: "the fine model is only used when a pair
+      // of coarse model primitives is close enough ... (warning zone)").
+      const auto [fa0, fa1] = fine_range_of_link_[static_cast<std::size_t>(P.link_a)];
+      const auto [fb0, fb1] = fine_range_of_link_[static_cast<std::size_t>(P.link_b)];
+      double fine_best = std::numeric_limits<double>::infinity();
+      f.link_a = P.link_a;
+      f.link_b = P.link_b;
+      for (int i = fa0; i < fa1; ++i) {
+        const auto fi = static_cast<std::size_t>(i);
+        for (int j = fb0; j < fb1; ++j) {
+          if (fine_.farApart(i, j, std::max(query_radius, fine_best))) continue;
+          ++report.fine_pairs_checked;
+          const auto fj = static_cast<std::size_t>(j);
+          f.prim_a = i;
+          f.prim_b = j;
+          f.distance = capsuleDistance(fine_.seg_W[fi], fine_.radius[fi], fine_.seg_W[fj], fine_.radius[fj], f.p_a_W,
+                                       f.p_b_W, f.normal_W);
+          if (f.distance < query_radius) report.entries.push_back(f);
+          if (f.distance < fine_best) {
+            fine_best = f.distance;
+            pd = f;  // the finest layer computed for this link pair (no fine primitives: coarse stands)
+          }
+        }
+      }
+    }
+    if (pd.distance < best) {
+      best = pd.distance;
+      report.min = pd;
+      report.has_min = true;
+    }
+  }
+}
+
 void SslBackend::query(const QueryOptions& options, ProximityReport& report) noexcept {
   report.clear();
   report.entries.reserve(max_entries_);  // allocates on the first query only
+  if (simd_ == SimdLevel::Scalar) {
+    querySequential(options, report);
+    return;
+  }
   const double query_radius = options.query_radius;
   const double warning_zone = options.warning_zone;
   // Exact distances are needed below the query radius (report), below the
@@ -225,8 +301,8 @@ void SslBackend::query(const QueryOptions& options, ProximityReport& report) noe
   // (relies on a coarse primitive enclosing its fine ones, as the paper's two
   // layers do). The tests first, each pair on its own, then the compaction.
   const std::size_t n_pairs = pairs_.size();
-  for (std::size_t k = 0; k < n_pairs; ++k)
-    coarse_keep_[k] = coarse_.farApart(pairs_[k].prim_a, pairs_[k].prim_b, cut) ? 0 : 1;
+  sphereCull(simd_, coarse_.sphere_W.data(), pair_a_.data(), pair_b_.data(), static_cast<int>(n_pairs), cut,
+             coarse_keep_.data());
   int nc = 0;
   for (std::size_t k = 0; k < n_pairs; ++k) {
     const auto m = static_cast<std::size_t>(nc);
@@ -243,22 +319,37 @@ void SslBackend::query(const QueryOptions& options, ProximityReport& report) noe
   // Pass 2: the fine pairs, within the query radius, of the coarse pairs
   // inside the warning zone (paper, section II: "the fine model is only used
   // when a pair of coarse model primitives is close enough ... (warning zone)").
-  int nf = 0;
+  // The candidates first, then their culls in one batch, then the compaction.
+  int nq = 0;
   for (int m = 0; m < nc; ++m) {
     const auto mu = static_cast<std::size_t>(m);
-    fine_begin_[mu] = nf;
+    cand_begin_[mu] = nq;
     if (co.dist[mu] < warning_zone) {
       const CoarsePair& P = pairs_[static_cast<std::size_t>(coarse_pair_[mu])];
       const auto [fa0, fa1] = fine_range_of_link_[static_cast<std::size_t>(P.link_a)];
       const auto [fb0, fb1] = fine_range_of_link_[static_cast<std::size_t>(P.link_b)];
       for (int i = fa0; i < fa1; ++i)
         for (int j = fb0; j < fb1; ++j) {
-          const auto u = static_cast<std::size_t>(nf);
-          fine_a_[u] = i;
-          fine_b_[u] = j;
-          fine_parent_[u] = m;
-          nf += fine_.farApart(i, j, query_radius) ? 0 : 1;
+          const auto q = static_cast<std::size_t>(nq++);
+          cand_a_[q] = i;
+          cand_b_[q] = j;
         }
+    }
+    cand_end_[mu] = nq;
+  }
+  padIndices(cand_a_, cand_b_, nq);
+  if (nq > 0) sphereCull(simd_, fine_.sphere_W.data(), cand_a_.data(), cand_b_.data(), nq, query_radius, fine_keep_.data());
+  int nf = 0;
+  for (int m = 0; m < nc; ++m) {
+    const auto mu = static_cast<std::size_t>(m);
+    fine_begin_[mu] = nf;
+    for (int q = cand_begin_[mu]; q < cand_end_[mu]; ++q) {
+      const auto qu = static_cast<std::size_t>(q);
+      const auto u = static_cast<std::size_t>(nf);
+      fine_a_[u] = cand_a_[qu];
+      fine_b_[u] = cand_b_[qu];
+      fine_parent_[u] = m;
+      nf += fine_keep_[qu];
     }
     fine_end_[mu] = nf;
   }

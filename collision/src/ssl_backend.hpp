@@ -42,7 +42,7 @@ class SslBackend final : public DistanceBackend {
     std::vector<double> bound;     ///< bounding-sphere radius: |d| / 2 + radius
     // posed (world), refreshed by update()
     std::vector<Segment> seg_W;
-    std::vector<double> cx_W, cy_W, cz_W;  ///< bounding-sphere centres
+    std::vector<double> sphere_W;  ///< bounding spheres, kSphereStride per primitive: centre x, y, z, radius
 
     void init(const std::vector<Primitive>& prims);
     void pose(const std::vector<Pose>& X_WL) noexcept;
@@ -56,6 +56,8 @@ class SslBackend final : public DistanceBackend {
     int prim_a, prim_b;  ///< coarse primitive indices
   };
 
+  /// The report's definition, one pair after another (the scalar width).
+  void querySequential(const QueryOptions& options, ProximityReport& report) noexcept;
   /// The fine pass of one link pair, one pair after another with a running
   /// minimum: the smallest fine distance (first in order on ties), into pd.
   void fineSequential(const CoarsePair& P, double query_radius, PairDistance& pd, ProximityReport& report) noexcept;
@@ -70,7 +72,11 @@ class SslBackend final : public DistanceBackend {
   SimdLevel simd_ = SimdLevel::Scalar;
   // Scratch of query(), sized at construction (padded to the kernel's width).
   std::vector<std::int32_t> coarse_a_, coarse_b_, coarse_pair_;  ///< coarse survivors: primitives, pair index
-  std::vector<std::int32_t> coarse_keep_;                        ///< per pair: 1 if it survives the cut
+  std::vector<std::int32_t> pair_a_, pair_b_;                    ///< per pair: its coarse primitives
+  std::vector<std::uint8_t> coarse_keep_;                        ///< per pair: 1 if it survives the cut
+  std::vector<std::int32_t> cand_a_, cand_b_;                    ///< fine pairs of the coarse survivors in the warning zone
+  std::vector<std::int32_t> cand_begin_, cand_end_;              ///< per coarse survivor: its fine candidates
+  std::vector<std::uint8_t> fine_keep_;                          ///< per fine candidate: 1 if within the query radius
   std::vector<std::int32_t> fine_a_, fine_b_;                    ///< fine survivors: primitives
   std::vector<std::int32_t> fine_parent_;                        ///< fine survivor -> its coarse survivor
   std::vector<std::int32_t> entry_;                              ///< report entries: coarse m or kFine | u

@@ -299,16 +299,20 @@ void NullspaceTaskIntervalController::step(const StepInput& in, VecX& qdot, Diag
   const VecX& q = core_.q();
   const double ac = lowPassGain(in.dt, P.tau_centre);
   const bool hold = pair_.valid && !avoid && pair_.d < P.yellow_zone * (1.0 + kHoldBand);
-  for (int i = 0; i < core_.nq(); ++i) {
-    centre_target_[i] = avoid ? q[i] + dq_[i] : (hold ? q[i] : q_home_[i]);  // q_home = q_rest unless reconfigured
-    q_centre_[i] = lowPass(q_centre_[i], centre_target_[i], ac);
-  }
-  // A reconfiguring arm's centre follows its found posture outside the
-  // yellow zone, hold band or not (the band is there for the rest posture).
-  if (!avoid && hold) {
+  // Outside the yellow zone the centre target is q_home (q_rest unless
+  // reconfigured), or q in the hold band; a reconfiguring arm's joints follow
+  // their found posture (q_home) in the band too: the band is there for the
+  // rest posture. One target per joint, one low-pass.
+  centre_target_ = q_home_;
+  if (hold) {
+    for (int i = 0; i < core_.nq(); ++i) centre_target_[i] = q[i];
     for (int e = 0; e < core_.numEffectors(); ++e)
       if (arms_[static_cast<size_t>(e)].phase == Phase::Move)
-        for (int i : movedJoints(e)) q_centre_[i] = lowPass(q_centre_[i], q_home_[i], ac);
+        for (int i : movedJoints(e)) centre_target_[i] = q_home_[i];
+  }
+  for (int i = 0; i < core_.nq(); ++i) {
+    if (avoid) centre_target_[i] = q[i] + dq_[i];  // eq. (8)
+    q_centre_[i] = lowPass(q_centre_[i], centre_target_[i], ac);
   }
   for (int i : robot.walking_q) q_centre_[i] = q[i];
   core_.setCentringXi(q_centre_);  // eqs. (3)-(4)

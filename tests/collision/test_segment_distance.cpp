@@ -273,6 +273,50 @@ TEST(CapsuleBatch, EveryWidthIsBitIdenticalToCapsuleDistance) {
   std::printf("[ CapsuleBatch ] best level here: %s\n", simdLevelName(bestSimdLevel()));
 }
 
+/// The bounding-sphere cull: the same flags at every SIMD width, and never a
+/// pair dropped whose exact distance is below the threshold.
+TEST(CapsuleBatch, SphereCullIsConservativeAndTheSameAtEveryWidth) {
+  test::SegmentPairGenerator gen(31);
+  std::vector<Segment> segs;
+  std::vector<double> radius, spheres;
+  std::vector<std::int32_t> ia, ib;
+  constexpr int kN = 2001;
+  for (int i = 0; i < 2 * kN; ++i) {
+    const Vec3 c = gen.vec(0.2), d = gen.vec(0.2);
+    segs.push_back(makeSegment(c - 0.5 * d, c + 0.5 * d));
+    radius.push_back(gen.uni(0, 0.08));
+    spheres.insert(spheres.end(), {c.x(), c.y(), c.z(), 0.5 * d.norm() + radius.back()});
+  }
+  for (int k = 0; k < kN; ++k) ia.push_back(2 * k), ib.push_back(2 * k + 1);
+  while (ia.size() % kCapsuleBatchPad != 0) ia.push_back(0), ib.push_back(0);
+  int culled = 0, kept = 0;
+  for (double threshold : {-0.05, 0.0, 0.05, 0.2}) {
+    std::vector<std::uint8_t> ref(ia.size());
+    sphereCull(SimdLevel::Scalar, spheres.data(), ia.data(), ib.data(), kN, threshold, ref.data());
+    for (int k = 0; k < kN; ++k) {
+      const auto a = static_cast<std::size_t>(ia[static_cast<std::size_t>(k)]);
+      const auto b = static_cast<std::size_t>(ib[static_cast<std::size_t>(k)]);
+      Vec3 pa, pb, n;
+      const double d = capsuleDistance(segs[a], radius[a], segs[b], radius[b], pa, pb, n);
+      if (!ref[static_cast<std::size_t>(k)]) {
+        ++culled;
+        ASSERT_GE(d, threshold) << "pair " << k << " culled at " << threshold;
+      } else {
+        ++kept;
+      }
+    }
+    for (SimdLevel level : {SimdLevel::Avx2, SimdLevel::Avx512}) {
+      if (!simdLevelAvailable(level)) continue;
+      std::vector<std::uint8_t> got(ia.size());
+      sphereCull(level, spheres.data(), ia.data(), ib.data(), kN, threshold, got.data());
+      for (int k = 0; k < kN; ++k)
+        ASSERT_EQ(got[static_cast<std::size_t>(k)], ref[static_cast<std::size_t>(k)]) << simdLevelName(level) << " " << k;
+    }
+  }
+  EXPECT_GT(culled, 1000);
+  EXPECT_GT(kept, 1000);
+}
+
 /// The lane kernel flags exactly the cases it cannot answer, and answers the
 /// rest as the branchy exact routine does (to rounding: it groups the sums
 /// differently), spheres included.

@@ -60,4 +60,16 @@ constexpr int kSegmentStride = 8;
 void capsuleBatch(SimdLevel level, const double* seg, const double* radius, const std::int32_t* ia,
                   const std::int32_t* ib, int n, const CapsuleBatchOut& out) noexcept;
 
+/// Bounding spheres as the backend keeps them: 4 doubles per primitive,
+/// centre x, y, z and radius.
+constexpr int kSphereStride = 4;
+
+/// For k < n: keep[k] = 1 unless the bounding spheres of primitives ia[k] and
+/// ib[k] (at spheres + kSphereStride * i) are at least `threshold` apart
+/// (capsule_lanes.hpp, spheresFarApart), else 0. ia, ib and keep as in
+/// capsuleBatch: room for n rounded up to kCapsuleBatchPad, valid indices
+/// in the padding.
+void sphereCull(SimdLevel level, const double* spheres, const std::int32_t* ia, const std::int32_t* ib, int n,
+                double threshold, std::uint8_t* keep) noexcept;
+
 }  // namespace sca::collision

@@ -44,10 +44,15 @@ struct CapsuleOut {
   V dist, pax, pay, paz, pbx, pby, pbz, nx, ny, nz;
 };
 
+/// Relative slack of the bounding-sphere cull: a pair is skipped only when its
+/// squared centre distance clears the threshold by more than rounding, so the
+/// cull never drops a pair the exact computation would keep.
+constexpr double kCullSlack = 1.0 + 1e-12;
+
 /// LaneOps<V> supplies, for the lane type V: Mask; splat(x); neg(x);
 /// min(a, b) = a < b ? a : b and max(a, b) = a > b ? a : b (the operand order
-/// of x86 MINPD/MAXPD); sqrt; comparisons lt, le, eq, ne (unordered: true for
-/// NaN), gt; select(m, a, b) = m ? a : b; mask and / or / not.
+/// of x86 MINPD/MAXPD); sqrt; comparisons lt, le, ge, eq, ne (unordered: true
+/// for NaN), gt; select(m, a, b) = m ? a : b; mask and / or / not.
 template <class V>
 struct LaneOps;
 
@@ -109,6 +114,17 @@ inline typename L::Mask capsuleLanes(const CapsuleIn<V>& in, CapsuleOut<V>& out)
                                 L::land(L::ne(in.aa, zero), L::ne(in.bb, zero)));
   const auto touching = L::lnot(L::gt(axis, L::splat(kTouchDistance)));  // NaN included
   return L::lor(parallel, touching);
+}
+
+/// The cull of a pair by its bounding spheres (centres a, b, radii ra, rb):
+/// true when they are at least `threshold` apart, i.e. the lower bound
+/// |c_b - c_a| - ra - rb of the distance is >= threshold, squared (no root);
+/// reach <= 0 means every distance clears it.
+template <class V, class L = LaneOps<V>>
+inline typename L::Mask spheresFarApart(V ax, V ay, V az, V ra, V bx, V by, V bz, V rb, V threshold) noexcept {
+  const V dx = bx - ax, dy = by - ay, dz = bz - az;
+  const V reach = threshold + ra + rb;
+  return L::lor(L::le(reach, L::splat(0.0)), L::ge(dx * dx + dy * dy + dz * dz, reach * reach * L::splat(kCullSlack)));
 }
 
 }  // namespace sca::collision::lanes

@@ -90,6 +90,7 @@ struct LaneOps<double> {
   static double sqrt(double x) noexcept { return std::sqrt(x); }
   static bool lt(double a, double b) noexcept { return a < b; }
   static bool le(double a, double b) noexcept { return a <= b; }
+  static bool ge(double a, double b) noexcept { return a >= b; }
   static bool eq(double a, double b) noexcept { return a == b; }
   static bool ne(double a, double b) noexcept { return a != b; }
   static bool gt(double a, double b) noexcept { return a > b; }
