@@ -105,11 +105,6 @@ SslBackend::SslBackend(const CollisionModel& model, SimdLevel simd)
     pair_b_[k] = pairs_[k].prim_b;
   }
   fine_parent_.assign(n_fine, 0);
-  cand_a_.assign(padded(n_fine), 0);
-  cand_b_.assign(padded(n_fine), 0);
-  fine_keep_.assign(padded(n_fine), 0);
-  cand_begin_.assign(n_coarse, 0);
-  cand_end_.assign(n_coarse, 0);
   entry_.assign(n_coarse + n_fine, 0);
   has_fine_.assign(n_coarse, 0);
   for (std::size_t k = 0; k < n_coarse; ++k) {
@@ -299,7 +294,8 @@ void SslBackend::query(const QueryOptions& options, ProximityReport& report) noe
 
   // Pass 1: the coarse pairs whose bounding spheres come within the cut
   // (relies on a coarse primitive enclosing its fine ones, as the paper's two
-  // layers do). The tests first, each pair on its own, then the compaction.
+  // layers do). The tests first, each pair on its own (sphereCull, in SIMD
+  // lanes), then the compaction.
   const std::size_t n_pairs = pairs_.size();
   sphereCull(simd_, coarse_.sphere_W.data(), pair_a_.data(), pair_b_.data(), static_cast<int>(n_pairs), cut,
              coarse_keep_.data());
@@ -319,37 +315,24 @@ void SslBackend::query(const QueryOptions& options, ProximityReport& report) noe
   // Pass 2: the fine pairs, within the query radius, of the coarse pairs
   // inside the warning zone (paper, section II: "the fine model is only used
   // when a pair of coarse model primitives is close enough ... (warning zone)").
-  // The candidates first, then their culls in one batch, then the compaction.
-  int nq = 0;
+  // (Inline, without a branch as pass 1: measured faster here than listing
+  // the candidates for a batched cull, of which there are few.)
+  int nf = 0;
   for (int m = 0; m < nc; ++m) {
     const auto mu = static_cast<std::size_t>(m);
-    cand_begin_[mu] = nq;
+    fine_begin_[mu] = nf;
     if (co.dist[mu] < warning_zone) {
       const CoarsePair& P = pairs_[static_cast<std::size_t>(coarse_pair_[mu])];
       const auto [fa0, fa1] = fine_range_of_link_[static_cast<std::size_t>(P.link_a)];
       const auto [fb0, fb1] = fine_range_of_link_[static_cast<std::size_t>(P.link_b)];
       for (int i = fa0; i < fa1; ++i)
         for (int j = fb0; j < fb1; ++j) {
-          const auto q = static_cast<std::size_t>(nq++);
-          cand_a_[q] = i;
-          cand_b_[q] = j;
+          const auto u = static_cast<std::size_t>(nf);
+          fine_a_[u] = i;
+          fine_b_[u] = j;
+          fine_parent_[u] = m;
+          nf += fine_.farApart(i, j, query_radius) ? 0 : 1;
         }
-    }
-    cand_end_[mu] = nq;
-  }
-  padIndices(cand_a_, cand_b_, nq);
-  if (nq > 0) sphereCull(simd_, fine_.sphere_W.data(), cand_a_.data(), cand_b_.data(), nq, query_radius, fine_keep_.data());
-  int nf = 0;
-  for (int m = 0; m < nc; ++m) {
-    const auto mu = static_cast<std::size_t>(m);
-    fine_begin_[mu] = nf;
-    for (int q = cand_begin_[mu]; q < cand_end_[mu]; ++q) {
-      const auto qu = static_cast<std::size_t>(q);
-      const auto u = static_cast<std::size_t>(nf);
-      fine_a_[u] = cand_a_[qu];
-      fine_b_[u] = cand_b_[qu];
-      fine_parent_[u] = m;
-      nf += fine_keep_[qu];
     }
     fine_end_[mu] = nf;
   }

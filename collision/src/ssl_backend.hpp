@@ -74,9 +74,6 @@ class SslBackend final : public DistanceBackend {
   std::vector<std::int32_t> coarse_a_, coarse_b_, coarse_pair_;  ///< coarse survivors: primitives, pair index
   std::vector<std::int32_t> pair_a_, pair_b_;                    ///< per pair: its coarse primitives
   std::vector<std::uint8_t> coarse_keep_;                        ///< per pair: 1 if it survives the cut
-  std::vector<std::int32_t> cand_a_, cand_b_;                    ///< fine pairs of the coarse survivors in the warning zone
-  std::vector<std::int32_t> cand_begin_, cand_end_;              ///< per coarse survivor: its fine candidates
-  std::vector<std::uint8_t> fine_keep_;                          ///< per fine candidate: 1 if within the query radius
   std::vector<std::int32_t> fine_a_, fine_b_;                    ///< fine survivors: primitives
   std::vector<std::int32_t> fine_parent_;                        ///< fine survivor -> its coarse survivor
   std::vector<std::int32_t> entry_;                              ///< report entries: coarse m or kFine | u

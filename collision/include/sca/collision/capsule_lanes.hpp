@@ -20,6 +20,12 @@
 // A zero-length segment (a sphere) is general: its parameter is 0 and the
 // other segment's foot point follows from the same formulas.
 
+#if defined(__GNUC__) || defined(__clang__)
+#define SCA_LANES_INLINE inline __attribute__((always_inline))
+#else
+#define SCA_LANES_INLINE inline
+#endif
+
 namespace sca::collision::lanes {
 
 /// Squared sine of the angle below which two segments count as parallel: the
@@ -56,10 +62,13 @@ constexpr double kCullSlack = 1.0 + 1e-12;
 template <class V>
 struct LaneOps;
 
+template <class V, class L>
+SCA_LANES_INLINE typename L::Mask capsuleLanesFinish(const CapsuleIn<V>& in, V s, V t, V det, CapsuleOut<V>& out) noexcept;
+
 /// Computes `out` for every lane; returns the lanes (mask) that must be
 /// recomputed by the exact scalar routine.
 template <class V, class L = LaneOps<V>>
-inline typename L::Mask capsuleLanes(const CapsuleIn<V>& in, CapsuleOut<V>& out) noexcept {
+SCA_LANES_INLINE typename L::Mask capsuleLanes(const CapsuleIn<V>& in, CapsuleOut<V>& out) noexcept {
   const V zero = L::splat(0.0), one = L::splat(1.0);
   const auto clamp01 = [&](V x) { return L::max(L::min(x, one), zero); };
   const auto dot = [](V x0, V x1, V x2, V y0, V y1, V y2) { return x0 * y0 + x1 * y1 + x2 * y2; };
@@ -90,6 +99,15 @@ inline typename L::Mask capsuleLanes(const CapsuleIn<V>& in, CapsuleOut<V>& out)
   const V t = clamp01(t_free);
   const V s_t = clamp01((b * t - f) * in.inv_aa);
   const V s = L::select(L::ne(t_free, t), s_t, s0);
+  return capsuleLanesFinish<V, L>(in, s, t, det, out);
+}
+
+/// The end of capsuleLanes from the parameters s, t of the closest points:
+/// points, normal, distance and the flags.
+template <class V, class L>
+SCA_LANES_INLINE typename L::Mask capsuleLanesFinish(const CapsuleIn<V>& in, V s, V t, V det, CapsuleOut<V>& out) noexcept {
+  const V zero = L::splat(0.0), one = L::splat(1.0);
+  const auto dot = [](V x0, V x1, V x2, V y0, V y1, V y2) { return x0 * y0 + x1 * y1 + x2 * y2; };
   // Closest points of the axes, and the normal w / |w| from A to B.
   const V cpx = in.ax + s * in.dax, cpy = in.ay + s * in.day, cpz = in.az + s * in.daz;
   const V cqx = in.bx + t * in.dbx, cqy = in.by + t * in.dby, cqz = in.bz + t * in.dbz;
@@ -121,7 +139,7 @@ inline typename L::Mask capsuleLanes(const CapsuleIn<V>& in, CapsuleOut<V>& out)
 /// |c_b - c_a| - ra - rb of the distance is >= threshold, squared (no root);
 /// reach <= 0 means every distance clears it.
 template <class V, class L = LaneOps<V>>
-inline typename L::Mask spheresFarApart(V ax, V ay, V az, V ra, V bx, V by, V bz, V rb, V threshold) noexcept {
+SCA_LANES_INLINE typename L::Mask spheresFarApart(V ax, V ay, V az, V ra, V bx, V by, V bz, V rb, V threshold) noexcept {
   const V dx = bx - ax, dy = by - ay, dz = bz - az;
   const V reach = threshold + ra + rb;
   return L::lor(L::le(reach, L::splat(0.0)), L::ge(dx * dx + dy * dy + dz * dz, reach * reach * L::splat(kCullSlack)));

@@ -235,6 +235,29 @@ SCA_COLD_INLINE double capsuleDistanceExact(const Segment& A, double r_a, const 
   return axis - r_a - r_b;
 }
 
+namespace lanes {
+/// capsuleLanes for one pair, with a branch for a sphere where the lanes
+/// compute the general formulas and select: the same bits. With A a point
+/// (aa = 0) the lanes' b = d1.d2 and f = d1.r are signed zeros, so s = +0 and
+/// t = clamp01((b s + e) / c) = clamp01(e / c) (b s + e differs from e at
+/// most in the sign of a zero, which the clamp turns into +0). With B a point
+/// (A not), t = +0 and s = clamp01(-f / a). A point is never flagged parallel
+/// (that needs two non-zero lengths), so det does not matter.
+SCA_HOT_INLINE bool capsuleOneLane(const CapsuleIn<double>& in, CapsuleOut<double>& out) noexcept {
+  using L = LaneOps<double>;
+  if (in.aa != 0.0 && in.bb != 0.0) return capsuleLanes<double, L>(in, out);
+  const auto clamp01 = [](double x) { return L::max(L::min(x, 1.0), 0.0); };
+  const double rx = in.ax - in.bx, ry = in.ay - in.by, rz = in.az - in.bz;
+  double s = 0.0, t = 0.0;
+  if (in.aa == 0.0) {
+    t = clamp01((in.dbx * rx + in.dby * ry + in.dbz * rz) * in.inv_bb);  // e / c
+  } else {
+    s = clamp01(L::neg(in.dax * rx + in.day * ry + in.daz * rz) * in.inv_aa);  // -f / a
+  }
+  return capsuleLanesFinish<double, L>(in, s, t, 0.0, out);
+}
+}  // namespace lanes
+
 /// The same result: the lane kernel (capsule_lanes.hpp) with one lane, and the
 /// branches of capsuleDistanceExact only for the parallel and touching cases it
 /// flags. Bit-identical to capsuleBatch() at every SIMD width.
@@ -243,7 +266,7 @@ SCA_HOT_INLINE double capsuleDistance(const Segment& A, double r_a, const Segmen
   const lanes::CapsuleIn<double> in{A.p0.x(), A.p0.y(), A.p0.z(), A.d.x(), A.d.y(), A.d.z(), A.dd, A.inv_dd, r_a,
                                     B.p0.x(), B.p0.y(), B.p0.z(), B.d.x(), B.d.y(), B.d.z(), B.dd, B.inv_dd, r_b};
   lanes::CapsuleOut<double> out;
-  if (lanes::capsuleLanes(in, out)) return capsuleDistanceExact(A, r_a, B, r_b, p_a, p_b, n);
+  if (lanes::capsuleOneLane(in, out)) return capsuleDistanceExact(A, r_a, B, r_b, p_a, p_b, n);
   p_a = Vec3(out.pax, out.pay, out.paz);
   p_b = Vec3(out.pbx, out.pby, out.pbz);
   n = Vec3(out.nx, out.ny, out.nz);
