@@ -19,6 +19,8 @@ void DampedPseudoInverse::resize(int rows, int cols) {
   A_.setZero(rows, rows);
   if (rows <= 12) {
     Asmall_.setZero(rows, rows);
+    Ashift_.setIdentity(rows, rows);
+    shift_llt_.compute(Ashift_);  // sized once (see llt_ above)
   }
 }
 
@@ -37,8 +39,22 @@ void DampedPseudoInverse::compute(const Eigen::MatrixXd& J, const VecX& w_inv, d
     Asmall_ = A_;
     for (Eigen::Index i = 0; i < Asmall_.rows(); ++i)
       if (Asmall_(i, i) == 0.0) Asmall_(i, i) = 1.0;
-    eig_.compute(Asmall_, Eigen::EigenvaluesOnly);
-    if (eig_.info() == Eigen::Success) sigma2 = std::max(0.0, eig_.eigenvalues()[0]);
+    // The damping needs sigma_min^2 only when it is below epsilon^2. Most
+    // steps are far from a singularity, and there a Cholesky factorisation of
+    // Asmall - epsilon^2 (1 + 1e-9) I succeeds, which proves sigma_min^2 >
+    // epsilon^2 (the 1e-9 margin, 6e-12, is far above the factorisation's
+    // rounding of ~1e-14 on these entries): the growth term is 0, as the
+    // eigenvalues would give, and the eigensolver (a fifth of a control step,
+    // measured with perf) is skipped. Otherwise the eigenvalues decide.
+    Ashift_ = Asmall_;
+    Ashift_.diagonal().array() -= kEpsilon * kEpsilon * (1.0 + 1e-9);
+    shift_llt_.compute(Ashift_);
+    if (shift_llt_.info() == Eigen::Success) {
+      sigma2 = kEpsilon * kEpsilon;
+    } else {
+      eig_.compute(Asmall_, Eigen::EigenvaluesOnly);
+      if (eig_.info() == Eigen::Success) sigma2 = std::max(0.0, eig_.eigenvalues()[0]);
+    }
   } else {
     sigma2 = 0.0;  // no estimate: damp fully
   }

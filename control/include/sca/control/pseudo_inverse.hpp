@@ -44,7 +44,8 @@ class DampedPseudoInverse {
   Eigen::MatrixXd N_;
   Eigen::LLT<Eigen::MatrixXd> llt_;
   using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 12, 12>;
-  Small Asmall_;
+  Small Asmall_, Ashift_;
+  Eigen::LLT<Small> shift_llt_;  // the test sigma_min^2 > epsilon^2
   Eigen::SelfAdjointEigenSolver<Small> eig_;
   double lambda_ = 0.0;
 };
