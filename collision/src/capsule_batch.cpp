@@ -15,6 +15,8 @@ void capsuleBatchAvx2(const double* seg, const double* radius, const std::int32_
                       int n, const CapsuleBatchOut& out) noexcept;
 void sphereCullAvx2(const double* spheres, const std::int32_t* ia, const std::int32_t* ib, int n, double threshold,
                     std::uint8_t* keep) noexcept;
+void posePrimitivesAvx2(const double* poses, const std::int32_t* link, const double* local, int n, double* seg,
+                        double* spheres) noexcept;
 #endif
 #if defined(SCA_HAVE_AVX512_KERNEL)
 void capsuleBatchAvx512(const double* seg, const double* radius, const std::int32_t* ia, const std::int32_t* ib,
@@ -40,6 +42,26 @@ void sphereCullScalar(const double* spheres, const std::int32_t* ia, const std::
     const double* a = spheres + static_cast<std::ptrdiff_t>(kSphereStride) * ia[k];
     const double* b = spheres + static_cast<std::ptrdiff_t>(kSphereStride) * ib[k];
     keep[k] = lanes::spheresFarApart<double>(a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3], threshold) ? 0 : 1;
+  }
+}
+void posePrimitivesScalar(const double* poses, const std::int32_t* link, const double* local, int n, double* seg,
+                          double* spheres) noexcept {
+  for (int i = 0; i < n; ++i) {
+    const double* m = poses + 16 * static_cast<std::ptrdiff_t>(link[i]);
+    const double* l = local + 6 * static_cast<std::ptrdiff_t>(i);
+    double* g = seg + static_cast<std::ptrdiff_t>(kSegmentStride) * i;
+    double* c = spheres + static_cast<std::ptrdiff_t>(kSphereStride) * i;
+    // Into locals first: the stores may alias the inputs for all the compiler knows.
+    double p[3], d[3];
+    for (int r = 0; r < 3; ++r) {
+      p[r] = ((m[r] * l[0] + m[4 + r] * l[1]) + m[8 + r] * l[2]) + m[12 + r];  // p0_W = R p0_L + t
+      d[r] = (m[r] * l[3] + m[4 + r] * l[4]) + m[8 + r] * l[5];                // d_W = R d_L
+    }
+    for (int r = 0; r < 3; ++r) {
+      g[r] = p[r];
+      g[3 + r] = d[r];
+      c[r] = p[r] + 0.5 * d[r];
+    }
   }
 }
 }  // namespace
@@ -134,6 +156,18 @@ void sphereCull(SimdLevel level, const double* spheres, const std::int32_t* ia, 
 #endif
     default: detail::sphereCullScalar(spheres, ia, ib, n, threshold, keep); return;
   }
+}
+
+void posePrimitives(SimdLevel level, const double* poses, const std::int32_t* link, const double* local, int n,
+                    double* seg, double* spheres) noexcept {
+#if defined(SCA_HAVE_AVX2_KERNEL)
+  if (level != SimdLevel::Scalar) {  // AVX-512 processors have AVX2; 4 lanes are x, y, z here
+    detail::posePrimitivesAvx2(poses, link, local, n, seg, spheres);
+    return;
+  }
+#endif
+  (void)level;
+  detail::posePrimitivesScalar(poses, link, local, n, seg, spheres);
 }
 
 }  // namespace sca::collision

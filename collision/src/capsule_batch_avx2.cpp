@@ -86,5 +86,34 @@ void sphereCullAvx2(const double* spheres, const std::int32_t* ia, const std::in
   sphereCullLoop<V4, Ops4>(spheres, ia, ib, n, threshold, keep);
 }
 
+void posePrimitivesAvx2(const double* poses, const std::int32_t* link, const double* local, int n, double* seg,
+                        double* spheres) noexcept {
+  // One primitive per step, the lanes x, y, z (and a fourth that the stores
+  // overwrite): the columns of R and t are contiguous in the matrix.
+  const __m256d half = _mm256_set1_pd(0.5);
+  for (int i = 0; i < n; ++i) {
+    const double* m = poses + 16 * static_cast<std::ptrdiff_t>(link[i]);
+    const double* l = local + 6 * static_cast<std::ptrdiff_t>(i);
+    double* g = seg + static_cast<std::ptrdiff_t>(kSegmentStride) * i;
+    double* c = spheres + static_cast<std::ptrdiff_t>(kSphereStride) * i;
+    const __m256d c0 = _mm256_loadu_pd(m), c1 = _mm256_loadu_pd(m + 4), c2 = _mm256_loadu_pd(m + 8);
+    const __m256d t = _mm256_loadu_pd(m + 12);
+    const __m256d p = _mm256_add_pd(
+        _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(c0, _mm256_set1_pd(l[0])), _mm256_mul_pd(c1, _mm256_set1_pd(l[1]))),
+                      _mm256_mul_pd(c2, _mm256_set1_pd(l[2]))),
+        t);
+    const __m256d d = _mm256_add_pd(
+        _mm256_add_pd(_mm256_mul_pd(c0, _mm256_set1_pd(l[3])), _mm256_mul_pd(c1, _mm256_set1_pd(l[4]))),
+        _mm256_mul_pd(c2, _mm256_set1_pd(l[5])));
+    const __m256d centre = _mm256_add_pd(p, _mm256_mul_pd(half, d));
+    // [p0 x y z, junk] at 0..3, then [d x y z, |d|^2] at 3..6 over the junk;
+    // [centre x y z, radius] at the sphere.
+    const __m256d dd = _mm256_set1_pd(g[6]), bound = _mm256_set1_pd(c[3]);
+    _mm256_storeu_pd(g, p);
+    _mm256_storeu_pd(g + 3, _mm256_blend_pd(d, dd, 0x8));
+    _mm256_storeu_pd(c, _mm256_blend_pd(centre, bound, 0x8));
+  }
+}
+
 }  // namespace sca::collision::detail
 #endif

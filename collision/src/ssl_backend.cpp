@@ -18,8 +18,7 @@ bool sphereFarApart(const double* a, const double* b, double threshold) noexcept
 void SslBackend::LayerData::init(const std::vector<Primitive>& prims) {
   const std::size_t n = prims.size();
   link.resize(n);
-  p0_L.resize(n);
-  d_L.resize(n);
+  local_L.resize(6 * n);
   dd.resize(n);
   inv_dd.resize(n);
   radius.resize(n);
@@ -29,17 +28,20 @@ void SslBackend::LayerData::init(const std::vector<Primitive>& prims) {
   for (std::size_t i = 0; i < n; ++i) {
     const Primitive& p = prims[i];
     link[i] = p.link;
-    p0_L[i] = p.p0_L;
     // A sphere (p0 == p1) has d exactly zero, in every frame.
-    d_L[i] = p.isSphere() ? Vec3::Zero() : Vec3(p.p1_L - p.p0_L);
+    const Vec3 d = p.isSphere() ? Vec3::Zero() : Vec3(p.p1_L - p.p0_L);
+    for (int r = 0; r < 3; ++r) {
+      local_L[6 * i + static_cast<std::size_t>(r)] = p.p0_L[r];
+      local_L[6 * i + 3 + static_cast<std::size_t>(r)] = d[r];
+    }
     // |R d|^2 = |d|^2 for a rotation R: the squared length and its reciprocal
     // are constants of the primitive, so posing costs no division.
-    dd[i] = d_L[i].squaredNorm();
+    dd[i] = d.squaredNorm();
     inv_dd[i] = dd[i] > 0.0 ? 1.0 / dd[i] : 0.0;
     radius[i] = p.radius;
     bound[i] = 0.5 * std::sqrt(dd[i]) + p.radius;
-    const Vec3 c = p.p0_L + 0.5 * d_L[i];
-    seg_W[i] = Segment{p.p0_L, d_L[i], dd[i], inv_dd[i]};
+    const Vec3 c = p.p0_L + 0.5 * d;
+    seg_W[i] = Segment{p.p0_L, d, dd[i], inv_dd[i]};
     sphere_W[kSphereStride * i + 0] = c.x();
     sphere_W[kSphereStride * i + 1] = c.y();
     sphere_W[kSphereStride * i + 2] = c.z();
@@ -47,32 +49,12 @@ void SslBackend::LayerData::init(const std::vector<Primitive>& prims) {
   }
 }
 
-void SslBackend::LayerData::pose(const std::vector<Pose>& X_WL) noexcept {
-  const std::size_t n = link.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    // p0_W = R p0_L + t, d_W = R d_L, on the column-major 4x4 matrix of the
-    // pose, written out per component without Eigen's packet shuffles:
-    // update() 175 -> 140 ns on ASIMO. The sums are grouped as this build's
-    // Eigen groups X.linear() * v (rows x, y left to right, row z as
-    // x + (y + z)), so the reports came out bit-identical to the previous
-    // code over 4000 ASIMO queries; the oracle tests bound them either way.
-    const double* m = X_WL[static_cast<std::size_t>(link[i])].matrix().data();
-    const Vec3& p = p0_L[i];
-    const Vec3& d = d_L[i];
-    Segment& s = seg_W[i];
-    const double px = ((m[0] * p.x() + m[4] * p.y()) + m[8] * p.z()) + m[12];
-    const double py = ((m[1] * p.x() + m[5] * p.y()) + m[9] * p.z()) + m[13];
-    const double pz = (m[2] * p.x() + (m[6] * p.y() + m[10] * p.z())) + m[14];
-    const double dx = (m[0] * d.x() + m[4] * d.y()) + m[8] * d.z();
-    const double dy = (m[1] * d.x() + m[5] * d.y()) + m[9] * d.z();
-    const double dz = m[2] * d.x() + (m[6] * d.y() + m[10] * d.z());
-    s.p0 = Vec3(px, py, pz);
-    s.d = Vec3(dx, dy, dz);
-    double* c = &sphere_W[kSphereStride * i];  // bounding-sphere centre p0 + d / 2
-    c[0] = px + 0.5 * dx;
-    c[1] = py + 0.5 * dy;
-    c[2] = pz + 0.5 * dz;
-  }
+void SslBackend::LayerData::pose(const std::vector<Pose>& X_WL, SimdLevel simd) noexcept {
+  // p0_W = R p0_L + t, d_W = R d_L and the bounding-sphere centres, on the
+  // column-major 4x4 matrices of the poses (capsule_batch.hpp).
+  static_assert(sizeof(Pose) == 16 * sizeof(double), "Pose must be a packed 4x4 matrix");
+  posePrimitives(simd, X_WL.front().matrix().data(), link.data(), local_L.data(), static_cast<int>(link.size()),
+                 reinterpret_cast<double*>(seg_W.data()), sphere_W.data());
 }
 
 inline bool SslBackend::LayerData::farApart(int i, int j, double threshold) const noexcept {
@@ -121,8 +103,9 @@ SslBackend::SslBackend(const CollisionModel& model, SimdLevel simd)
 }
 
 void SslBackend::update(const std::vector<Pose>& X_WL) noexcept {
-  coarse_.pose(X_WL);
-  fine_.pose(X_WL);
+  if (X_WL.empty()) return;
+  coarse_.pose(X_WL, simd_);
+  fine_.pose(X_WL, simd_);
 }
 
 namespace {

@@ -36,7 +36,7 @@ class SslBackend final : public DistanceBackend {
   struct LayerData {
     // constant (link frame)
     std::vector<int> link;
-    std::vector<Vec3> p0_L, d_L;   ///< segment start and direction p1_L - p0_L
+    std::vector<double> local_L;   ///< per primitive: segment start p0_L, direction p1_L - p0_L (6 doubles)
     std::vector<double> dd, inv_dd; ///< |d|^2 (rotation invariant) and its reciprocal
     std::vector<double> radius;
     std::vector<double> bound;     ///< bounding-sphere radius: |d| / 2 + radius
@@ -45,7 +45,7 @@ class SslBackend final : public DistanceBackend {
     std::vector<double> sphere_W;  ///< bounding spheres, kSphereStride per primitive: centre x, y, z, radius
 
     void init(const std::vector<Primitive>& prims);
-    void pose(const std::vector<Pose>& X_WL) noexcept;
+    void pose(const std::vector<Pose>& X_WL, SimdLevel simd) noexcept;
     /// Skip test of the pair (i, j): true when the bounding spheres are at
     /// least `threshold` apart, i.e. |c_i - c_j| >= threshold + bound_i + bound_j.
     bool farApart(int i, int j, double threshold) const noexcept;

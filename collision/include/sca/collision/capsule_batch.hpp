@@ -72,4 +72,15 @@ constexpr int kSphereStride = 4;
 void sphereCull(SimdLevel level, const double* spheres, const std::int32_t* ia, const std::int32_t* ib, int n,
                 double threshold, std::uint8_t* keep) noexcept;
 
+/// Poses n primitives: for primitive i on link link[i], whose pose is the
+/// column-major 4x4 matrix at poses + 16 * link[i], and whose segment in the
+/// link frame is local + 6 * i (p0 x, y, z, then d x, y, z):
+///   p0_W = R p0_L + t, d_W = R d_L into seg + kSegmentStride * i (its
+///   |d|^2 and 1/|d|^2, constants of the primitive, are left as they are),
+///   the bounding-sphere centre p0_W + d_W / 2 into spheres + kSphereStride * i
+///   (its radius left as it is).
+/// Every row is summed as ((r0 x + r1 y) + r2 z) + t at every width.
+void posePrimitives(SimdLevel level, const double* poses, const std::int32_t* link, const double* local, int n,
+                    double* seg, double* spheres) noexcept;
+
 }  // namespace sca::collision
