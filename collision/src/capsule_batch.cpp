@@ -52,16 +52,15 @@ void posePrimitivesScalar(const double* poses, const std::int32_t* link, const d
     double* g = seg + static_cast<std::ptrdiff_t>(kSegmentStride) * i;
     double* c = spheres + static_cast<std::ptrdiff_t>(kSphereStride) * i;
     // Into locals first: the stores may alias the inputs for all the compiler knows.
-    double p[3], d[3];
-    for (int r = 0; r < 3; ++r) {
-      p[r] = ((m[r] * l[0] + m[4 + r] * l[1]) + m[8 + r] * l[2]) + m[12 + r];  // p0_W = R p0_L + t
-      d[r] = (m[r] * l[3] + m[4 + r] * l[4]) + m[8 + r] * l[5];                // d_W = R d_L
-    }
-    for (int r = 0; r < 3; ++r) {
-      g[r] = p[r];
-      g[3 + r] = d[r];
-      c[r] = p[r] + 0.5 * d[r];
-    }
+    const double lx = l[0], ly = l[1], lz = l[2], ux = l[3], uy = l[4], uz = l[5];
+    const double px = ((m[0] * lx + m[4] * ly) + m[8] * lz) + m[12];  // p0_W = R p0_L + t
+    const double py = ((m[1] * lx + m[5] * ly) + m[9] * lz) + m[13];
+    const double pz = ((m[2] * lx + m[6] * ly) + m[10] * lz) + m[14];
+    const double dx = (m[0] * ux + m[4] * uy) + m[8] * uz;  // d_W = R d_L
+    const double dy = (m[1] * ux + m[5] * uy) + m[9] * uz;
+    const double dz = (m[2] * ux + m[6] * uy) + m[10] * uz;
+    g[0] = px, g[1] = py, g[2] = pz, g[3] = dx, g[4] = dy, g[5] = dz;
+    c[0] = px + 0.5 * dx, c[1] = py + 0.5 * dy, c[2] = pz + 0.5 * dz;
   }
 }
 }  // namespace
