@@ -132,8 +132,8 @@ void padIndices(std::vector<std::int32_t>& a, std::vector<std::int32_t>& b, int 
 }
 }  // namespace
 
-void SslBackend::fineSequential(const CoarsePair& P, double query_radius, PairDistance& pd,
-                                ProximityReport& report) noexcept {
+void SslBackend::fineSequential(const CoarsePair& P, double query_radius, PairDistance& pd, ProximityReport& report,
+                                bool entries) noexcept {
   const auto [fa0, fa1] = fine_range_of_link_[static_cast<std::size_t>(P.link_a)];
   const auto [fb0, fb1] = fine_range_of_link_[static_cast<std::size_t>(P.link_b)];
   double fine_best = std::numeric_limits<double>::infinity();
@@ -151,16 +151,17 @@ void SslBackend::fineSequential(const CoarsePair& P, double query_radius, PairDi
       f.prim_b = j;
       f.distance = capsuleDistance(fine_.seg_W[fi], fine_.radius[fi], fine_.seg_W[fj], fine_.radius[fj], f.p_a_W,
                                    f.p_b_W, f.normal_W);
+      if (entries && f.distance < query_radius) report.entries.push_back(f);
       if (f.distance < fine_best) {
         fine_best = f.distance;
-        pd = f;
+        pd = f;  // the finest layer computed for this link pair (no fine primitives: coarse stands)
       }
     }
   }
 }
 
 void SslBackend::pairSequential(const CoarsePair& P, double warning_zone, double query_radius, PairDistance& pd,
-                                ProximityReport& report) noexcept {
+                                ProximityReport& report, bool entries) noexcept {
   ++report.coarse_pairs_checked;
   const auto ia = static_cast<std::size_t>(P.prim_a), ib = static_cast<std::size_t>(P.prim_b);
   pd.link_a = P.link_a;
@@ -170,7 +171,10 @@ void SslBackend::pairSequential(const CoarsePair& P, double warning_zone, double
   pd.layer = Layer::Coarse;
   pd.distance = capsuleDistance(coarse_.seg_W[ia], coarse_.radius[ia], coarse_.seg_W[ib], coarse_.radius[ib],
                                 pd.p_a_W, pd.p_b_W, pd.normal_W);
-  if (pd.distance < warning_zone) fineSequential(P, query_radius, pd, report);
+  if (entries && pd.distance < query_radius) report.entries.push_back(pd);
+  // Fine pass (paper, section II: "the fine model is only used when a pair of
+  // coarse model primitives is close enough ... (warning zone)").
+  if (pd.distance < warning_zone) fineSequential(P, query_radius, pd, report, entries);
 }
 
 // The report is defined by querySequential(): one loop over the allowed pairs
@@ -197,59 +201,17 @@ void SslBackend::pairSequential(const CoarsePair& P, double warning_zone, double
 //    fine loop.
 // The counters count the distances computed, which differ from the loop's.
 void SslBackend::querySequential(const QueryOptions& options, ProximityReport& report) noexcept {
-  const double query_radius = options.query_radius;
-  const double warning_zone = options.warning_zone;
   // Exact distances are needed below the query radius (report), below the
   // warning zone (fine pass decision) and for the running minimum.
-  const double cut = std::max(query_radius, warning_zone);
+  const double cut = std::max(options.query_radius, options.warning_zone);
   double best = std::numeric_limits<double>::infinity();
-  PairDistance pd, f;
-  f.layer = Layer::Fine;
-
+  PairDistance pd;
   for (const CoarsePair& P : pairs_) {
     // Cheap cull: if even the bounding spheres are farther apart than every
     // threshold we care about, this pair cannot matter. (Relies on a coarse
     // primitive enclosing its fine ones, as the paper's two layers do.)
     if (coarse_.farApart(P.prim_a, P.prim_b, std::max(cut, best))) continue;
-
-    ++report.coarse_pairs_checked;
-    const auto ia = static_cast<std::size_t>(P.prim_a), ib = static_cast<std::size_t>(P.prim_b);
-    pd.link_a = P.link_a;
-    pd.link_b = P.link_b;
-    pd.prim_a = P.prim_a;
-    pd.prim_b = P.prim_b;
-    pd.layer = Layer::Coarse;
-    pd.distance = capsuleDistance(coarse_.seg_W[ia], coarse_.radius[ia], coarse_.seg_W[ib], coarse_.radius[ib],
-                                  pd.p_a_W, pd.p_b_W, pd.normal_W);
-    const double coarse = pd.distance;
-    if (coarse < query_radius) report.entries.push_back(pd);
-
-    if (coarse < warning_zone) {
-      // Fine pass (paper, section II: "the fine model is only used when a pair
-      // of coarse model primitives is close enough ... (warning zone)").
-      const auto [fa0, fa1] = fine_range_of_link_[static_cast<std::size_t>(P.link_a)];
-      const auto [fb0, fb1] = fine_range_of_link_[static_cast<std::size_t>(P.link_b)];
-      double fine_best = std::numeric_limits<double>::infinity();
-      f.link_a = P.link_a;
-      f.link_b = P.link_b;
-      for (int i = fa0; i < fa1; ++i) {
-        const auto fi = static_cast<std::size_t>(i);
-        for (int j = fb0; j < fb1; ++j) {
-          if (fine_.farApart(i, j, std::max(query_radius, fine_best))) continue;
-          ++report.fine_pairs_checked;
-          const auto fj = static_cast<std::size_t>(j);
-          f.prim_a = i;
-          f.prim_b = j;
-          f.distance = capsuleDistance(fine_.seg_W[fi], fine_.radius[fi], fine_.seg_W[fj], fine_.radius[fj], f.p_a_W,
-                                       f.p_b_W, f.normal_W);
-          if (f.distance < query_radius) report.entries.push_back(f);
-          if (f.distance < fine_best) {
-            fine_best = f.distance;
-            pd = f;  // the finest layer computed for this link pair (no fine primitives: coarse stands)
-          }
-        }
-      }
-    }
+    pairSequential(P, options.warning_zone, options.query_radius, pd, report, true);
     if (pd.distance < best) {
       best = pd.distance;
       report.min = pd;
@@ -355,7 +317,7 @@ void SslBackend::query(const QueryOptions& options, ProximityReport& report) noe
       // Every fine pair beyond the query radius (so none is an entry): the
       // minimum of the sequential fine loop. Rare: the fine primitives lie
       // inside the coarse one, which is within the warning zone.
-      fineSequential(pairs_[k], query_radius, pd_, report);
+      fineSequential(pairs_[k], query_radius, pd_, report, false);
       fine_best = pd_.distance;
       sequential = true;
     }
@@ -403,7 +365,7 @@ void SslBackend::query(const QueryOptions& options, ProximityReport& report) noe
       if (coarse_keep_[k]) continue;
       const CoarsePair& P = pairs_[k];
       if (coarse_.farApart(P.prim_a, P.prim_b, best)) continue;
-      pairSequential(P, warning_zone, query_radius, pd_, report);
+      pairSequential(P, warning_zone, query_radius, pd_, report, false);
       if (pd_.distance < best || (pd_.distance == best && report.has_min && k < best_pair)) {
         best = pd_.distance;
         best_pair = k;

@@ -59,11 +59,15 @@ class SslBackend final : public DistanceBackend {
   /// The report's definition, one pair after another (the scalar width).
   void querySequential(const QueryOptions& options, ProximityReport& report) noexcept;
   /// The fine pass of one link pair, one pair after another with a running
-  /// minimum: the smallest fine distance (first in order on ties), into pd.
-  void fineSequential(const CoarsePair& P, double query_radius, PairDistance& pd, ProximityReport& report) noexcept;
-  /// Coarse pair k alone: coarse distance, and the fine pass if inside the warning zone.
+  /// minimum: the smallest fine distance (first in order on ties) into pd,
+  /// and with `entries` the fine pairs below the query radius into the report.
+  void fineSequential(const CoarsePair& P, double query_radius, PairDistance& pd, ProximityReport& report,
+                      bool entries) noexcept;
+  /// One coarse pair: its coarse distance (an entry below the query radius,
+  /// with `entries`), then the fine pass inside the warning zone; the link
+  /// pair's finest distance into pd.
   void pairSequential(const CoarsePair& P, double warning_zone, double query_radius, PairDistance& pd,
-                      ProximityReport& report) noexcept;
+                      ProximityReport& report, bool entries) noexcept;
 
   LayerData coarse_, fine_;
   std::vector<CoarsePair> pairs_;
