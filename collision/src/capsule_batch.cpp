@@ -119,8 +119,7 @@ SimdLevel bestSimdLevel() noexcept {
 
 void CapsuleBatchBuffer::resize(std::size_t capacity) {
   // Padded to whole kernel steps; ten arrays in one block.
-  const std::size_t pad = static_cast<std::size_t>(kCapsuleBatchPad);
-  capacity_ = (capacity + pad - 1) / pad * pad;
+  capacity_ = capsuleBatchPadded(capacity);
   data_.assign(10 * capacity_, 0.0);
   double* p = data_.data();
   double** fields[] = {&out_.dist, &out_.pax, &out_.pay, &out_.paz, &out_.pbx,

@@ -19,10 +19,7 @@ void SslBackend::LayerData::init(const std::vector<Primitive>& prims) {
   const std::size_t n = prims.size();
   link.resize(n);
   local_L.resize(6 * n);
-  dd.resize(n);
-  inv_dd.resize(n);
   radius.resize(n);
-  bound.resize(n);
   seg_W.resize(n);
   sphere_W.resize(kSphereStride * n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -36,16 +33,15 @@ void SslBackend::LayerData::init(const std::vector<Primitive>& prims) {
     }
     // |R d|^2 = |d|^2 for a rotation R: the squared length and its reciprocal
     // are constants of the primitive, so posing costs no division.
-    dd[i] = d.squaredNorm();
-    inv_dd[i] = dd[i] > 0.0 ? 1.0 / dd[i] : 0.0;
+    // They are set here once; update() leaves them in place.
+    const double dd = d.squaredNorm();
+    seg_W[i] = Segment{p.p0_L, d, dd, dd > 0.0 ? 1.0 / dd : 0.0};
     radius[i] = p.radius;
-    bound[i] = 0.5 * std::sqrt(dd[i]) + p.radius;
     const Vec3 c = p.p0_L + 0.5 * d;
-    seg_W[i] = Segment{p.p0_L, d, dd[i], inv_dd[i]};
     sphere_W[kSphereStride * i + 0] = c.x();
     sphere_W[kSphereStride * i + 1] = c.y();
     sphere_W[kSphereStride * i + 2] = c.z();
-    sphere_W[kSphereStride * i + 3] = bound[i];
+    sphere_W[kSphereStride * i + 3] = 0.5 * std::sqrt(dd) + p.radius;  // bounding-sphere radius |d| / 2 + r
   }
 }
 
@@ -70,18 +66,14 @@ SslBackend::SslBackend(const CollisionModel& model, SimdLevel simd)
   for (const auto& [la, lb] : model.allowed_pairs)
     pairs_.push_back({la, lb, model.coarse_of_link[static_cast<std::size_t>(la)],
                       model.coarse_of_link[static_cast<std::size_t>(lb)]});
-  const auto padded = [](std::size_t n) {
-    const auto pad = static_cast<std::size_t>(kCapsuleBatchPad);
-    return (n + pad - 1) / pad * pad;
-  };
   const std::size_t n_coarse = pairs_.size();
   const std::size_t n_fine = max_entries_ - n_coarse;  // every fine pair of every allowed pair
-  coarse_a_.assign(padded(n_coarse), 0);
-  coarse_b_.assign(padded(n_coarse), 0);
+  coarse_a_.assign(capsuleBatchPadded(n_coarse), 0);
+  coarse_b_.assign(capsuleBatchPadded(n_coarse), 0);
   coarse_pair_.assign(n_coarse, 0);
-  coarse_keep_.assign(padded(n_coarse), 0);
-  pair_a_.assign(padded(n_coarse), 0);
-  pair_b_.assign(padded(n_coarse), 0);
+  coarse_keep_.assign(capsuleBatchPadded(n_coarse), 0);
+  pair_a_.assign(capsuleBatchPadded(n_coarse), 0);
+  pair_b_.assign(capsuleBatchPadded(n_coarse), 0);
   for (std::size_t k = 0; k < n_coarse; ++k) {
     pair_a_[k] = pairs_[k].prim_a;
     pair_b_[k] = pairs_[k].prim_b;
@@ -94,8 +86,8 @@ SslBackend::SslBackend(const CollisionModel& model, SimdLevel simd)
     const auto& rb = fine_range_of_link_[static_cast<std::size_t>(pairs_[k].link_b)];
     has_fine_[k] = ra.first < ra.second && rb.first < rb.second ? 1 : 0;
   }
-  fine_a_.assign(padded(n_fine), 0);
-  fine_b_.assign(padded(n_fine), 0);
+  fine_a_.assign(capsuleBatchPadded(n_fine), 0);
+  fine_b_.assign(capsuleBatchPadded(n_fine), 0);
   fine_begin_.assign(n_coarse, 0);
   fine_end_.assign(n_coarse, 0);
   coarse_out_.resize(n_coarse);

@@ -5,8 +5,9 @@
 // Layout (profiled on ASIMO, see bench/RESULTS.md): per layer the posed
 // segments (origin, direction, squared length and its reciprocal: one cache
 // line each) for the exact distance, and the bounding spheres (centre x, y, z
-// and radius) as separate arrays for the cull that rejects most pairs before
-// any segment arithmetic. Pair indices are resolved once at construction.
+// and radius, packed per primitive) for the cull that rejects most pairs
+// before any segment arithmetic. Pair indices are resolved once at
+// construction.
 //
 // A query runs in passes so that the exact distances are computed in SIMD
 // batches (capsule_batch.hpp) instead of one dependent pair after another:
@@ -37,10 +38,9 @@ class SslBackend final : public DistanceBackend {
     // constant (link frame)
     std::vector<int> link;
     std::vector<double> local_L;   ///< per primitive: segment start p0_L, direction p1_L - p0_L (6 doubles)
-    std::vector<double> dd, inv_dd; ///< |d|^2 (rotation invariant) and its reciprocal
     std::vector<double> radius;
-    std::vector<double> bound;     ///< bounding-sphere radius: |d| / 2 + radius
-    // posed (world), refreshed by update()
+    // posed (world), refreshed by update(); |d|^2, 1/|d|^2 (rotation
+    // invariant) and the bounding-sphere radii are constants set by init()
     std::vector<Segment> seg_W;
     std::vector<double> sphere_W;  ///< bounding spheres, kSphereStride per primitive: centre x, y, z, radius
 

@@ -6,6 +6,7 @@
 // the lanes hide each other's latency. The width is chosen at run time from
 // what the processor offers; every width gives the bit-identical result of
 // capsuleDistance() (capsule_lanes.hpp says why), which the tests check.
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -23,6 +24,11 @@ SimdLevel bestSimdLevel() noexcept;
 /// Lanes per kernel step; index and output arrays must have room for n
 /// rounded up to a multiple of kCapsuleBatchPad.
 constexpr int kCapsuleBatchPad = 8;
+/// n rounded up to a multiple of kCapsuleBatchPad.
+constexpr std::size_t capsuleBatchPadded(std::size_t n) noexcept {
+  const auto pad = static_cast<std::size_t>(kCapsuleBatchPad);
+  return (n + pad - 1) / pad * pad;
+}
 
 /// Results, structure of arrays, one entry per pair: signed distance, closest
 /// surface points p_a and p_b, unit normal from a to b. Each array has room for
