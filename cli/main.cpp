@@ -24,7 +24,7 @@ int main(int argc, char** argv) {
   c_run->add_option("FILE", run.file, "Target file (YAML)")->required();
   c_run->add_option("--episode", run.episode, "Episode index (0-based)");
   c_run->add_option("--controller", run.controller, "Override the file's controller");
-  c_run->add_option("--backend", run.backend, "Override the file's distance backend (ssl|fcl)");
+  c_run->add_option("--backend", run.backend, "Override the file's distance backend (ssl|fcl; ssl-scalar|ssl-avx2|ssl-avx512 force ssl's SIMD width)");
   c_run->add_option("--sim", run.sim, "kinematic (default: q += qdot dt) or mujoco (servos in a MuJoCo physics simulation)");
   c_run->add_option("--out", run.out, "Output folder")->required();
   bool run_html = false;
@@ -64,7 +64,7 @@ int main(int argc, char** argv) {
   c_batch->add_option("--clearance", batch.clearance, "Minimum distance of random target postures [m] (default: yellow zone)");
   c_batch->add_option("--duration", batch.duration, "Episode duration [s] (with --robot)");
   c_batch->add_option("--controller", batch.controller, "Override the controller");
-  c_batch->add_option("--backend", batch.backend, "Override the distance backend (ssl|fcl)");
+  c_batch->add_option("--backend", batch.backend, "Override the distance backend (ssl|fcl; ssl-scalar|ssl-avx2|ssl-avx512 force ssl's SIMD width)");
   c_batch->add_option("--sim", batch.sim, "kinematic (default: q += qdot dt) or mujoco (servos in a MuJoCo physics simulation)");
   c_batch->add_option("--effectors", batch.effectors, "Effector links A,B (with --robot; default: the manifest's)");
   c_batch->add_option("--chains", batch.chains, "Chains of the manifest the controller may move, e.g. torso,left_arm (with --robot; default: all)");

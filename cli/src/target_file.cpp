@@ -1,5 +1,6 @@
 // Target file reader. Every check names the node's position: yaml-cpp marks
 // are 0-based, messages are 1-based ("file:line:col: problem").
+#include <sca/collision/backend.hpp>
 #include <sca/collision/utf8.hpp>
 #include <sca/runner/input_error.hpp>
 #include <sca/runner/target_file.hpp>
@@ -244,7 +245,9 @@ Episode readEpisode(const Ctx& c, const YAML::Node& node, int index, const contr
 }  // namespace
 
 const std::vector<std::string>& backendNames() {
-  static const std::vector<std::string> names = {"ssl", "fcl"};
+  // ssl-LEVEL forces the width of ssl's exact pass (collision/backend.hpp):
+  // every level gives the same results bit for bit.
+  static const std::vector<std::string> names = {"ssl", "fcl", "ssl-scalar", "ssl-avx2", "ssl-avx512"};
   return names;
 }
 
@@ -264,6 +267,9 @@ void checkControllerName(const std::string& name, const std::string& what) {
 
 void checkBackendName(const std::string& name, const std::string& what) {
   checkName(name, backendNames(), "backend", what);
+  if (collision::SimdLevel level{}; collision::sslBackendLevel(name, level) && !collision::simdLevelAvailable(level))
+    throw InputError(oneLine(what + ": backend '" + name + "' is not available on this build or processor (ssl runs at " +
+                             collision::simdLevelName(collision::bestSimdLevel()) + " here)"));
 }
 
 const std::vector<std::string>& simNames() {

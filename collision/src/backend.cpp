@@ -37,12 +37,24 @@ std::unique_ptr<DistanceBackend> makeSslBackend(const CollisionModel& model, Sim
 std::unique_ptr<DistanceBackend> makeBackend(const std::string& name, const CollisionModel& model) {
   requireFinalized(model);
   if (name == "ssl") return detail::makeSslBackend(model, bestSimdLevel());
+  if (SimdLevel level{}; sslBackendLevel(name, level)) return makeSslBackend(model, level);
   // "fcl" is the faster of the two FCL modes on humanoid-sized models (see
   // bench/bench_collision.cpp): the box-prefiltered all-pairs loop.
   if (name == "fcl" || name == "fcl-allpairs") return detail::makeFclBackend(model, detail::FclMode::AllPairs);
   if (name == "fcl-broadphase") return detail::makeFclBackend(model, detail::FclMode::Broadphase);
   throw std::invalid_argument("unknown distance backend '" + name +
-                              "' (expected ssl, fcl, fcl-broadphase or fcl-allpairs)");
+                              "' (expected ssl, ssl-scalar, ssl-avx2, ssl-avx512, fcl, fcl-broadphase or fcl-allpairs)");
+}
+
+bool sslBackendLevel(const std::string& name, SimdLevel& level) noexcept {
+  if (name.rfind("ssl-", 0) != 0) return false;
+  for (SimdLevel l : {SimdLevel::Scalar, SimdLevel::Avx2, SimdLevel::Avx512}) {
+    if (name.compare(4, std::string::npos, simdLevelName(l)) == 0) {
+      level = l;
+      return true;
+    }
+  }
+  return false;
 }
 
 }  // namespace sca::collision

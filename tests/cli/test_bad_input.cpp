@@ -170,6 +170,7 @@ const BadArgs kBadArgs[] = {
     {"episode_negative", {"run", "GOOD", "--episode", "-1", "--out", "OUT"}, "--episode"},
     {"controller_override", {"run", "GOOD", "--controller", "magic", "--out", "OUT"}, "unknown controller 'magic'"},
     {"backend_override", {"run", "GOOD", "--backend", "bullet", "--out", "OUT"}, "unknown backend 'bullet'"},
+    {"backend_level_unknown", {"batch", "GOOD", "--backend", "ssl-neon", "--out", "OUT"}, "unknown backend 'ssl-neon'"},
     {"sim_override", {"run", "GOOD", "--sim", "foo", "--out", "OUT"}, "--sim: unknown simulation 'foo'"},
     {"batch_sim_override", {"batch", "GOOD", "--sim", "foo", "--out", "OUT"}, "--sim: unknown simulation 'foo'"},
     {"missing_file", {"run", "DIR/nope.yaml", "--out", "OUT"}, "nope.yaml:1:1:"},

@@ -334,6 +334,36 @@ TEST(BundledFiles, RandomHundredIsValidAndHasOneHundredEpisodes) {
 namespace sca::testing {
 namespace {
 
+/// The width of ssl's exact pass changes nothing a user sees: the 100-target
+/// batch gives the same episodes.csv byte for byte at every SIMD level this
+/// processor has (--backend ssl-LEVEL), so the answer does not depend on the
+/// machine's vector unit.
+TEST(BundledFiles, RandomHundredIsTheSameAtEverySimdLevel) {
+  Scratch s;
+  const std::string file = std::string(SCA_SOURCE_DIR) + "/models/asimo/random-100.yaml";
+  const Result ref = s.sca({"batch", file, "--quiet", "--out", (s / "ssl").string()});
+  ASSERT_TRUE(ref.code == 0 || ref.code == 1) << ref.err;
+  const std::string want = readText(s / "ssl/episodes.csv");
+  ASSERT_GT(std::count(want.begin(), want.end(), '\n'), 100);
+  int levels = 0;
+  for (collision::SimdLevel level :
+       {collision::SimdLevel::Scalar, collision::SimdLevel::Avx2, collision::SimdLevel::Avx512}) {
+    const std::string name = std::string("ssl-") + collision::simdLevelName(level);
+    if (!collision::simdLevelAvailable(level)) {
+      const Result r = s.sca({"batch", file, "--backend", name, "--quiet", "--out", (s / name).string()});
+      EXPECT_EQ(r.code, 2) << name << " is not available here: " << r.err;
+      EXPECT_NE(r.err.find("not available"), std::string::npos) << r.err;
+      continue;
+    }
+    ++levels;
+    const Result r = s.sca({"batch", file, "--backend", name, "--quiet", "--out", (s / name).string()});
+    ASSERT_EQ(r.code, ref.code) << name << ": " << r.err;
+    EXPECT_TRUE(readText(s / name / "episodes.csv") == want) << name << ": episodes.csv differs from ssl's";
+    EXPECT_EQ(YAML::LoadFile((s / name / "summary.json").string())["backend"].as<std::string>(), name);
+  }
+  EXPECT_GE(levels, 1);  // the scalar level is always there
+}
+
 TEST(BundledFiles, PaperScenariosAreValidAndRun) {
   Scratch s;
   for (const char* name : {"fig6", "fig7"}) {

@@ -32,8 +32,16 @@ class DistanceBackend {
 std::size_t maxReportEntries(const CollisionModel& model);
 
 /// "ssl" or "fcl"; throws std::invalid_argument for other names. "ssl" runs
-/// its exact pass at the widest SIMD level of the processor (bestSimdLevel()).
+/// its exact pass at the widest SIMD level of the processor (bestSimdLevel());
+/// "ssl-scalar", "ssl-avx2" and "ssl-avx512" force a level (the same report
+/// bit for bit, to compare widths or machines; std::invalid_argument when the
+/// level is not available). "fcl-broadphase" and "fcl-allpairs" choose FCL's
+/// mode ("fcl" is the all-pairs loop).
 std::unique_ptr<DistanceBackend> makeBackend(const std::string& name, const CollisionModel& model);
+
+/// True when name is "ssl-" followed by a SIMD level's name (simdLevelName),
+/// which goes to level.
+bool sslBackendLevel(const std::string& name, SimdLevel& level) noexcept;
 
 /// "ssl" at a given SIMD level (the same report bit for bit at every level);
 /// throws std::invalid_argument when the level is not available.
