@@ -8,7 +8,6 @@
 
 namespace sca::collision::detail {
 
-
 namespace {
 bool sphereFarApart(const double* a, const double* b, double threshold) noexcept {
   return lanes::spheresFarApart<double>(a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3], threshold);
@@ -88,8 +87,7 @@ SslBackend::SslBackend(const CollisionModel& model, SimdLevel simd)
   }
   fine_a_.assign(capsuleBatchPadded(n_fine), 0);
   fine_b_.assign(capsuleBatchPadded(n_fine), 0);
-  fine_begin_.assign(n_coarse, 0);
-  fine_end_.assign(n_coarse, 0);
+  fine_begin_.assign(n_coarse + 1, 0);
   coarse_out_.resize(n_coarse);
   fine_out_.resize(n_fine);
 }
@@ -239,8 +237,8 @@ void SslBackend::query(const QueryOptions& options, ProximityReport& report) noe
   int nc = 0;
   for (std::size_t k = 0; k < n_pairs; ++k) {
     const auto m = static_cast<std::size_t>(nc);
-    coarse_a_[m] = pairs_[k].prim_a;
-    coarse_b_[m] = pairs_[k].prim_b;
+    coarse_a_[m] = pair_a_[k];
+    coarse_b_[m] = pair_b_[k];
     coarse_pair_[m] = static_cast<std::int32_t>(k);
     nc += coarse_keep_[k];
   }
@@ -271,8 +269,8 @@ void SslBackend::query(const QueryOptions& options, ProximityReport& report) noe
           nf += fine_.farApart(i, j, query_radius) ? 0 : 1;
         }
     }
-    fine_end_[mu] = nf;
   }
+  fine_begin_[static_cast<std::size_t>(nc)] = nf;
   padIndices(fine_a_, fine_b_, nf);
   const CapsuleBatchOut& fo = fine_out_.out();
   if (nf > 0) capsuleBatch(simd_, fine_.segments(), fine_.radius.data(), fine_a_.data(), fine_b_.data(), nf, fo);
@@ -294,7 +292,7 @@ void SslBackend::query(const QueryOptions& options, ProximityReport& report) noe
     ne += coarse < query_radius ? 1 : 0;
     double fine_best = std::numeric_limits<double>::infinity();
     int fine_at = -1;
-    for (int u = fine_begin_[mu]; u < fine_end_[mu]; ++u) {
+    for (int u = fine_begin_[mu]; u < fine_begin_[mu + 1]; ++u) {
       const double d = fo.dist[static_cast<std::size_t>(u)];
       entry_[static_cast<std::size_t>(ne)] = kFine | u;
       ne += d < query_radius ? 1 : 0;
@@ -336,17 +334,12 @@ void SslBackend::query(const QueryOptions& options, ProximityReport& report) noe
     appendFromBatch(report.entries, *out_of[fine], idx, P.link_a, P.link_b, prim_a_of[fine][iu], prim_b_of[fine][iu],
                     static_cast<Layer>(fine));
   }
-  if (best_m >= 0) {
-    report.has_min = true;
+  if (best_m >= 0) report.has_min = true;
+  if (best_m >= 0 && !best_sequential) {  // (from the sequential fine loop, report.min already holds it)
     const CoarsePair& P = pairs_[static_cast<std::size_t>(coarse_pair_[static_cast<std::size_t>(best_m)])];
-    if (best_sequential) {
-      // report.min holds it
-    } else if (best_u >= 0) {
-      const auto uu = static_cast<std::size_t>(best_u);
-      report.min = fromBatch(fo, best_u, P.link_a, P.link_b, fine_a_[uu], fine_b_[uu], Layer::Fine);
-    } else {
-      report.min = fromBatch(co, best_m, P.link_a, P.link_b, P.prim_a, P.prim_b, Layer::Coarse);
-    }
+    const auto uu = static_cast<std::size_t>(best_u);
+    report.min = best_u >= 0 ? fromBatch(fo, best_u, P.link_a, P.link_b, fine_a_[uu], fine_b_[uu], Layer::Fine)
+                             : fromBatch(co, best_m, P.link_a, P.link_b, P.prim_a, P.prim_b, Layer::Coarse);
   }
 
   // Pass 4, only when nothing came within the cut: the minimum over the pairs

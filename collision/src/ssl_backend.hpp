@@ -13,8 +13,8 @@
 // batches (capsule_batch.hpp) instead of one dependent pair after another:
 // cull the coarse pairs, batch the survivors, cull the fine pairs of those
 // inside the warning zone, batch them, then walk the pairs in order to build
-// the report. The report is the one of the single sequential loop (query()
-// argues it), entry for entry and bit for bit.
+// the report. The report is the one of the single sequential loop
+// (querySequential; ssl_backend.cpp argues it), entry for entry and bit for bit.
 #include <sca/collision/backend.hpp>
 #include <sca/collision/capsule_batch.hpp>
 #include <sca/collision/segment_distance.hpp>
@@ -47,7 +47,8 @@ class SslBackend final : public DistanceBackend {
     void init(const std::vector<Primitive>& prims);
     void pose(const std::vector<Pose>& X_WL, SimdLevel simd) noexcept;
     /// Skip test of the pair (i, j): true when the bounding spheres are at
-    /// least `threshold` apart, i.e. |c_i - c_j| >= threshold + bound_i + bound_j.
+    /// least `threshold` apart, i.e. |c_i - c_j| >= threshold + r_i + r_j
+    /// (their radii; capsule_lanes.hpp, spheresFarApart).
     bool farApart(int i, int j, double threshold) const noexcept;
     const double* segments() const noexcept { return reinterpret_cast<const double*>(seg_W.data()); }
   };
@@ -82,7 +83,7 @@ class SslBackend final : public DistanceBackend {
   std::vector<std::int32_t> fine_parent_;                        ///< fine survivor -> its coarse survivor
   std::vector<std::int32_t> entry_;                              ///< report entries: coarse m or kFine | u
   std::vector<std::uint8_t> has_fine_;                           ///< per pair: both links have fine primitives
-  std::vector<std::int32_t> fine_begin_, fine_end_;              ///< per coarse survivor: its fine survivors
+  std::vector<std::int32_t> fine_begin_;  ///< coarse survivor m's fine survivors: [fine_begin_[m], fine_begin_[m + 1])
   CapsuleBatchBuffer coarse_out_, fine_out_;
   PairDistance pd_;  ///< the sequential passes' result
 };
