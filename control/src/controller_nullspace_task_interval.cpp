@@ -14,6 +14,7 @@ namespace sca::control {
 namespace {
 constexpr double kStopFactor = 2.0;  // approach guard: d_stop = kStopFactor * red_zone
 constexpr double kBrakeTime = 0.15;  // [s] approach guard time constant
+constexpr int kGuardSweeps = 100;    // approach guard: sweeps of its constraint solve at most (approach_guard.hpp)
 constexpr double kHoldBand = 0.2;    // centre hold band above the yellow zone, fraction of d_yz
 // Reconfiguration of a stalled arm (superviseArms).
 constexpr double kSettle = 1e-3;      // [m] an effector closer than this is not stalled (the reach tolerance)
@@ -57,6 +58,17 @@ NullspaceTaskIntervalController::NullspaceTaskIntervalController(const RobotDesc
   Jn_.setZero(nq);
   Ja_.setZero(3, nq);
   Jb_.setZero(3, nq);
+  // Guard rows: at most one per fine primitive pair of an allowed link pair.
+  const collision::CollisionModel& cm = robot.collision;
+  int max_rows = 0;
+  for (const auto& [la, lb] : cm.allowed_pairs) {
+    const auto& ra = cm.fine_range_of_link[static_cast<size_t>(la)];
+    const auto& rb = cm.fine_range_of_link[static_cast<size_t>(lb)];
+    max_rows += (ra.second - ra.first) * (rb.second - rb.first);
+  }
+  guard_.reserve(nq, max_rows);
+  guard_lo_.setZero(nq);
+  guard_hi_.setZero(nq);
 }
 
 void NullspaceTaskIntervalController::reset(const VecX& q0) {
@@ -207,49 +219,40 @@ void NullspaceTaskIntervalController::superviseArms(const StepInput& in, const C
 
 void NullspaceTaskIntervalController::guardApproach(const StepInput& in, const ControllerParams& P,
                                                     VecX& qdot) noexcept {
-  // One constraint per fine-layer pair inside the warning zone (two arms can
-  // approach the body at once, and only one of them is the minimum pair),
-  // enforced by two sweeps of successive projections.
+  // One row per fine-layer pair inside the warning zone (two arms can
+  // approach the body at once, a forearm can close on several primitives at
+  // once, and only one of them is the minimum pair), all solved together
+  // with the joint box (approach_guard.hpp): the smallest W-weighted change
+  // of qdot that meets every bound. The box is the one the final safety
+  // stage enforces (velocity limits, and the position limits within dt), so
+  // that stage cannot clip a guard correction away: a joint pinned at its
+  // limit simply takes no share of the correction.
   const double d_stop = kStopFactor * P.red_zone;
-  for (int sweep = 0; sweep < 2; ++sweep) {
-    for (const collision::PairDistance& e : in.report->entries) {
-      if (e.layer != collision::Layer::Fine || !(e.distance < P.warning_zone)) continue;
-      pointJacobian(*in.model, *in.data, e.link_b, e.p_b_W, Jb_);
-      pointJacobian(*in.model, *in.data, e.link_a, e.p_a_W, Ja_);
-      Jb_ -= Ja_;                                         // Jp of this pair (eq. 7)
-      Jn_.noalias() = Jb_.transpose() * e.normal_W;       // (n^T Jp)^T
-      for (int i : core_.robot().locked_q) Jn_[i] = 0.0;  // locked joints hold
-      const double rate = Jn_.dot(qdot);                  // d' for this qdot
-      const double rate_min = -(e.distance - d_stop) / kBrakeTime;
-      if (rate >= rate_min) continue;
-      // Minimum W-norm correction: dqdot = W^-1 Jn (rate_min - rate) / (Jn^T W^-1 Jn).
-      // Joints that the correction would push past a limit within dt are
-      // left out and the correction recomputed over the others (the final
-      // per-joint position guard would otherwise clip it away: measured on
-      // the 10,000-target soak, arms pinned at a shoulder limit crept into
-      // the red zone while the guard asked them to separate).
-      const VecX& q = core_.q();
-      const KinematicModel& kin = *in.model;
-      for (int pass = 0; pass < 3; ++pass) {
-        double denom = 0.0;
-        for (int i = 0; i < core_.nq(); ++i) denom += Jn_[i] * Jn_[i] / core_.w()[i];
-        if (!(denom > 1e-12)) break;
-        const double s = (rate_min - rate) / denom;
-        bool dropped = false;
-        for (int i = 0; i < core_.nq(); ++i) {
-          if (Jn_[i] == 0.0) continue;
-          const double qn = q[i] + (qdot[i] + s * Jn_[i] / core_.w()[i]) * in.dt;
-          if (pass < 2 && (qn > kin.q_upper[i] || qn < kin.q_lower[i])) {
-            Jn_[i] = 0.0;
-            dropped = true;
-          }
-        }
-        if (dropped) continue;
-        for (int i = 0; i < core_.nq(); ++i) qdot[i] += s * Jn_[i] / core_.w()[i];
-        break;
-      }
-    }
+  guard_.clear();
+  for (const collision::PairDistance& e : in.report->entries) {
+    if (e.layer != collision::Layer::Fine || !(e.distance < P.warning_zone)) continue;
+    pointJacobian(*in.model, *in.data, e.link_b, e.p_b_W, Jb_);
+    pointJacobian(*in.model, *in.data, e.link_a, e.p_a_W, Ja_);
+    Jb_ -= Ja_;                                         // Jp of this pair (eq. 7)
+    Jn_.noalias() = Jb_.transpose() * e.normal_W;       // (n^T Jp)^T: d' = Jn^T qdot
+    for (int i : core_.robot().locked_q) Jn_[i] = 0.0;  // locked joints hold
+    guard_.addRow(Jn_, -(e.distance - d_stop) / kBrakeTime);  // d' >= -(d - d_stop) / tau_brake
   }
+  if (guard_.rows() == 0) return;
+  const VecX& q = core_.q();
+  const KinematicModel& kin = *in.model;
+  for (int i = 0; i < core_.nq(); ++i) {
+    double lo = -kin.qdot_max[i], hi = kin.qdot_max[i];
+    if (in.dt > 0.0) {
+      lo = std::max(lo, (kin.q_lower[i] - q[i]) / in.dt);
+      hi = std::min(hi, (kin.q_upper[i] - q[i]) / in.dt);
+    }
+    if (lo > hi) hi = lo;  // q outside its limits: the final stage's clamp gives lo as well
+    guard_lo_[i] = lo;
+    guard_hi_[i] = hi;
+  }
+  for (int i : core_.robot().locked_q) guard_lo_[i] = guard_hi_[i] = qdot[i];
+  guard_.solve(core_.w(), guard_lo_, guard_hi_, qdot, kGuardSweeps);
 }
 
 void NullspaceTaskIntervalController::step(const StepInput& in, VecX& qdot, Diagnostics& diag) noexcept {
@@ -418,9 +421,8 @@ void NullspaceTaskIntervalController::step(const StepInput& in, VecX& qdot, Diag
   if (zone == Zone::Red) latched_ = true;
   int bad = 0;
   if (!latched_) bad += applyJointSafetyPrioritized(robot.kin, q, in.dt, core_.nullPart(), qdot);
-  if (pair_.valid && pair_.d < P.warning_zone) guardApproach(in, P, qdot);
-
   holdLockedJoints(robot, qdot);
+  if (pair_.valid && pair_.d < P.warning_zone) guardApproach(in, P, qdot);
   // Frozen joints must stay frozen: the prioritised stage would put their
   // nullspace share back, so a latched emergency stop uses the plain one.
   if (latched_) freezeUpperBody(robot, qdot);

@@ -1,6 +1,7 @@
 #pragma once
 // The paper's method: joint-centre shift by a virtual force (eqs. 5-9) and the
 // task interval (eq. 10, Figs. 2-3), on top of the whole-body core (eqs. 1-4).
+#include <sca/control/approach_guard.hpp>
 #include <sca/control/posture_search.hpp>
 #include <sca/control/whole_body.hpp>
 
@@ -28,6 +29,8 @@ class NullspaceTaskIntervalController final : public Controller {
   VecX dq_, q_centre_, centre_target_, xdisp_all_, Jn_;
   std::vector<Vec3> x_disp_, x_acc_, hw_;  // x_acc_: accumulated steps of eq. (10)
   Eigen::Matrix<double, 3, Eigen::Dynamic> Ja_, Jb_;  // point Jacobians of a guarded pair
+  ApproachGuardQp guard_;                            // one row per guarded pair
+  VecX guard_lo_, guard_hi_;                         // its joint box
   bool latched_ = false;
 
   // Reconfiguration of a stalled arm (beyond the paper; see step()).
