@@ -1,8 +1,13 @@
 // The two-command path on the public robots of ../shared/robots, through the
 // real binary: `sca fit URDF --pairs` (capsules, manifest, pair exclusions
-// and a rest posture clear of the yellow zone), then a seeded batch of 100
+// and a rest posture clear of the yellow zone), then a seeded batch of 1,000
 // random targets for both hands with the paper's controller. Skips with a
 // message when a robot folder is absent.
+//
+// The reach floor is a rate: H1 reaches 99.1-99.2 % over 40,000 targets
+// (scripts/soak.sh, four seeds), so a sample of 200 targets (a standard
+// deviation of 0.65 %) cannot tell a rate above the floor from one below
+// it; 2,000 targets (0.2 %) can.
 #include "../cli/cli_test_util.hpp"
 
 #include <gtest/gtest.h>
@@ -19,7 +24,7 @@ struct BatchCase {
   const char* folder;
   const char* urdf;          // inside the folder
   const char* package_root;  // inside the folder
-  double reach_guard;        // issue 6: at least 99 % reached within 1 mm
+  double reach_guard;        // at least this fraction reached within 1 mm
 };
 
 class RealRobotBatch : public ::testing::TestWithParam<BatchCase> {};
@@ -33,7 +38,7 @@ double number(const std::string& json, const std::string& key) {
 
 }  // namespace
 
-TEST_P(RealRobotBatch, FitPairsThenHundredTargetsWithoutRedZone) {
+TEST_P(RealRobotBatch, FitPairsThenThousandTargetsWithoutRedZone) {
   const fs::path folder = fs::path(SCA_SHARED_DIR) / "robots" / GetParam().folder;
   const fs::path urdf = folder / GetParam().urdf;
   if (!fs::exists(urdf)) GTEST_SKIP() << "robot not available: " << urdf << " is absent (../shared/robots)";
@@ -47,14 +52,14 @@ TEST_P(RealRobotBatch, FitPairsThenHundredTargetsWithoutRedZone) {
   ASSERT_TRUE(fs::exists(model + "/m.srdf"));
   std::printf("%s", r.out.c_str());
   EXPECT_EQ(r.out.find("warning"), std::string::npos) << "the rest posture should clear the yellow zone";
-  r = s.sca({"batch", "--robot", model, "--random", "100", "--seed", "1", "--quiet", "--out", (s / "b").string()});
+  r = s.sca({"batch", "--robot", model, "--random", "1000", "--seed", "1", "--quiet", "--out", (s / "b").string()});
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string json = sca::testing::readText(s / "b" / "summary.json");
   const double reached = number(json, "targets_reached"), total = number(json, "targets_total");
-  std::printf("[%s] 100 targets: %g/%g reached within 1 mm, red-zone episodes %g, min distance %g m, max error %g m\n",
+  std::printf("[%s] 1000 episodes: %g/%g reached within 1 mm, red-zone episodes %g, min distance %g m, max error %g m\n",
               GetParam().folder, reached, total, number(json, "red_zone_violations"), number(json, "min_distance_m"),
               number(json, "max_final_error_m"));
-  EXPECT_EQ(total, 200);
+  EXPECT_EQ(total, 2000);
   EXPECT_EQ(number(json, "red_zone_violations"), 0);
   EXPECT_EQ(number(json, "emergency_stops"), 0);
   EXPECT_EQ(number(json, "nan_count"), 0);

@@ -1,0 +1,177 @@
+// The search for safety failures, through the real binary: several seeds of
+// the paper's random test on ASIMO and on each public robot of
+// ../shared/robots that `sca fit --pairs` supports (a small variant of
+// scripts/soak.sh), and the exact unitree_h1 case in which an elbow once
+// closed on three head-camera primitives at once and reached 2.98 mm.
+//
+// Asserted for every episode: no red-zone entry, no emergency stop, and the
+// approach guard's own promise, a minimum distance no lower than its stop
+// distance (2 x red zone = 6 mm) less kGuardSlack. A red-zone entry is
+// printed as one line that reproduces it (robot, seed, episode, time, pair).
+// Skips with a message when a robot folder is absent.
+#include "../cli/cli_test_util.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <regex>
+#include <sstream>
+
+using sca::testing::Scratch;
+namespace fs = std::filesystem;
+
+namespace {
+
+// The guard bounds d' >= -(d - d_stop) / tau per step on the linearised
+// distance; curvature over one 5 ms step takes it below d_stop by far less
+// than this (measured: 1e-8 m over 80,000 episodes).
+constexpr double kGuardStop = 0.006;
+constexpr double kGuardSlack = 2e-4;
+
+struct Robot {
+  const char* name;
+  const char* urdf;          // inside ../shared/robots/<name>; empty: the bundled ASIMO
+  const char* package_root;  // inside the folder
+};
+
+double number(const std::string& json, const std::string& key) {
+  const std::regex re("\"" + key + "\": *([-0-9.eE+]+)");
+  std::smatch m;
+  if (!std::regex_search(json, m, re)) return std::nan("");
+  return std::stod(m[1]);
+}
+
+std::vector<std::string> splitCsv(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream ss(line);
+  std::string cell;
+  while (std::getline(ss, cell, ',')) out.push_back(cell);
+  return out;
+}
+
+// Fits a public robot as a new user would (`sca fit --pairs`) and returns the
+// model folder; the bundled ASIMO is used as it is.
+std::string prepare(const Scratch& s, const Robot& r) {
+  if (std::string(r.urdf).empty()) return std::string(SCA_SOURCE_DIR) + "/models/asimo";
+  const fs::path folder = fs::path(SCA_SHARED_DIR) / "robots" / r.name;
+  const std::string model = (s / "model").string();
+  fs::create_directories(model);
+  const auto res = s.sca({"fit", (folder / r.urdf).string(), "--package-path", (folder / r.package_root).string(),
+                          "-o", model + "/m.collision.yaml", "--pairs"});
+  EXPECT_EQ(res.code, 0) << res.err;
+  return model;
+}
+
+// Reruns episode `index` of the seeded set with a trace and returns where it
+// first entered the red zone, as "t=... pair=A-B d=...".
+std::string locateRed(const Scratch& s, const std::string& model, int n, int seed, int index) {
+  const fs::path dir = s / ("red-" + std::to_string(seed) + "-" + std::to_string(index));
+  fs::create_directories(dir);
+  sca::testing::writeText(dir / "e.yaml", "robot: " + fs::absolute(model).string() +
+                                              "\ncontroller: nullspace-task-interval\nrandom: {n: " +
+                                              std::to_string(n) + ", seed: " + std::to_string(seed) +
+                                              ", clearance: 0.05}\n");
+  s.sca({"run", (dir / "e.yaml").string(), "--episode", std::to_string(index), "--out", (dir / "run").string()});
+  std::istringstream trace(sca::testing::readText(dir / "run" / "trace.csv"));
+  std::string line;
+  if (!std::getline(trace, line)) return "(no trace)";
+  const std::vector<std::string> head = splitCsv(line);
+  auto col = [&](const std::string& name) {
+    for (size_t i = 0; i < head.size(); ++i)
+      if (head[i] == name) return i;
+    return head.size();
+  };
+  const size_t t = col("t"), a = col("link_a"), b = col("link_b"), d = col("min_distance"), z = col("zone");
+  while (std::getline(trace, line)) {
+    const std::vector<std::string> row = splitCsv(line);
+    if (z < row.size() && row[z] == "red")
+      return "t=" + row[t] + " pair=" + row[a] + "-" + row[b] + " d=" + row[d];
+  }
+  return "(no red row in the trace)";
+}
+
+// One seeded batch; every red-zone episode is reported as a reproducing line.
+void searchSeed(const Scratch& s, const std::string& name, const std::string& model, int n, int seed) {
+  const fs::path out = s / ("b" + std::to_string(seed));
+  const auto res = s.sca({"batch", "--robot", model, "--random", std::to_string(n), "--seed", std::to_string(seed),
+                          "--quiet", "--out", out.string()});
+  ASSERT_TRUE(res.code == 0 || res.code == 1) << res.err;  // 1: safety failures, reported below
+  const std::string json = sca::testing::readText(out / "summary.json");
+  std::printf("[%s] seed %d, %d episodes: red-zone episodes %g, emergency stops %g, min distance %g m, reached %g/%g\n",
+              name.c_str(), seed, n, number(json, "red_zone_violations"), number(json, "emergency_stops"),
+              number(json, "min_distance_m"), number(json, "targets_reached"), number(json, "targets_total"));
+  std::istringstream rows(sca::testing::readText(out / "episodes.csv"));
+  std::string line;
+  std::getline(rows, line);
+  const std::vector<std::string> head = splitCsv(line);
+  size_t red_col = head.size();
+  for (size_t i = 0; i < head.size(); ++i)
+    if (head[i] == "red_zone_entered") red_col = i;
+  ASSERT_LT(red_col, head.size());
+  while (std::getline(rows, line)) {
+    const std::vector<std::string> row = splitCsv(line);
+    if (row.size() > red_col && row[red_col] == "1")
+      ADD_FAILURE() << "RED robot=" << name << " seed=" << seed << " episode=" << row[1] << " "
+                    << locateRed(s, model, n, seed, std::stoi(row[0])) << "  (sca batch --robot MODEL --random "
+                    << n << " --seed " << seed << ")";
+  }
+  EXPECT_EQ(number(json, "red_zone_violations"), 0);
+  EXPECT_EQ(number(json, "emergency_stops"), 0);
+  EXPECT_EQ(number(json, "nan_count"), 0);
+  EXPECT_EQ(number(json, "joint_limit_violations"), 0);
+  EXPECT_GE(number(json, "min_distance_m"), kGuardStop - kGuardSlack) << "the approach guard's stop distance";
+}
+
+class SafetySearch : public ::testing::TestWithParam<Robot> {};
+
+}  // namespace
+
+TEST_P(SafetySearch, SeveralSeedsWithoutRedZoneAndAboveTheGuardStop) {
+  const Robot& r = GetParam();
+  if (!std::string(r.urdf).empty()) {
+    const fs::path urdf = fs::path(SCA_SHARED_DIR) / "robots" / r.name / r.urdf;
+    if (!fs::exists(urdf)) GTEST_SKIP() << "robot not available: " << urdf << " is absent (../shared/robots)";
+  }
+  Scratch s;
+  const std::string model = prepare(s, r);
+  for (int seed : {1, 5555, 31337}) searchSeed(s, r.name, model, 300, seed);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Robots, SafetySearch,
+    ::testing::Values(Robot{"asimo", "", ""}, Robot{"unitree_h1", "h1_description/urdf/h1.urdf", "."},
+                      Robot{"icub", "example-robot-data/robots/icub_description/robots/icub.urdf",
+                            "example-robot-data/robots"},
+                      Robot{"unitree_g1", "g1_description/g1_29dof_rev_1_0.urdf", "."}),
+    [](const auto& info) { return std::string(info.param.name); });
+
+// The reproduction, exactly as a user ran it: 200 targets, seed 5555. Episode
+// random-59 once ended in an emergency stop at 2.98 mm (right_elbow_link
+// against d435_rgb_module_link at t = 4.61 s).
+TEST(SafetySearchRegression, UnitreeH1Seed5555EpisodeFiftyNine) {
+  const fs::path folder = fs::path(SCA_SHARED_DIR) / "robots" / "unitree_h1";
+  if (!fs::exists(folder / "h1_description/urdf/h1.urdf"))
+    GTEST_SKIP() << "robot not available: " << folder << " is absent (../shared/robots)";
+  Scratch s;
+  const std::string model = prepare(s, Robot{"unitree_h1", "h1_description/urdf/h1.urdf", "."});
+  searchSeed(s, "unitree_h1", model, 200, 5555);
+  // The episode itself, traced: its closest distance stays above the guard's stop.
+  const std::string where = locateRed(s, model, 200, 5555, 59);
+  EXPECT_EQ(where, "(no red row in the trace)");
+  std::istringstream trace(sca::testing::readText(s / "red-5555-59" / "run" / "trace.csv"));
+  std::string line;
+  std::getline(trace, line);
+  const std::vector<std::string> head = splitCsv(line);
+  size_t d = head.size();
+  for (size_t i = 0; i < head.size(); ++i)
+    if (head[i] == "min_distance") d = i;
+  ASSERT_LT(d, head.size());
+  double dmin = 1e9;
+  long rows = 0;
+  while (std::getline(trace, line)) {
+    dmin = std::min(dmin, std::stod(splitCsv(line)[d]));
+    ++rows;
+  }
+  EXPECT_GT(rows, 900);  // the episode ran past t = 4.61 s
+  EXPECT_GE(dmin, kGuardStop - kGuardSlack);
+}
