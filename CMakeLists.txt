@@ -65,13 +65,13 @@ endif()
 
 # ---- install + package config ----
 include(CMakePackageConfigHelpers)
-install(TARGETS sca_collision sca_control EXPORT scaTargets
+install(TARGETS sca_collision sca_control sca_loop EXPORT scaTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS sca RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY collision/include/ control/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY collision/include/ control/include/ cli/loop/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT scaTargets NAMESPACE sca:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sca)
 configure_package_config_file(cmake/scaConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/scaConfig.cmake

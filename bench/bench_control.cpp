@@ -4,7 +4,7 @@
 // the control step against the number of DOF on synthetic trees (21..60).
 //   build-*/bench/bench_control --benchmark_min_time=0.2
 #include <benchmark/benchmark.h>
-#include <sca/runner/control_loop.hpp>
+#include <sca/loop/loop.hpp>
 #include <sca/collision/backend.hpp>
 #include <sca/control/controller.hpp>
 #include <sca/control/kinematics.hpp>
@@ -34,9 +34,11 @@ const char* const kBackends[] = {"ssl", "fcl"};
 /// a real run. Each benchmark iteration is one full control step.
 void controlLoop(benchmark::State& state, const control::RobotDescription& robot, const std::string& controller_name,
                  const std::string& backend_name) {
-  const control::ControllerParams params;
-  runner::ControlLoop loop(robot, controller_name, backend_name, params);
-  const auto episodes = runner::randomEpisodes(robot, 16, 2007, params.yellow_zone, 2.0);
+  loop::LoopConfig config;
+  config.controller = controller_name;
+  config.backend = backend_name;
+  loop::Loop loop(robot, config);
+  const auto episodes = runner::randomEpisodes(robot, 16, 2007, config.params.yellow_zone, 2.0);
   long k = 0;
   std::size_t episode = 0;
   auto step = [&] {

@@ -5,7 +5,7 @@
 #include <sca/control/controller.hpp>
 #include <sca/control/kinematics.hpp>
 #include <sca/runner/bench_command.hpp>
-#include <sca/runner/control_loop.hpp>
+#include <sca/loop/loop.hpp>
 #include <sca/runner/episode.hpp>
 #include <sca/runner/input_error.hpp>
 #include <sca/runner/json_writer.hpp>
@@ -92,9 +92,11 @@ Percentiles timeQuery(const control::RobotDescription& robot, const std::string&
 /// (new targets every 2 s of simulated time).
 Percentiles timeControl(const control::RobotDescription& robot, const std::string& controller_name,
                         const std::string& backend_name, long n, std::uint64_t seed) {
-  const control::ControllerParams params;
-  ControlLoop loop(robot, controller_name, backend_name, params);
-  const auto episodes = randomEpisodes(robot, 8, seed, params.yellow_zone, 2.0);
+  loop::LoopConfig config;
+  config.controller = controller_name;
+  config.backend = backend_name;
+  loop::Loop loop(robot, config);
+  const auto episodes = randomEpisodes(robot, 8, seed, config.params.yellow_zone, 2.0);
   std::vector<double> us;
   us.reserve(static_cast<std::size_t>(n));
   std::size_t episode = 0;
@@ -102,10 +104,8 @@ Percentiles timeControl(const control::RobotDescription& robot, const std::strin
     if ((k + 100) % 400 == 0)
       for (const auto& t : episodes[episode++ % episodes.size()].targets) loop.setTarget(t.effector, t.x_W);
     const auto t0 = Clock::now();
-    loop.sense();
-    loop.act();
+    loop.step();
     const auto t1 = Clock::now();
-    loop.integrate();
     if (k >= 0) us.push_back(micros(t0, t1));
   }
   return percentiles(std::move(us));

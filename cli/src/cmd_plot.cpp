@@ -52,6 +52,7 @@ struct PairRecorder : TraceSink {
       series[k] = std::isfinite(v.second) ? v.second : v.first;
     }
   }
+  void onFinal(const StepView& s) override { onStep(s); }  // the trace's last row
 };
 
 struct PathRecorder : TraceSink {
@@ -61,6 +62,7 @@ struct PathRecorder : TraceSink {
     x.push_back((*s.x_effector)[static_cast<std::size_t>(effector)].x());
     y.push_back((*s.x_effector)[static_cast<std::size_t>(effector)].y());
   }
+  void onFinal(const StepView& s) override { onStep(s); }
 };
 
 const std::vector<double>& column(const TraceTable& t, const std::string& name, const std::string& file) {

@@ -88,8 +88,11 @@ TEST(Run, WritesTraceWithEveryColumnAndSummaryWithEveryContractKey) {
   for (const char* c : {"min_distance", "link_a", "link_b", "f_x", "f_y", "f_z", "f_norm", "zone", "walking"})
     expect.emplace_back(c);
   for (const auto& c : expect) EXPECT_GE(t.column(c), 0) << "missing column " << c;
-  ASSERT_EQ(static_cast<long>(t.rows()), sum["steps"].as<long>());
+  // One row per control step, then the posture after the last step.
+  ASSERT_EQ(static_cast<long>(t.rows()), sum["steps"].as<long>() + 1);
   ASSERT_GT(t.rows(), 10u);
+  const auto& tcol = t.numbers[static_cast<std::size_t>(t.column("t"))];
+  EXPECT_DOUBLE_EQ(tcol.back(), static_cast<double>(sum["steps"].as<long>()) * 0.005);
 
   // Oracle: FK of the traced q gives the traced effector positions, and the
   // ssl backend at the traced q gives the traced minimum distance and pair.

@@ -8,7 +8,7 @@
 #include <sca/control/kinematics.hpp>
 #include <sca/control/nullspace_task_interval.hpp>
 #include <sca/control/posture_search.hpp>
-#include <sca/runner/posture_check.hpp>
+#include <sca/loop/loop.hpp>
 #include <sca/control/collision_pairs.hpp>
 
 #include <algorithm>
@@ -23,13 +23,13 @@ using sca::test::asimo;
 namespace {
 
 /// The check the runner gives the controller, counting its calls.
-class SslCheck final : public runner::BackendPostureCheck {
+class SslCheck final : public loop::BackendPostureCheck {
  public:
-  explicit SslCheck(const control::RobotDescription& robot) : runner::BackendPostureCheck("ssl", robot.collision) {}
+  explicit SslCheck(const control::RobotDescription& robot) : loop::BackendPostureCheck("ssl", robot.collision, loop::LoopConfig{}.queryOptions()) {}
   bool closestPair(const control::KinematicData& data, const std::vector<char>& moved,
                    collision::PairDistance& out) noexcept override {
     ++calls;
-    return runner::BackendPostureCheck::closestPair(data, moved, out);
+    return loop::BackendPostureCheck::closestPair(data, moved, out);
   }
   int calls = 0;
 };

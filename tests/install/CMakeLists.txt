@@ -3,6 +3,7 @@
 add_test(NAME install.find_package_consumer
   COMMAND ${CMAKE_COMMAND}
     -DSCA_BUILD_DIR=${PROJECT_BINARY_DIR}
+    -DSCA_SOURCE_DIR=${PROJECT_SOURCE_DIR}
     -DCONSUMER_SRC=${CMAKE_CURRENT_SOURCE_DIR}/consumer
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-work
     -P ${CMAKE_CURRENT_SOURCE_DIR}/run_consumer.cmake)

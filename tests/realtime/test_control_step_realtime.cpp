@@ -7,7 +7,7 @@
 #include <sca/control/kinematics.hpp>
 #include <sca/control/nullspace_task_interval.hpp>
 #include <sca/control/robot.hpp>
-#include <sca/runner/control_loop.hpp>
+#include <sca/loop/loop.hpp>
 
 #include <gtest/gtest.h>
 
@@ -17,6 +17,13 @@ namespace {
 
 using sca::control::Vec3;
 using sca::control::VecX;
+
+sca::loop::LoopConfig config(const std::string& controller, const std::string& backend) {
+  sca::loop::LoopConfig c;
+  c.controller = controller;
+  c.backend = backend;
+  return c;
+}
 
 const sca::control::RobotDescription& asimo() {
   static const auto robot = sca::control::loadRobot(std::string(SCA_SOURCE_DIR) + "/models/asimo");
@@ -34,7 +41,7 @@ struct LoopResult {
 
 LoopResult runLoop(const std::string& controller_name, const std::string& backend_name, int steps, int warmup) {
   const auto& robot = asimo();
-  sca::runner::ControlLoop loop(robot, controller_name, backend_name);
+  sca::loop::Loop loop(robot, config(controller_name, backend_name));
   // Targets in front of the belly, crossing over to the other side: the
   // straight path of each hand passes near the torso and the other arm.
   for (int e = 0; e < static_cast<int>(robot.effector_links.size()); ++e)
@@ -92,7 +99,7 @@ INSTANTIATE_TEST_SUITE_P(
 
 TEST(ControlStepReconfiguration, AllocatesNothingWhileSearchingAndMoving) {
   const auto& robot = asimo();
-  sca::runner::ControlLoop loop(robot, "nullspace-task-interval", "ssl");
+  sca::loop::Loop loop(robot, config("nullspace-task-interval", "ssl"));
   loop.setTarget(0, Vec3(-0.036769185455615375, 0.4604425292466346, 1.468179631721568));
   loop.setTarget(1, Vec3(-0.12531791794372804, -0.3039320891917772, 1.4557325934878538));
   sca_test::g_counting = false;

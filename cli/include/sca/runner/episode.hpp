@@ -1,12 +1,14 @@
 #pragma once
-// The kinematic simulation loop of one episode (DESIGN.md data flow):
-// q -> FK -> distances -> controller -> q += qdot dt, within joint limits.
-// With RunConfig::sim = "mujoco" the last step is a physics simulation
-// instead (sim_mujoco.hpp): the controller's command goes to joint servos,
-// and FK, distances and the controller read the simulated joints.
+// One episode on the closed loop (sca::loop::Loop, DESIGN.md data flow):
+// q -> FK -> distances -> controller -> plant. The plant is the kinematic
+// integration q += qdot dt within the joint limits, or with RunConfig::sim =
+// "mujoco" a physics simulation (sim_mujoco.hpp): the controller's command
+// goes to joint servos, and FK, distances and the controller read the
+// simulated joints. The runner keeps the target schedule, metrics and output.
 #include <sca/collision/backend.hpp>
 #include <sca/control/controller.hpp>
 #include <sca/control/robot.hpp>
+#include <sca/loop/loop.hpp>
 
 #include <cstdint>
 #include <memory>
@@ -61,6 +63,10 @@ class TraceSink {
  public:
   virtual ~TraceSink() = default;
   virtual void onStep(const StepView& step) = 0;
+  /// After the last step: the posture the episode ends in (q, effector
+  /// positions and the distance report measured there; the controller's
+  /// diagnostics are those of the last step). Default: ignored.
+  virtual void onFinal(const StepView& final) { (void)final; }
 };
 
 struct EpisodeResult {

@@ -48,6 +48,7 @@
 #include <sca/collision/report.hpp>
 #include <sca/control/kinematics.hpp>
 #include <sca/control/robot.hpp>
+#include <sca/loop/loop.hpp>
 
 #include <memory>
 #include <string>
@@ -137,6 +138,23 @@ class MujocoSim {
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
+};
+
+/// MuJoCo as the loop's plant (sca::loop::Plant): the command goes to the
+/// joint servos, and the loop reads the simulated joints.
+class MujocoPlant final : public loop::Plant {
+ public:
+  MujocoPlant(const control::RobotDescription& robot, const SimOptions& options) : sim_(robot, options) {}
+  void reset(const control::VecX& q0) override { sim_.reset(q0); }
+  void advance(const control::VecX& qdot, double dt, const collision::ProximityReport* report, control::VecX& q,
+               control::VecX& qvel) override {
+    sim_.advance(qdot, dt, report, q, qvel);
+  }
+  const control::VecX* command() const noexcept override { return &sim_.command(); }
+  MujocoSim& sim() { return sim_; }
+
+ private:
+  MujocoSim sim_;
 };
 
 }  // namespace sca::runner

@@ -4,6 +4,7 @@
 // interval_lo_<eff>_x/y/z, interval_hi_<eff>_x/y/z, min_distance, link_a,
 // link_b, f_x, f_y, f_z, f_norm, zone, walking, emergency_stop.
 // Values not available in a step (no pair in range, no task interval) are empty.
+// The last row is the posture after the last step (TraceSink::onFinal).
 #include <sca/runner/episode.hpp>
 
 #include <ostream>
@@ -18,6 +19,7 @@ class TraceCsvWriter : public TraceSink {
  public:
   TraceCsvWriter(std::ostream& out, const control::RobotDescription& robot);  ///< writes the header
   void onStep(const StepView& step) override;
+  void onFinal(const StepView& final) override { onStep(final); }
 
  private:
   std::ostream& out_;

@@ -1,10 +1,11 @@
 // BackendPostureCheck (see posture_check.hpp).
-#include <sca/runner/posture_check.hpp>
+#include <sca/loop/posture_check.hpp>
 
-namespace sca::runner {
+namespace sca::loop {
 
-BackendPostureCheck::BackendPostureCheck(const std::string& backend, const collision::CollisionModel& model)
-    : backend_(collision::makeBackend(backend, model)) {
+BackendPostureCheck::BackendPostureCheck(const std::string& backend, const collision::CollisionModel& model,
+                                         const collision::QueryOptions& options)
+    : backend_(collision::makeBackend(backend, model)), options_(options) {
   report_.entries.reserve(collision::maxReportEntries(model));
 }
 
@@ -34,4 +35,4 @@ bool BackendPostureCheck::closestPair(const control::KinematicData& data, const 
   return found;
 }
 
-}  // namespace sca::runner
+}  // namespace sca::loop

@@ -1,8 +1,8 @@
 #pragma once
 // The controllers' PostureCheck (control/controller.hpp) on a distance
 // backend of its own, so checking a planned posture never disturbs the
-// loop's backend state. The episode loop hands one to the controller; tests
-// and benchmarks use the same one.
+// loop's backend state. sca::loop::Loop hands one to its controller; tests
+// use the same one.
 #include <sca/collision/backend.hpp>
 #include <sca/control/controller.hpp>
 
@@ -10,12 +10,14 @@
 #include <string>
 #include <vector>
 
-namespace sca::runner {
+namespace sca::loop {
 
 class BackendPostureCheck : public control::PostureCheck {
  public:
-  /// `backend`: "ssl" or "fcl" (collision::makeBackend). Reserves the report once.
-  BackendPostureCheck(const std::string& backend, const collision::CollisionModel& model);
+  /// `backend`: a name of collision::backendNames(); `options`: the loop's
+  /// query options (LoopConfig::queryOptions). Reserves the report once.
+  BackendPostureCheck(const std::string& backend, const collision::CollisionModel& model,
+                      const collision::QueryOptions& options);
   /// The closest pair touching a moved link, from the finest layer computed
   /// for its link pair (a coarse entry counts when the pair has no fine one).
   bool closestPair(const control::KinematicData& data, const std::vector<char>& moved,
@@ -24,7 +26,7 @@ class BackendPostureCheck : public control::PostureCheck {
  private:
   std::unique_ptr<collision::DistanceBackend> backend_;
   collision::ProximityReport report_;
-  collision::QueryOptions options_{0.2, 0.1};
+  collision::QueryOptions options_;
 };
 
-}  // namespace sca::runner
+}  // namespace sca::loop

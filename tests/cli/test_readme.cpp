@@ -1,0 +1,73 @@
+// The README against what it documents: the embedding example it quotes is
+// the file the install test builds and runs, and the figures it quotes are
+// what the commands it names print (summary.json of the bundled runs).
+#include "cli_test_util.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <regex>
+
+using namespace sca::testing;
+
+namespace {
+
+std::string readme() { return readText(fs::path(SCA_SOURCE_DIR) / "README.md"); }
+
+double summaryNumber(const fs::path& dir, const std::string& key) {
+  const std::string json = readText(dir / "summary.json");
+  std::smatch m;
+  if (!std::regex_search(json, m, std::regex("\"" + key + "\": *([-0-9.eE+]+)"))) return std::nan("");
+  return std::stod(m[1]);
+}
+
+// Every number the README writes after `text` (e.g. "`min_distance_m` 0.01955").
+std::vector<std::string> quoted(const std::string& text, const std::string& pattern) {
+  std::vector<std::string> out;
+  const std::regex re(pattern);
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), re); it != std::sregex_iterator(); ++it)
+    out.push_back((*it)[1]);
+  return out;
+}
+
+// The printed value rounded as the README writes it (the same number of decimals).
+bool sameAsPrinted(const std::string& written, double value) {
+  const auto dot = written.find('.');
+  const int decimals = dot == std::string::npos ? 0 : static_cast<int>(written.size() - dot - 1);
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, value);
+  return written == buf;
+}
+
+}  // namespace
+
+TEST(Readme, QuotesTheEmbeddingExampleTheInstallTestRuns) {
+  const std::string file = readText(fs::path(SCA_SOURCE_DIR) / "tests/install/consumer/embed_loop.cpp");
+  ASSERT_FALSE(file.empty());
+  EXPECT_NE(readme().find("```cpp\n" + file + "```"), std::string::npos)
+      << "README.md must quote tests/install/consumer/embed_loop.cpp verbatim";
+}
+
+TEST(Readme, FigSixMinimumIsWhatTheRunPrints) {
+  Scratch s;
+  const auto r = s.sca({"run", std::string(SCA_SOURCE_DIR) + "/models/asimo/fig6.yaml", "--out", (s / "f").string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const double d = summaryNumber(s / "f", "min_distance_m");
+  const auto written = quoted(readme(), "`min_distance_m`(?: is)? `?([0-9.]+)`?");
+  ASSERT_FALSE(written.empty()) << "the README quotes the Fig. 6 min_distance_m";
+  for (const auto& w : written) EXPECT_TRUE(sameAsPrinted(w, d)) << "README says " << w << ", the run prints " << d;
+}
+
+TEST(Readme, RandomHundredFiguresAreWhatTheBatchPrints) {
+  Scratch s;
+  const auto r = s.sca({"batch", std::string(SCA_SOURCE_DIR) + "/models/asimo/random-100.yaml", "--quiet", "--out",
+                        (s / "b").string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string text = readme();
+  const auto dmin = quoted(text, "no red-zone entry \\(`min_distance_m`\\s+([0-9.]+) m\\)");
+  ASSERT_EQ(dmin.size(), 1u);
+  EXPECT_TRUE(sameAsPrinted(dmin[0], summaryNumber(s / "b", "min_distance_m"))) << dmin[0];
+  const auto reached = quoted(text, "reaches\\s+([0-9]+) of 200 targets");
+  ASSERT_EQ(reached.size(), 1u);
+  EXPECT_EQ(std::stod(reached[0]), summaryNumber(s / "b", "targets_reached"));
+}
