@@ -26,6 +26,9 @@ int main(int argc, char** argv) {
   c_run->add_option("--controller", run.controller, "Override the file's controller");
   c_run->add_option("--backend", run.backend, "Override the file's distance backend (ssl|fcl; ssl-scalar|ssl-avx2|ssl-avx512 force ssl's SIMD width)");
   c_run->add_option("--sim", run.sim, "kinematic (default: q += qdot dt) or mujoco (servos in a MuJoCo physics simulation)");
+  c_run->add_option("--preset", run.preset, "Controller preset: paper (every addition beyond the paper off) or full (the defaults)");
+  c_run->add_option("--param", run.params, "Set a controller parameter NAME=VALUE (repeatable; names as in params:)")
+      ->allow_extra_args(false);
   c_run->add_option("--out", run.out, "Output folder")->required();
   bool run_html = false;
   c_run->add_flag("--html", run_html, "Also write DIR/run.html (the `sca view` replay)");
@@ -71,6 +74,9 @@ int main(int argc, char** argv) {
   c_batch->add_option("--shard", batch.shard, "Run every N-th episode from K (K/N)");
   c_batch->add_option("--threads", batch.threads, "Worker threads (default: all cores)");
   c_batch->add_flag("--quiet,-q", batch.quiet, "No progress bar, no table");
+  c_batch->add_option("--preset", batch.preset, "Controller preset: paper (every addition beyond the paper off) or full (the defaults)");
+  c_batch->add_option("--param", batch.params, "Set a controller parameter NAME=VALUE (repeatable; names as in params:)")
+      ->allow_extra_args(false);
   c_batch->add_option("--out", batch.out, "Output folder")->required();
   c_batch->callback([&] {
     batch.seed_given = c_batch->count("--seed") > 0;

@@ -151,6 +151,7 @@ int batchCommand(const BatchOptions& o, std::ostream& out) {
     checkSimName(o.sim, "--sim");
     config.sim = o.sim;
   }
+  applyParamOverrides(o.preset, o.params, config);
   if (!o.shard.empty()) parseShard(o.shard, info.shard_k, info.shard_n);
   if (o.threads < 0 || o.threads > 4096) throw InputError("--threads: must be in [0, 4096] (0: all cores)");
   checkOutputDir(o.out);
@@ -227,13 +228,19 @@ struct ShardReader {
   }
 };
 
+/// Every field of controllerParamFields(), the paper's and the additions'.
+bool sameParams(const control::ControllerParams& x, const control::ControllerParams& y) {
+  for (const auto& f : control::controllerParamFields())
+    if (!(x.*f.member == y.*f.member)) return false;
+  return true;
+}
+
 bool sameRun(const SummaryHeader& a, const SummaryHeader& b) {
   const RunConfig &x = a.config, &y = b.config;
   const RunInfo &p = a.info, &q = b.info;
   return x.controller == y.controller && x.backend == y.backend && x.sim == y.sim && x.dt == y.dt && x.duration == y.duration &&
          x.reach_tolerance == y.reach_tolerance && x.query_radius == y.query_radius &&
-         x.params.warning_zone == y.params.warning_zone && x.params.yellow_zone == y.params.yellow_zone &&
-         x.params.red_zone == y.params.red_zone && x.params.k == y.params.k && p.command == q.command &&
+         sameParams(x.params, y.params) && p.command == q.command &&
          p.target_file == q.target_file && p.robot == q.robot && p.srdf == q.srdf && p.random_n == q.random_n &&
          p.seed == q.seed && p.clearance == q.clearance && p.random_duration == q.random_duration &&
          p.shard_n == q.shard_n && p.sweep_episodes == q.sweep_episodes;

@@ -27,6 +27,7 @@ int runCommand(const RunOptions& o, std::ostream& out) {
     checkSimName(o.sim, "--sim");
     tf.config.sim = o.sim;
   }
+  applyParamOverrides(o.preset, o.params, tf.config);
   const long n = static_cast<long>(tf.episodes.size());
   if (n == 0) throw InputError(o.file + ":1:1: the target file has no episodes");
   if (o.episode < 0 || o.episode >= n)

@@ -304,7 +304,11 @@ SummaryHeader readSummaryHeader(const std::string& path) {
   h.wall_s = num(root, "wall_s");
   h.episodes = integer(root, "episodes");
   const YAML::Node params = get(root, "params");
-  for (const auto& p : control::controllerParamFields()) h.config.params.*p.member = num(params, p.name);
+  for (const auto& p : control::controllerParamFields()) {
+    // Summaries written before the additions' constants became params ran them at their defaults.
+    if (p.addition != nullptr && params.IsMap() && !params[p.name]) continue;
+    h.config.params.*p.member = num(params, p.name);
+  }
   const YAML::Node in = get(root, "input");
   RunInfo& i = h.info;
   i.command = str(in, "command");

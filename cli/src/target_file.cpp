@@ -158,9 +158,8 @@ void readParams(const Ctx& c, const YAML::Node& node, control::ControllerParams&
     if (!f) continue;
     const std::string what = std::string("params.") + pf.name;
     const double v = toDouble(c, f->value, what);
-    if (pf.strictly_positive ? v <= 0.0 : v < 0.0)
-      fail(c, f->value.Mark(), what + (pf.strictly_positive ? ": must be > 0" : ": must be >= 0") + ", got " +
-                                   f->value.Scalar());
+    if (const char* problem = control::controllerParamProblem(pf, v))
+      fail(c, f->value.Mark(), what + ": " + problem + ", got " + f->value.Scalar());
     params.*pf.member = v;
   }
   // Zone order of the paper: red (3 mm) < yellow (50 mm) <= warning (100 mm).
@@ -290,6 +289,48 @@ void checkRunConfig(const RunConfig& config, const std::string& what) {
     bad("query_radius must be at least params.warning_zone");
 }
 
+void applyPreset(const std::string& name, control::ControllerParams& params, const std::string& what) {
+  try {
+    control::applyControllerPreset(name, params);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(oneLine(what + ": " + collision::printable(e.what())));
+  }
+}
+
+void applyParamOverrides(const std::string& preset, const std::vector<std::string>& overrides, RunConfig& config) {
+  if (!preset.empty()) applyPreset(preset, config.params, "--preset");
+  for (const std::string& o : overrides) {
+    const auto eq = o.find('=');
+    const std::string name = o.substr(0, eq);
+    if (eq == std::string::npos || name.empty())
+      throw InputError(oneLine("--param: expected NAME=VALUE, got '" + collision::printable(o) + "'"));
+    const std::string value = o.substr(eq + 1);
+    const control::ControllerParamField* field = nullptr;
+    for (const auto& f : paramFields())
+      if (name == f.name) field = &f;
+    if (field == nullptr) {
+      std::string known;
+      for (const auto& f : paramFields()) known += (known.empty() ? "" : ", ") + std::string(f.name);
+      throw InputError(oneLine("--param: unknown parameter '" + collision::printable(name) + "' (known: " + known + ")"));
+    }
+    const std::string l = lower(value);
+    double v = 0.0;
+    if (l.find("nan") != std::string::npos || l.find("inf") != std::string::npos || !parseDouble(value, v) ||
+        !std::isfinite(v))
+      throw InputError(oneLine("--param: " + name + ": expected a finite number, got '" + collision::printable(value) + "'"));
+    if (const char* problem = control::controllerParamProblem(*field, v))
+      throw InputError(oneLine("--param: " + name + ": " + problem + ", got " + value));
+    config.params.*field->member = v;
+  }
+  if (!preset.empty() || !overrides.empty()) {
+    const control::ControllerParams& p = config.params;
+    if (!(p.red_zone < p.yellow_zone)) throw InputError("--param: red_zone must be smaller than yellow_zone");
+    if (!(p.yellow_zone <= p.warning_zone)) throw InputError("--param: yellow_zone must not exceed warning_zone");
+    if (!(config.query_radius >= p.warning_zone))
+      throw InputError("--param: warning_zone must not exceed the query_radius (" + numberText(config.query_radius) + " m)");
+  }
+}
+
 control::RobotDescription loadRobotOrThrow(const std::string& path, const std::string& what) {
   std::error_code ec;
   if (!fs::exists(path, ec)) throw InputError(oneLine(what + ": robot model '" + path + "' does not exist"));
@@ -315,7 +356,7 @@ TargetFile parseTargetFile(const std::string& yaml, const std::string& source, c
   if (!root.IsDefined() || root.IsNull()) fail(c, YAML::Mark(), "empty target file (expected a map with 'robot')");
   const MapView top(c, root, "target file",
                     {"description", "robot", "srdf", "controller", "backend", "dt", "duration", "reach_tolerance",
-                     "query_radius", "params", "episodes", "random"});
+                     "query_radius", "preset", "params", "episodes", "random"});
   TargetFile tf;
   tf.path = source;
   RunConfig& cfg = tf.config;
@@ -341,6 +382,15 @@ TargetFile parseTargetFile(const std::string& yaml, const std::string& source, c
   if (cfg.duration < cfg.dt) fail(c, top.mark(), "duration is shorter than dt");
   if (cfg.duration / cfg.dt > kMaxSteps) fail(c, top.mark(), "duration / dt is absurd (more than 1e8 steps)");
   if (const Field* f = top.get("reach_tolerance")) cfg.reach_tolerance = positive(c, f->value, "reach_tolerance", 1.0);
+  // preset: the additions beyond the paper switched as a whole ("paper": all
+  // off), before params, which may then set single fields.
+  if (const Field* f = top.get("preset")) {
+    try {
+      applyPreset(toString(c, f->value, "preset"), cfg.params, "preset");
+    } catch (const InputError& e) {
+      fail(c, f->value.Mark(), e.what());
+    }
+  }
   if (const Field* f = top.get("params")) readParams(c, f->value, cfg.params);
   if (const Field* f = top.get("query_radius")) {
     cfg.query_radius = positive(c, f->value, "query_radius", 10.0);

@@ -3,6 +3,8 @@
 #include <sca/control/controller.hpp>
 #include <sca/control/nullspace_task_interval.hpp>
 
+#include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace sca::control {
@@ -19,6 +21,17 @@ const char* zoneName(Zone z) {
 
 const std::vector<ControllerParamField>& controllerParamFields() {
   using P = ControllerParams;
+  using F = ControllerParamField;
+  constexpr double keep = std::numeric_limits<double>::quiet_NaN();  // the paper preset leaves it
+  const char* guard = "approach guard";
+  const char* band = "hold band";
+  const char* prio = "prioritised velocity stage";
+  const char* reconf = "reconfiguration";
+  const char* search = "posture search";
+  const char* walk = "walking stall test";
+  const char* limits = "joint-limit weighting";
+  const char* filt = "second task low-pass";
+  const char* leak = "leak correction";
   static const std::vector<ControllerParamField> fields = {
       {"warning_zone", &P::warning_zone, true},      {"yellow_zone", &P::yellow_zone, true},
       {"red_zone", &P::red_zone, true},              {"k", &P::k, false},
@@ -28,9 +41,77 @@ const std::vector<ControllerParamField>& controllerParamFields() {
       {"tau_centre", &P::tau_centre, false},         {"max_task_speed", &P::max_task_speed, true},
       {"walking_threshold", &P::walking_threshold, true}, {"walking_speed", &P::walking_speed, false},
       {"walking_yaw_rate", &P::walking_yaw_rate, false},  {"damping", &P::damping, false},
-      {"repulsive_gain", &P::repulsive_gain, false},   {"reconfigure_after", &P::reconfigure_after, false},
+      {"repulsive_gain", &P::repulsive_gain, false},
+      // Additions beyond the paper (name, member, > 0, kind, addition, value in the paper preset).
+      {"reconfigure_after", &P::reconfigure_after, false, F::Real, reconf, 0.0},
+      {"approach_guard", &P::approach_guard, false, F::Switch, guard, 0.0},
+      {"guard_stop_factor", &P::guard_stop_factor, false, F::Real, guard, keep},
+      {"guard_brake_time", &P::guard_brake_time, true, F::Real, guard, keep},
+      {"guard_sweeps", &P::guard_sweeps, false, F::Count, guard, keep},
+      {"hold_band", &P::hold_band, false, F::Real, band, 0.0},
+      {"prioritized_safety", &P::prioritized_safety, false, F::Switch, prio, 0.0},
+      {"stall_settle", &P::stall_settle, false, F::Real, reconf, keep},
+      {"stall_progress", &P::stall_progress, false, F::Real, reconf, keep},
+      {"stall_progress_ratio", &P::stall_progress_ratio, false, F::Real, reconf, keep},
+      {"stall_creep_band", &P::stall_creep_band, false, F::Real, reconf, keep},
+      {"reconfigure_max_tries", &P::reconfigure_max_tries, false, F::Count, reconf, keep},
+      {"search_iterations", &P::search_iterations, true, F::Count, reconf, keep},
+      {"move_gain", &P::move_gain, false, F::Real, reconf, keep},
+      {"move_speed", &P::move_speed, false, F::Real, reconf, keep},
+      {"move_blend", &P::move_blend, true, F::Real, reconf, keep},
+      {"arm_move_blend", &P::arm_move_blend, true, F::Real, reconf, keep},
+      {"move_done", &P::move_done, false, F::Real, reconf, keep},
+      {"move_timeout", &P::move_timeout, false, F::Real, reconf, keep},
+      {"move_diverge", &P::move_diverge, false, F::Real, reconf, keep},
+      {"move_task_fade", &P::move_task_fade, false, F::Switch, reconf, 0.0},
+      {"search_tolerance", &P::search_tolerance, true, F::Real, search, keep},
+      {"search_max_seeds", &P::search_max_seeds, true, F::Count, search, keep},
+      {"search_max_iterations", &P::search_max_iterations, false, F::Count, search, keep},
+      {"search_lambda", &P::search_lambda, true, F::Real, search, keep},
+      {"search_max_step", &P::search_max_step, true, F::Real, search, keep},
+      {"search_seed_margin", &P::search_seed_margin, false, F::Real, search, keep},
+      {"search_check_below", &P::search_check_below, false, F::Real, search, keep},
+      {"search_settle_band", &P::search_settle_band, false, F::Real, search, keep},
+      {"search_clearance_margin", &P::search_clearance_margin, false, F::Real, search, keep},
+      {"walk_stall_rate", &P::walk_stall_rate, false, F::Real, walk, keep},
+      {"walk_stall_time", &P::walk_stall_time, false, F::Real, walk, 0.0},
+      {"walk_give_up_time", &P::walk_give_up_time, false, F::Real, walk, 0.0},
+      {"limit_margin", &P::limit_margin, false, F::Real, limits, 0.0},
+      {"limit_fade_tau", &P::limit_fade_tau, false, F::Real, limits, 0.0},
+      {"velocity_weight_ref", &P::velocity_weight_ref, false, F::Real, limits, 0.0},
+      {"limit_passes", &P::limit_passes, false, F::Count, limits, 0.0},
+      {"task_filter_ratio", &P::task_filter_ratio, false, F::Real, filt, 0.0},
+      {"leak_correction", &P::leak_correction, false, F::Switch, leak, 0.0},
   };
   return fields;
+}
+
+const char* controllerParamProblem(const ControllerParamField& f, double v) noexcept {
+  if (!std::isfinite(v)) return "must be a finite number";
+  if (f.strictly_positive ? !(v > 0.0) : !(v >= 0.0)) return f.strictly_positive ? "must be > 0" : "must be >= 0";
+  if (f.kind == ControllerParamField::Switch && v != 0.0 && v != 1.0) return "must be 0 (off) or 1 (on)";
+  if (f.kind == ControllerParamField::Count && (v != std::floor(v) || v > 1e9))
+    return "must be a whole number (a count)";
+  return nullptr;
+}
+
+std::vector<std::string> controllerPresetNames() { return {"paper", "full"}; }
+
+void applyControllerPreset(const std::string& name, ControllerParams& params) {
+  const ControllerParams defaults;
+  if (name == "paper") {
+    for (const auto& f : controllerParamFields())
+      if (f.addition != nullptr && !std::isnan(f.paper_value)) params.*f.member = f.paper_value;
+    return;
+  }
+  if (name == "full") {
+    for (const auto& f : controllerParamFields())
+      if (f.addition != nullptr) params.*f.member = defaults.*f.member;
+    return;
+  }
+  std::string known;
+  for (const auto& n : controllerPresetNames()) known += (known.empty() ? "" : ", ") + n;
+  throw std::invalid_argument("unknown preset '" + name + "' (known: " + known + ")");
 }
 
 std::vector<std::string> controllerNames() {

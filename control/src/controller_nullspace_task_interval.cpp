@@ -11,39 +11,26 @@
 
 namespace sca::control {
 
-namespace {
-constexpr double kStopFactor = 2.0;  // approach guard: d_stop = kStopFactor * red_zone
-constexpr double kBrakeTime = 0.15;  // [s] approach guard time constant
-constexpr int kGuardSweeps = 100;    // approach guard: sweeps of its constraint solve at most (approach_guard.hpp)
-constexpr double kHoldBand = 0.2;    // centre hold band above the yellow zone, fraction of d_yz
-// Reconfiguration of a stalled arm (superviseArms).
-constexpr double kSettle = 1e-3;      // [m] an effector closer than this is not stalled (the reach tolerance)
-constexpr double kProgress = 2e-4;    // [m] improvement of the best error that counts as progress (at least)
-constexpr double kProgressRatio = 0.3; // ... and, within kCreepBand, this fraction of its excess over kSettle
-constexpr double kCreepBand = 0.02;    // [m] the band of the ratio test (a hand creeping in)
-constexpr int kMaxTries = 3;          // reconfigurations per target
-constexpr int kSearchIterations = 6;  // IK iterations of the posture search per control step: the steps
-                                      // that search set the p99.9 of the control step (measured on ASIMO,
-                                      // `sca bench`: 8 gave 30.0-31.4 us, 6 gives 27.6-27.9 us on quiet runs;
-                                      // reach, 1,000 targets seed 2007: H1 1,992 -> 1,993, iCub 1,991, ASIMO
-                                      // 10,000 19,962 -> 19,958; seed 5: H1 1,988 -> 1,984, iCub 1,987)
-constexpr double kMoveGain = 6.0;     // [1/s] joint-space pull towards the found posture
-constexpr double kMoveSpeed = 3.0;    // [rad/s] its speed cap per joint (the safety stage scales qdot to the URDF limits)
-constexpr double kMoveBlend = 0.4;    // [s] blend-in and -out of the pull (no qdot step)
-constexpr double kArmMoveBlend = 0.3; // [s] the same for a move of the arm alone (a shorter move; measured:
-                                      // 0.4 cost H1 7 of 200 targets, 0.3 for whole-body moves broke the qdot-jump bound)
-constexpr double kMoveDone = 0.03;    // [rad] the move ends this close to the posture
-constexpr double kMoveTimeout = 3.0;  // [s] ... or after this long (blocked by avoidance)
-constexpr double kMoveDiverge = 0.3;  // [rad] ... or once pushed this much farther from it than it has been
-                                      // (measured on H1, 1,000 targets: a move that avoidance drove 4 rad
-                                      // away ran to its timeout with the hands released, 0.5 m off; ending it
-                                      // took seed 2007 from 1,985 to 1,993 of 2,000 and seed 5 from 1,982 to
-                                      // 1,985; 0.15 and 0.5 rad gave 1,990)
-}  // namespace
+// The constants of the additions beyond the paper are ControllerParams fields
+// (controller.hpp; docs/method.md, "Parameters of the additions"); the notes
+// on how their defaults were measured:
+// - search_iterations (6): the steps that search set the p99.9 of the control
+//   step (measured on ASIMO, `sca bench`: 8 gave 30.0-31.4 us, 6 gives
+//   27.6-27.9 us on quiet runs; reach, 1,000 targets seed 2007: H1 1,992 ->
+//   1,993, iCub 1,991, ASIMO 10,000 19,962 -> 19,958; seed 5: H1 1,988 ->
+//   1,984, iCub 1,987).
+// - move_speed (3 rad/s): the safety stage scales qdot to the URDF limits.
+// - arm_move_blend (0.3 s) for a move of the arm alone (a shorter move;
+//   measured: 0.4 cost H1 7 of 200 targets, 0.3 for whole-body moves broke
+//   the qdot-jump bound).
+// - move_diverge (0.3 rad): measured on H1, 1,000 targets: a move that
+//   avoidance drove 4 rad away ran to its timeout with the hands released,
+//   0.5 m off; ending it took seed 2007 from 1,985 to 1,993 of 2,000 and seed
+//   5 from 1,982 to 1,985; 0.15 and 0.5 rad gave 1,990.
 
 NullspaceTaskIntervalController::NullspaceTaskIntervalController(const RobotDescription& robot,
                                                                  const ControllerParams& params)
-    : core_(robot, params), search_(robot) {
+    : core_(robot, params), search_(robot, params) {
   const int nq = core_.nq();
   arms_.assign(static_cast<size_t>(core_.numEffectors()), ArmState{});
   q_home_ = robot.q_rest;
@@ -92,7 +79,7 @@ void NullspaceTaskIntervalController::superviseArms(const StepInput& in, const C
   // (an arm against its joint limits, 5-35 mm short of a reachable target,
   // where no joint velocity reduces the error; see posture_search.hpp). When
   // an effector has made no progress for reconfigure_after seconds while
-  // more than kSettle from its target (and is not walking), a posture
+  // more than stall_settle from its target (and is not walking), a posture
   // search finds another IK branch that reaches the target with a clearance
   // above the yellow zone (walking waits meanwhile: it is for targets the
   // arm cannot reach). The arm then moves there in the nullspace: its task
@@ -100,12 +87,20 @@ void NullspaceTaskIntervalController::superviseArms(const StepInput& in, const C
   // branch), the found posture becomes the arm's joint
   // centre outside avoidance, and avoidance (joint-centre shift, approach
   // guard, red-zone freeze) keeps acting throughout. The move ends at the
-  // posture, after kMoveTimeout, or once avoidance has pushed the body
-  // kMoveDiverge farther from the posture than it had come (a blocked move
+  // posture, after move_timeout, or once avoidance has pushed the body
+  // move_diverge farther from the posture than it had come (a blocked move
   // would otherwise leave the hand released until the timeout). After the
-  // move the target is taken up again from the new branch. At most kMaxTries per
-  // target; a search that fails ends the attempts (the target is then held
+  // move the target is taken up again from the new branch. At most
+  // reconfigure_max_tries per target; a search that fails ends the attempts (the target is then held
   // with a bounded error, as before).
+  // Switched off (reconfigure_after = 0): no search, no move, every task at
+  // full weight, walking never held.
+  if (!(P.reconfigure_after > 0.0)) {
+    for (int e = 0; e < core_.numEffectors(); ++e) core_.setTaskScale(e, 1.0);
+    core_.holdWalking(false);
+    return;
+  }
+  const int max_tries = static_cast<int>(P.reconfigure_max_tries);
   const RobotDescription& robot = core_.robot();
   const VecX& q = *in.q;
   bool hold_walk = false;
@@ -141,8 +136,8 @@ void NullspaceTaskIntervalController::superviseArms(const StepInput& in, const C
     const double err = (T.x_W - x).norm();
     switch (a.phase) {
       case Phase::Track: {
-        // Progress: the best error shrinks by at least kProgress, and, for a
-        // hand within kCreepBand of its target, by kProgressRatio of its
+        // Progress: the best error shrinks by at least stall_progress, and, for a
+        // hand within stall_creep_band of its target, by stall_progress_ratio of its
         // excess over the tolerance, within reconfigure_after. A hand that
         // creeps in slower than that (a time constant above about 1.4 s)
         // counts as stalled: measured on the 2007 and seed-42 sets, hands
@@ -151,7 +146,9 @@ void NullspaceTaskIntervalController::superviseArms(const StepInput& in, const C
         // the ratio is not applied: a hand being deflected around the body
         // (Fig. 6) makes slow progress for a while and needs no search.
         const double needed =
-            a.best_err < kCreepBand ? std::max(kProgress, kProgressRatio * (a.best_err - kSettle)) : kProgress;
+            a.best_err < P.stall_creep_band
+                ? std::max(P.stall_progress, P.stall_progress_ratio * (a.best_err - P.stall_settle))
+                : P.stall_progress;
         if (!std::isfinite(a.best_err) || err < a.best_err - needed) {
           a.best_err = err;
           a.stall = 0.0;
@@ -161,7 +158,7 @@ void NullspaceTaskIntervalController::superviseArms(const StepInput& in, const C
         bool others_busy = false;  // one reconfiguration at a time: the search moves the whole upper body
         for (size_t k = 0; k < arms_.size(); ++k)
           others_busy = others_busy || (k != se && arms_[k].phase != Phase::Track);
-        if (P.reconfigure_after > 0.0 && err > kSettle && a.stall >= P.reconfigure_after && a.tries < kMaxTries &&
+        if (P.reconfigure_after > 0.0 && err > P.stall_settle && a.stall >= P.reconfigure_after && a.tries < max_tries &&
             search_.state() != PostureSearch::State::Running && !others_busy && !core_.walking() && !latched_) {
           search_.start(e, q, *in.targets);
           a.phase = Phase::Search;
@@ -169,7 +166,7 @@ void NullspaceTaskIntervalController::superviseArms(const StepInput& in, const C
         break;
       }
       case Phase::Search: {
-        const PostureSearch::State st = search_.iterate(kSearchIterations, in.posture_check, P.yellow_zone);
+        const PostureSearch::State st = search_.iterate(static_cast<int>(P.search_iterations), in.posture_check, P.yellow_zone);
         if (st == PostureSearch::State::Found) {
           a.arm_only = search_.foundArmOnly();
           for (int i : movedJoints(e)) q_home_[i] = search_.result()[i];
@@ -181,7 +178,7 @@ void NullspaceTaskIntervalController::superviseArms(const StepInput& in, const C
           search_.cancel();
         } else if (st != PostureSearch::State::Running) {
           a.phase = Phase::Track;
-          a.tries = kMaxTries;
+          a.tries = max_tries;
           a.stall = 0.0;
           search_.cancel();
         }
@@ -192,7 +189,7 @@ void NullspaceTaskIntervalController::superviseArms(const StepInput& in, const C
         double dist = 0.0;
         for (int i : movedJoints(e)) dist = std::max(dist, std::abs(q[i] - q_home_[i]));
         a.move_best = std::min(a.move_best, dist);
-        if (dist < kMoveDone || a.t_phase > kMoveTimeout || dist > a.move_best + kMoveDiverge || latched_) {
+        if (dist < P.move_done || a.t_phase > P.move_timeout || dist > a.move_best + P.move_diverge || latched_) {
           a.rejoin = true;
           a.phase = Phase::Track;
           a.best_err = std::numeric_limits<double>::infinity();
@@ -201,14 +198,15 @@ void NullspaceTaskIntervalController::superviseArms(const StepInput& in, const C
         break;
       }
     }
-    const double blend = a.arm_only ? kArmMoveBlend : kMoveBlend;
+    const double blend = a.arm_only ? P.arm_move_blend : P.move_blend;
     a.pull = a.phase == Phase::Move ? std::min(1.0, a.pull + in.dt / blend) : std::max(0.0, a.pull - in.dt / blend);
     // The target is released and taken up again through the weight of its
     // task rows, s = (1 - pull) exp(-6 pull): the damped J# then behaves as
     // if its damping grew like lambda / s, so the task fades out (and back
-    // in) over about a quarter of kMoveBlend instead of in one step (an
+    // in) over about a quarter of move_blend instead of in one step (an
     // abrupt release hands the full nullspace term to the arm at once).
-    core_.setTaskScale(e, (1.0 - a.pull) * std::exp(-6.0 * a.pull));
+    // move_task_fade = 0: the task keeps its full weight during the move.
+    core_.setTaskScale(e, P.move_task_fade != 0.0 ? (1.0 - a.pull) * std::exp(-6.0 * a.pull) : 1.0);
     if (a.phase != Phase::Track) hold_walk = true;
   }
   // Section IV: the robot walks when a hand cannot get close enough. While a
@@ -227,7 +225,7 @@ void NullspaceTaskIntervalController::guardApproach(const StepInput& in, const C
   // stage enforces (velocity limits, and the position limits within dt), so
   // that stage cannot clip a guard correction away: a joint pinned at its
   // limit simply takes no share of the correction.
-  const double d_stop = kStopFactor * P.red_zone;
+  const double d_stop = P.guard_stop_factor * P.red_zone;
   guard_.clear();
   for (const collision::PairDistance& e : in.report->entries) {
     if (e.layer != collision::Layer::Fine || !(e.distance < P.warning_zone)) continue;
@@ -236,7 +234,7 @@ void NullspaceTaskIntervalController::guardApproach(const StepInput& in, const C
     Jb_ -= Ja_;                                         // Jp of this pair (eq. 7)
     Jn_.noalias() = Jb_.transpose() * e.normal_W;       // (n^T Jp)^T: d' = Jn^T qdot
     for (int i : core_.robot().locked_q) Jn_[i] = 0.0;  // locked joints hold
-    guard_.addRow(Jn_, -(e.distance - d_stop) / kBrakeTime);  // d' >= -(d - d_stop) / tau_brake
+    guard_.addRow(Jn_, -(e.distance - d_stop) / P.guard_brake_time);  // d' >= -(d - d_stop) / tau_brake
   }
   if (guard_.rows() == 0) return;
   const VecX& q = core_.q();
@@ -252,7 +250,7 @@ void NullspaceTaskIntervalController::guardApproach(const StepInput& in, const C
     guard_hi_[i] = hi;
   }
   for (int i : core_.robot().locked_q) guard_lo_[i] = guard_hi_[i] = qdot[i];
-  guard_.solve(core_.w(), guard_lo_, guard_hi_, qdot, kGuardSweeps);
+  guard_.solve(core_.w(), guard_lo_, guard_hi_, qdot, static_cast<int>(P.guard_sweeps));
 }
 
 void NullspaceTaskIntervalController::step(const StepInput& in, VecX& qdot, Diagnostics& diag) noexcept {
@@ -285,7 +283,7 @@ void NullspaceTaskIntervalController::step(const StepInput& in, VecX& qdot, Diag
   // q_rest at d = d_yz pulls the posture straight back into the zone (the
   // rest posture is what brought it there), so the arm chatters on the border
   // and the target is never reached exactly. We add a hold band of
-  // kHoldBand * d_yz above the yellow zone: inside it the centre follows the
+  // hold_band * d_yz above the yellow zone: inside it the centre follows the
   // posture (no pull in either direction: the self-motion stops), and only
   // beyond it does the centre return to the rest posture. At rest the pair
   // then sits outside the yellow zone, dq = 0, the task interval is zero and
@@ -301,7 +299,9 @@ void NullspaceTaskIntervalController::step(const StepInput& in, VecX& qdot, Diag
   // 19,964 of 20,000.)
   const VecX& q = core_.q();
   const double ac = lowPassGain(in.dt, P.tau_centre);
-  const bool hold = pair_.valid && !avoid && pair_.d < P.yellow_zone * (1.0 + kHoldBand);
+  // hold_band = 0 switches the band off: the centre returns to rest right at
+  // the yellow border, as the paper reads.
+  const bool hold = P.hold_band > 0.0 && pair_.valid && !avoid && pair_.d < P.yellow_zone * (1.0 + P.hold_band);
   // Outside the yellow zone the centre target is q_home (q_rest unless
   // reconfigured), or q in the hold band; a reconfiguring arm's joints follow
   // their found posture (q_home) in the band too: the band is there for the
@@ -321,7 +321,7 @@ void NullspaceTaskIntervalController::step(const StepInput& in, VecX& qdot, Diag
   core_.setCentringXi(q_centre_);  // eqs. (3)-(4)
   // A reconfiguring arm (superviseArms) is pulled towards the found posture
   // faster than the centring gain would: the pull (blended in and out over
-  // kMoveBlend, capped per joint) adds to the criterion's gradient, which
+  // move_blend, capped per joint) adds to the criterion's gradient, which
   // inside the yellow zone carries the avoidance shift (eq. 9); the approach
   // guard below bounds how fast any pair may close (measured: slowing the
   // pull near the body as well cost reach and bought no clearance).
@@ -329,7 +329,7 @@ void NullspaceTaskIntervalController::step(const StepInput& in, VecX& qdot, Diag
     const ArmState& a = arms_[static_cast<size_t>(e)];
     if (!(a.pull > 0.0)) continue;
     for (int i : movedJoints(e))
-      core_.xi()[i] += a.pull * std::clamp(-kMoveGain * (q[i] - q_home_[i]), -kMoveSpeed, kMoveSpeed);
+      core_.xi()[i] += a.pull * std::clamp(-P.move_gain * (q[i] - q_home_[i]), -P.move_speed, P.move_speed);
   }
 
   // Eq. (10): delta x_disp = alpha dH/dx = alpha dH/dq dq/dx. Only the
@@ -420,9 +420,12 @@ void NullspaceTaskIntervalController::step(const StepInput& in, VecX& qdot, Diag
   // Red zone: freeze arm and upper-body motion, emergency stop for the episode.
   if (zone == Zone::Red) latched_ = true;
   int bad = 0;
-  if (!latched_) bad += applyJointSafetyPrioritized(robot.kin, q, in.dt, core_.nullPart(), qdot);
+  // prioritized_safety = 0: no prioritised stage (the plain one below runs
+  // anyway); approach_guard = 0: no guard.
+  if (!latched_ && P.prioritized_safety != 0.0)
+    bad += applyJointSafetyPrioritized(robot.kin, q, in.dt, core_.nullPart(), qdot);
   holdLockedJoints(robot, qdot);
-  if (pair_.valid && pair_.d < P.warning_zone) guardApproach(in, P, qdot);
+  if (P.approach_guard != 0.0 && pair_.valid && pair_.d < P.warning_zone) guardApproach(in, P, qdot);
   // Frozen joints must stay frozen: the prioritised stage would put their
   // nullspace share back, so a latched emergency stop uses the plain one.
   if (latched_) freezeUpperBody(robot, qdot);

@@ -9,17 +9,12 @@
 namespace sca::control {
 
 namespace {
-// Walking release (section IV): an effector has stalled when its error has not
-// decreased faster than kStallRate for kStallTime. The paper gives only the
-// 50 mm threshold; the stall test keeps walking off while the arm is still
-// making progress towards a far target.
-constexpr double kStallRate = 0.01;  // [m/s]
-constexpr double kStallTime = 1.0;   // [s]
-constexpr double kWalkStallTime = 0.4;  // [s] stall while walking that stops walking
-constexpr int kLimitPasses = 4;     // joint-limit re-solves per step
-constexpr double kVelocityRef = 1.0;  // [rad/s or m/s]
-constexpr double kFadeTau = 0.05;    // [s] low-pass of the joint-limit fade of W^-1
-constexpr double kLimitMargin = 0.1; // fraction of a joint's range where its task share fades out
+// The constants of the additions beyond the paper are ControllerParams fields
+// (controller.hpp): the walking stall test (walk_stall_rate, walk_stall_time,
+// walk_give_up_time; the paper gives only the 50 mm walking_threshold), the
+// joint-limit weighting (limit_margin, limit_fade_tau, velocity_weight_ref,
+// limit_passes), the second low-pass of the task command (task_filter_ratio)
+// and the leak correction of eq. (1) (leak_correction).
 
 void capNorm(Vec3& v, double vmax) noexcept {
   const double n = v.norm();
@@ -144,7 +139,7 @@ void WholeBodyCore::reset(const VecX& q0) {
 void WholeBodyCore::begin(const StepInput& in) noexcept {
   q_ = *in.q;
   dt_ = in.dt;
-  fade_gain_ = lowPassGain(in.dt, kFadeTau);
+  fade_gain_ = lowPassGain(in.dt, params_.limit_fade_tau);
   J_.setZero();
   for (int e = 0; e < ne_; ++e) {
     const auto se = static_cast<size_t>(e);
@@ -176,23 +171,25 @@ void WholeBodyCore::begin(const StepInput& in) noexcept {
   // Joints outside the chains the controller may move hold their posture.
   for (int i : robot_.locked_q) J_.col(i).setZero();
   updateWalking(in.dt);
-  // Joint-limit weighting of W^-1 in J#: a joint closer to a limit than
-  // kLimitMargin of its range takes a proportionally smaller share of the
+  // Joint-limit weighting of W^-1 in J# (beyond the paper; limit_margin = 0
+  // and velocity_weight_ref = 0 switch it off): a joint closer to a limit than
+  // limit_margin of its range takes a proportionally smaller share of the
   // task, down to none at the limit. Continuous in q, so the task smoothly
   // moves to the other joints instead of jumping when a joint saturates; the
   // nullspace criterion (eq. 4) still pulls the joint back towards its centre.
   for (int i = 0; i < nq_; ++i) {
     const double lo = robot_.kin.q_lower[i], hi = robot_.kin.q_upper[i];
     double g = 1.0;
-    if (std::isfinite(lo) && std::isfinite(hi) && hi > lo) {
-      const double margin = kLimitMargin * (hi - lo);
+    if (params_.limit_margin > 0.0 && std::isfinite(lo) && std::isfinite(hi) && hi > lo) {
+      const double margin = params_.limit_margin * (hi - lo);
       g = std::clamp(std::min(q_[i] - lo, hi - q_[i]) / margin, 0.0, 1.0);
     }
-    // Slow joints (velocity limit below kVelocityRef) take a smaller share as
+    // Slow joints (velocity limit below velocity_weight_ref) take a smaller share as
     // well, so that one of them rarely forces the velocity scaling of the
     // whole qdot (safety.hpp) to slow every other joint down.
-    const double v = std::min(1.0, robot_.kin.qdot_max[i] / kVelocityRef);
-    // The weight follows the fade through a low-pass (kFadeTau): a weight
+    const double v =
+        params_.velocity_weight_ref > 0.0 ? std::min(1.0, robot_.kin.qdot_max[i] / params_.velocity_weight_ref) : 1.0;
+    // The weight follows the fade through a low-pass (limit_fade_tau): a weight
     // that jumps with q couples back into q within one step and made joints
     // next to a limit chatter with period two (measured on the random set:
     // qdot flipping by +-1 rad/s every step while the hand stood still).
@@ -227,9 +224,11 @@ void WholeBodyCore::updateWalking(double dt) noexcept {
     if (err > params_.walking_threshold) {
       all_below = false;
       const double rate = err_prev_valid_[se] ? (err_prev_[se] - err) / dt : 0.0;
-      stall_time_[se] = rate < kStallRate ? stall_time_[se] + dt : 0.0;
-      if (stall_time_[se] >= kStallTime) any_stalled = true;
-      if (stall_time_[se] >= kWalkStallTime) walk_stalled = true;
+      // Beyond the paper: the stall test (walk_stall_time = 0: walk as soon as
+      // the error exceeds the threshold, as the paper reads).
+      stall_time_[se] = rate < params_.walk_stall_rate ? stall_time_[se] + dt : 0.0;
+      if (!(params_.walk_stall_time > 0.0) || stall_time_[se] >= params_.walk_stall_time) any_stalled = true;
+      if (params_.walk_give_up_time > 0.0 && stall_time_[se] >= params_.walk_give_up_time) walk_stalled = true;
     } else {
       stall_time_[se] = 0.0;
     }
@@ -239,8 +238,8 @@ void WholeBodyCore::updateWalking(double dt) noexcept {
   // Walking that stalls too (the error cannot shrink by moving the base, e.g.
   // a target out of reach above the robot) stops and stays off until a new
   // target arrives: otherwise the base would creep and the episode never
-  // settle.
-  if (walking_ && walk_stalled && walk_time_ >= kWalkStallTime) {
+  // settle (beyond the paper; walk_give_up_time = 0: never).
+  if (walking_ && walk_stalled && walk_time_ >= params_.walk_give_up_time) {
     walking_ = false;
     walk_blocked_ = true;
   }
@@ -304,11 +303,12 @@ void WholeBodyCore::nullspaceStep(VecX& qdot) noexcept {
   // Eq. (1) with the damped J#: N = I - J# J is then not an exact projector,
   // the nullspace term leaks into the task by J N xi = lambda^2 (J W^-1 J^T +
   // lambda^2)^-1 J xi, which near a singularity leaves a steady task error of
-  // several mm. One correction pass removes the leak to second order:
+  // several mm. One correction pass removes the leak to second order
+  // (beyond the paper; leak_correction = 0 gives eq. 1 as it stands):
   //   qdot = N xi + J# (xdot - J N xi).
   qnull_.noalias() = pinv_.N() * xi_;
   leak_ = xdot_arm_;
-  leak_.noalias() -= J_ * qnull_;
+  if (params_.leak_correction != 0.0) leak_.noalias() -= J_ * qnull_;
   qdot.noalias() = pinv_.pinv() * leak_;
   qdot += qnull_;
   // The part of qdot that comes from the nullspace criterion, qdot - J# xdot
@@ -323,8 +323,10 @@ void WholeBodyCore::solve(VecX& qdot) noexcept {
   // max_task_speed (the vector is scaled). The command then passes a second
   // low-pass with tau_task / 4, which makes the closed loop critically damped
   // (no overshoot) and removes the velocity step when a target or the
-  // reference jumps (a target appearing, the closest pair switching).
-  const double af = lowPassGain(dt_, 0.25 * params_.tau_task);
+  // reference jumps (a target appearing, the closest pair switching). The
+  // second low-pass is beyond the paper (task_filter_ratio = 0.25 of tau_task;
+  // 0 switches it off).
+  const double af = lowPassGain(dt_, params_.task_filter_ratio * params_.tau_task);
   for (int e = 0; e < ne_; ++e) {
     const auto se = static_cast<size_t>(e);
     Vec3 v = Vec3::Zero();
@@ -347,8 +349,11 @@ void WholeBodyCore::solve(VecX& qdot) noexcept {
   // (column zeroed, xi_i = 0, so qdot_i = 0) and the inverse is recomputed:
   // the other joints then take over that part of the task instead of the
   // final per-joint clamp silently dropping it. A few passes suffice; the
-  // safety stage stays the last-resort guard.
-  for (int pass = 0; pass < kLimitPasses; ++pass) {
+  // safety stage stays the last-resort guard. (Beyond the paper;
+  // limit_passes = 0: one plain solve, the safety stage clamps.)
+  const int limit_passes = static_cast<int>(params_.limit_passes);
+  if (limit_passes == 0) nullspaceStep(qdot);
+  for (int pass = 0; pass < limit_passes; ++pass) {
     nullspaceStep(qdot);
     bool locked = false;
     for (int i = 0; i < nq_; ++i) {
@@ -362,7 +367,7 @@ void WholeBodyCore::solve(VecX& qdot) noexcept {
     }
     if (!locked) break;
     pinv_.compute(J_, w_inv_eff_, params_.damping);
-    if (pass + 1 == kLimitPasses) nullspaceStep(qdot);
+    if (pass + 1 == limit_passes) nullspaceStep(qdot);
   }
   for (int b = 0; b < nb_; ++b) qdot[robot_.walking_q[static_cast<size_t>(b)]] += qdot_b_filt_[b];
   holdLockedJoints(robot_, qdot);

@@ -10,16 +10,24 @@ namespace sca::control {
 
 namespace {
 constexpr std::uint64_t kSeed = 0x5ca5eed2007ULL;
-constexpr double kLambda = 0.02;      // DLS damping of the search [m]
-constexpr double kMaxStep = 0.3;      // [rad] largest joint step per iteration
-constexpr double kSeedMargin = 0.05;  // seeds keep this fraction of each range off the limits
 constexpr double kPi = 3.141592653589793;
-constexpr double kCheckBelow = 0.1;   // [m] the clearance is checked once every task error is below this
-constexpr double kSettleBand = 0.01;  // [m] task errors below this: the clearance step only restores the clearance
-constexpr double kClearanceMargin = 0.01;  // [m] the clearance step aims this far beyond the clearance
+// The tunable constants (DLS damping, step cap, seed margin, the clearance
+// check's bands, the tolerance and the iteration budget) are ControllerParams
+// fields search_* (controller.hpp).
 }  // namespace
 
-PostureSearch::PostureSearch(const RobotDescription& robot) : robot_(robot), data_(robot.kin) {
+PostureSearch::PostureSearch(const RobotDescription& robot, const ControllerParams& params)
+    : robot_(robot),
+      data_(robot.kin),
+      tolerance_(params.search_tolerance),
+      max_seeds_(static_cast<int>(params.search_max_seeds)),
+      max_iterations_(static_cast<int>(params.search_max_iterations)),
+      lambda_(params.search_lambda),
+      max_step_(params.search_max_step),
+      seed_margin_(params.search_seed_margin),
+      check_below_(params.search_check_below),
+      settle_band_(params.search_settle_band),
+      clearance_margin_(params.search_clearance_margin) {
   const KinematicModel& kin = robot.kin;
   J_.setZero(3, kin.nq);
   // A joint whose axis passes through the effector point (ASIMO's wrist yaw)
@@ -155,7 +163,7 @@ void PostureSearch::newSeed() noexcept {
       lo = -kPi;
       hi = kPi;
     }
-    const double m = kSeedMargin * (hi - lo);
+    const double m = seed_margin_ * (hi - lo);
     q_s_[i] = lo + m + (hi - lo - 2.0 * m) * uniform();
   };
   // The stalled arm always starts at a random posture, the other arms where
@@ -214,16 +222,16 @@ PostureSearch::State PostureSearch::iterate(int iterations, PostureCheck* check,
     // and the distance query, most of an iteration's cost, is skipped
     // (measured: 8 iterations without it 13 us, with it 30 us; reach on the
     // random sets unchanged at 0.1 m, lower at 0.02 m).
-    const bool near = check != nullptr && worst < kCheckBelow && check->closestPair(data_, moved_, pair_);
+    const bool near = check != nullptr && worst < check_below_ && check->closestPair(data_, moved_, pair_);
     const double d = near ? pair_.distance : std::numeric_limits<double>::infinity();
-    if (worst < kTolerance && d > clearance) {
+    if (worst < tolerance_ && d > clearance) {
       q_found_ = q_s_;
       found_arm_only_ = arm_only_;
       state_ = State::Found;
       return state_;
     }
-    if (iter_ >= kMaxIterations) {
-      if (seeds_ >= kMaxSeeds) {
+    if (iter_ >= max_iterations_) {
+      if (seeds_ >= max_seeds_) {
         state_ = State::Failed;
         return state_;
       }
@@ -254,7 +262,7 @@ PostureSearch::State PostureSearch::iterate(int iterations, PostureCheck* check,
     }
     for (int pass = 0; pass < 2; ++pass) {
       A_.noalias() = Js_ * Js_.transpose();
-      A_.diagonal().array() += kLambda * kLambda;
+      A_.diagonal().array() += lambda_ * lambda_;
       ldlt_.compute(A_);
       w_ = ldlt_.solve(err_);
       dq_.noalias() = Js_.transpose() * w_;
@@ -270,17 +278,17 @@ PostureSearch::State PostureSearch::iterate(int iterations, PostureCheck* check,
       if (!blocked) break;
     }
     // Clearance step in the tasks' nullspace: the closest pair closer than
-    // clearance + kClearanceMargin is pushed apart along its normal by the
+    // clearance + clearance_margin_ is pushed apart along its normal by the
     // minimum-norm joint step of its distance Jacobian Jn = n^T (J_b - J_a)
     // (eq. 7), projected by I - Js# Js so the effectors keep their positions.
     //
-    // Once the pair is clear and the tasks are within kSettleBand, the step
+    // Once the pair is clear and the tasks are within settle_band_, the step
     // stops aiming for the margin: the damped projector is not an exact
     // nullspace, so pushing on leaves the tasks 0.2-0.5 mm off and the
     // posture is never accepted (measured: iCub 194 -> 200 and G1 195 -> 200
     // of 200 targets).
-    const bool push = d < clearance || worst > kSettleBand;
-    if (near && d < clearance + kClearanceMargin && push) {
+    const bool push = d < clearance || worst > settle_band_;
+    if (near && d < clearance + clearance_margin_ && push) {
       pointJacobian(kin, data_, pair_.link_b, pair_.p_b_W, J_);
       pointJacobian(kin, data_, pair_.link_a, pair_.p_a_W, Jtmp_);
       J_ -= Jtmp_;
@@ -291,7 +299,7 @@ PostureSearch::State PostureSearch::iterate(int iterations, PostureCheck* check,
       }
       const double jj = jn_.squaredNorm();
       if (jj > 1e-12) {
-        v_ = jn_ * ((clearance + kClearanceMargin - d) / jj);
+        v_ = jn_ * ((clearance + clearance_margin_ - d) / jj);
         w_.noalias() = Js_ * v_;
         err_ = ldlt_.solve(w_);
         v_.noalias() -= Js_.transpose() * err_;
@@ -300,7 +308,7 @@ PostureSearch::State PostureSearch::iterate(int iterations, PostureCheck* check,
     }
     dq_.array() *= w_isqrt_.array();  // back from the weighted coordinates
     const double step = dq_.cwiseAbs().maxCoeff();
-    if (step > kMaxStep) dq_ *= kMaxStep / step;
+    if (step > max_step_) dq_ *= max_step_ / step;
     for (Eigen::Index c = 0; c < nb; ++c) {
       const int i = body_[static_cast<size_t>(c)];
       q_s_[i] = std::clamp(q_s_[i] + dq_[c], kin.q_lower[i], kin.q_upper[i]);

@@ -14,6 +14,8 @@ struct RunOptions {
   long episode = 0;
   std::string controller, backend;  ///< empty: from the target file
   std::string sim;                  ///< empty: kinematic; "mujoco": physics simulation
+  std::string preset;               ///< --preset (empty: none), applied before the params
+  std::vector<std::string> params;  ///< --param NAME=VALUE, in order
   std::string out;
 };
 int runCommand(const RunOptions& o, std::ostream& out);
@@ -33,6 +35,8 @@ struct BatchOptions {
   std::string shard;                ///< "K/N", empty: 0/1
   int threads = 0;                  ///< <= 0: hardware concurrency
   bool quiet = false;
+  std::string preset;               ///< --preset (empty: none), applied before the params
+  std::vector<std::string> params;  ///< --param NAME=VALUE, in order
   std::string out;
 };
 int batchCommand(const BatchOptions& o, std::ostream& out);

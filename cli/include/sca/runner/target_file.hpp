@@ -47,6 +47,15 @@ void checkSimName(const std::string& name, const std::string& what);
 /// Validates the timing and parameters of a config (after command-line overrides).
 void checkRunConfig(const RunConfig& config, const std::string& what);
 
+/// A preset of control::applyControllerPreset ("paper", "full"); unknown names
+/// throw InputError("<what>: unknown preset 'x' (known: ...)").
+void applyPreset(const std::string& name, control::ControllerParams& params, const std::string& what);
+/// The command-line overrides of `sca run` / `sca batch`: --preset NAME (if
+/// not empty), then every --param NAME=VALUE in order (NAME a field of
+/// control::controllerParamFields(), VALUE checked as the target-file reader
+/// checks it). Throws InputError naming --preset or --param.
+void applyParamOverrides(const std::string& preset, const std::vector<std::string>& overrides, RunConfig& config);
+
 /// Loads a robot for commands that take --robot; errors become InputError.
 control::RobotDescription loadRobotOrThrow(const std::string& path, const std::string& what);
 

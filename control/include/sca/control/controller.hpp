@@ -33,16 +33,81 @@ struct ControllerParams {
   double damping = 0.01;        ///< lambda_max of the variable damping of J# (pseudo_inverse.hpp)
   double repulsive_gain = 10.0; ///< gain of the baselines' avoidance terms
   double reconfigure_after = 0.5;  ///< [s] stall time before the arm is reconfigured (0: never; nullspace-task-interval)
+
+  // ---- Additions beyond the paper (docs/method.md, "Parameters of the additions").
+  // Each can be switched off; `preset: paper` (target file) or `--preset paper`
+  // switches them all off. Defaults are the tuned values of the full controller.
+
+  // Approach-speed guard (nullspace-task-interval, guardApproach).
+  double approach_guard = 1.0;      ///< [1/0] bound the closing speed of every fine pair in the warning zone
+  double guard_stop_factor = 2.0;   ///< [-] the guard's stop distance d_stop = guard_stop_factor * red_zone
+  double guard_brake_time = 0.15;   ///< [s] time constant of the guard: d' >= -(d - d_stop) / guard_brake_time
+  double guard_sweeps = 100;        ///< [count] sweeps of the guard's constraint solve at most (approach_guard.hpp)
+  // Hold band of the joint centre above the yellow zone (nullspace-task-interval).
+  double hold_band = 0.2;           ///< [fraction of yellow_zone] band above d_yz where the centre follows q (0: off)
+  // Prioritised velocity stage: nullspace share given up first (safety.hpp).
+  double prioritized_safety = 1.0;  ///< [1/0] scale the nullspace share of qdot first when velocity limits bind
+  // Reconfiguration of a stalled arm (superviseArms; on while reconfigure_after > 0).
+  double stall_settle = 1e-3;       ///< [m] an effector closer than this to its target is not stalled
+  double stall_progress = 2e-4;     ///< [m] improvement of the best error that counts as progress (at least)
+  double stall_progress_ratio = 0.3;///< [-] ... and, within stall_creep_band, this fraction of its excess over stall_settle
+  double stall_creep_band = 0.02;   ///< [m] error band in which the ratio test applies (a hand creeping in)
+  double reconfigure_max_tries = 3; ///< [count] reconfigurations per target
+  double search_iterations = 6;     ///< [count] posture-search IK iterations per control step
+  double move_gain = 6.0;           ///< [1/s] joint-space pull towards the found posture
+  double move_speed = 3.0;          ///< [rad/s] cap of that pull per joint
+  double move_blend = 0.4;          ///< [s] blend-in/-out time of the pull (whole-body move)
+  double arm_move_blend = 0.3;      ///< [s] blend-in/-out time of the pull (arm-only move)
+  double move_done = 0.03;          ///< [rad] the move ends this close to the found posture
+  double move_timeout = 3.0;        ///< [s] ... or after this long
+  double move_diverge = 0.3;        ///< [rad] ... or once pushed this much farther from it than it has been
+  double move_task_fade = 1.0;      ///< [1/0] fade the moving arm's task out during the move (0: task stays at weight 1)
+  // Posture search (posture_search.hpp).
+  double search_tolerance = 2e-4;   ///< [m] the search accepts a posture this close to every target
+  double search_max_seeds = 24;     ///< [count] random starting postures per search
+  double search_max_iterations = 60;///< [count] DLS iterations per starting posture
+  double search_lambda = 0.02;      ///< [m] damping of the search's DLS step
+  double search_max_step = 0.3;     ///< [rad] largest joint step per search iteration
+  double search_seed_margin = 0.05; ///< [fraction of range] seeds keep this much of each joint range off the limits
+  double search_check_below = 0.1;  ///< [m] the clearance is checked once every task error is below this
+  double search_settle_band = 0.01; ///< [m] task errors below this: the clearance step only restores the clearance
+  double search_clearance_margin = 0.01;  ///< [m] the clearance step aims this far beyond the clearance
+  // Walking supervision (whole-body core; the paper gives only walking_threshold).
+  double walk_stall_rate = 0.01;    ///< [m/s] an error shrinking slower than this counts as stalled
+  double walk_stall_time = 1.0;     ///< [s] stall time before walking starts (0: walk as soon as the error exceeds walking_threshold)
+  double walk_give_up_time = 0.4;   ///< [s] stall while walking that stops walking for the target (0: never give up)
+  // Joint-limit handling of the whole-body core.
+  double limit_margin = 0.1;        ///< [fraction of range] a joint this close to a limit fades out of the task (0: off)
+  double limit_fade_tau = 0.05;     ///< [s] low-pass of that fade of W^-1 (0: no filter)
+  double velocity_weight_ref = 1.0; ///< [rad/s] joints slower than this take a smaller task share (0: off)
+  double limit_passes = 4;          ///< [count] re-solves with joints about to leave their limits taken out (0: off)
+  // Task trajectory and eq. (1) of the whole-body core.
+  double task_filter_ratio = 0.25;  ///< [-] second low-pass of the task command, tau = ratio * tau_task (0: off)
+  double leak_correction = 1.0;     ///< [1/0] correction pass for the damped J#'s nullspace leak (eq. 1)
 };
 
 /// Every ControllerParams field by the name target files and summary.json use
 /// (one table, so the reader and the writer cannot drift apart).
 struct ControllerParamField {
+  enum Kind { Real, Count, Switch };
   const char* name;
   double ControllerParams::*member;
   bool strictly_positive;  ///< must be > 0 (else >= 0)
+  Kind kind = Real;        ///< Count: an integer; Switch: 0 or 1
+  const char* addition = nullptr;  ///< the addition beyond the paper it belongs to (nullptr: the paper's)
+  double paper_value = 0.0;        ///< with `addition`: a value in the paper preset, or NaN when it keeps its value
 };
 const std::vector<ControllerParamField>& controllerParamFields();
+
+/// nullptr when v is valid for field f, else the problem ("must be > 0", ...).
+const char* controllerParamProblem(const ControllerParamField& f, double v) noexcept;
+
+/// Presets: "paper" (every addition beyond the paper off: eqs. 1-10, zones,
+/// filters, walking on the error threshold) and "full" (every addition at its
+/// default). They set the fields of the additions only. Throws
+/// std::invalid_argument for an unknown name.
+void applyControllerPreset(const std::string& name, ControllerParams& params);
+std::vector<std::string> controllerPresetNames();
 
 struct Target {
   bool active = false;

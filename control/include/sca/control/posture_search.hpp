@@ -21,7 +21,7 @@
 // W (eq. 4), as the controller weighs them, and the joints that move no
 // effector (the head) are set to their rest posture, where they settle. A
 // solution is accepted when every effector with a target is within
-// kTolerance of it and, if a PostureCheck is given, the posture keeps a
+// search_tolerance of it and, if a PostureCheck is given, the posture keeps a
 // minimum self-distance on every pair involving a link the body joints move.
 // An arm whose point only three joints move (no redundancy of its own: H1
 // with its elbow as the point, as before sca fit put the point at the end of
@@ -43,11 +43,13 @@ namespace sca::control {
 class PostureSearch {
  public:
   enum class State { Idle, Running, Found, Failed };
+  // Defaults of ControllerParams::search_tolerance, search_max_seeds and
+  // search_max_iterations (the search uses the params it was built with).
   static constexpr double kTolerance = 2e-4;  ///< [m] IK accepts a posture this close to the target
   static constexpr int kMaxSeeds = 24;        ///< random starting postures per search
   static constexpr int kMaxIterations = 60;   ///< DLS iterations per starting posture
 
-  explicit PostureSearch(const RobotDescription& robot);
+  explicit PostureSearch(const RobotDescription& robot, const ControllerParams& params = {});
 
   /// Start of an episode: idle, seed sequence restarted.
   void reset();
@@ -83,6 +85,10 @@ class PostureSearch {
 
   const RobotDescription& robot_;
   KinematicData data_;
+  // ControllerParams search_* (controller.hpp)
+  double tolerance_;
+  int max_seeds_, max_iterations_;
+  double lambda_, max_step_, seed_margin_, check_below_, settle_band_, clearance_margin_;
   std::vector<std::vector<int>> arm_;
   std::vector<int> trunk_;      // joints that move several effectors (walking DOFs excluded)
   std::vector<int> wrist_;      // arm joints that move an effector's link but not its point
