@@ -115,6 +115,10 @@ const BadArgs kBadArgs[] = {
     {"arg_seed_negative", {"batch", "--robot", "MODEL", "--random", "2", "--seed", "-1", "--out", "OUT"}, "--seed"},
     {"arg_episode_huge", {"run", "TARGET", "--episode", "99999999999999999999", "--out", "OUT"}, "--episode"},
     {"arg_model_non_utf8", {"model", "DIR/mo\xff" "del"}, "does not exist"},
+    {"arg_param_unknown", {"batch", "TARGET", "--param", "guard=1", "--out", "OUT"}, "--param: unknown parameter 'guard'"},
+    {"arg_param_text", {"run", "TARGET", "--param", "approach_guard=on", "--out", "OUT"}, "--param: approach_guard: expected a finite number, got 'on'"},
+    {"arg_param_count_fraction", {"batch", "TARGET", "--param", "reconfigure_max_tries=1.5", "--out", "OUT"}, "--param: reconfigure_max_tries: must be a whole number"},
+    {"arg_preset_unknown", {"batch", "TARGET", "--preset", "paper2007", "--out", "OUT"}, "--preset: unknown preset 'paper2007'"},
     {"arg_robot_is_a_urdf", {"batch", "--robot", "DIR/model/asimo.urdf", "--random", "2", "--out", "OUT"}, "cannot load robot"},
 };
 
