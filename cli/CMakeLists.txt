@@ -1,3 +1,6 @@
+# sca_modeling: the offline modelling tools (cli/modeling).
+add_subdirectory(modeling)
+
 # sca_runner: the episode loop, target files, outputs (a library so tests use it);
 # sca: the thin command-line driver.
 file(GLOB SCA_RUNNER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
@@ -7,7 +10,7 @@ add_library(sca::runner ALIAS sca_runner)
 include(${CMAKE_CURRENT_SOURCE_DIR}/assets/embed.cmake)
 sca_embed_asset(sca_runner viewer.html kViewerHtml)
 target_include_directories(sca_runner PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(sca_runner PUBLIC sca_control sca_collision PRIVATE yaml-cpp CLI11::CLI11 sca_mujoco $<BUILD_INTERFACE:sca_warnings>)
+target_link_libraries(sca_runner PUBLIC sca_modeling sca_control sca_collision PRIVATE yaml-cpp CLI11::CLI11 sca_mujoco $<BUILD_INTERFACE:sca_warnings>)
 
 add_executable(sca main.cpp)
 target_link_libraries(sca PRIVATE sca_runner CLI11::CLI11 yaml-cpp $<BUILD_INTERFACE:sca_warnings>)

@@ -8,4 +8,4 @@ target_include_directories(sca_control PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(sca_control SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
 target_link_libraries(sca_control PUBLIC sca_collision Eigen3::Eigen
-  PRIVATE ${urdfdom_LIBRARIES} yaml-cpp tinyxml2::tinyxml2 assimp::assimp $<BUILD_INTERFACE:sca_warnings>)
+  PRIVATE ${urdfdom_LIBRARIES} yaml-cpp tinyxml2::tinyxml2 $<BUILD_INTERFACE:sca_warnings>)

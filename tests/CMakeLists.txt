@@ -2,7 +2,7 @@ include(GoogleTest)
 # sca_add_test(name file...): one gtest executable, its cases registered with ctest.
 function(sca_add_test name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE sca_runner sca_control sca_collision GTest::gtest GTest::gtest_main
+  target_link_libraries(${name} PRIVATE sca_runner sca_modeling sca_control sca_collision GTest::gtest GTest::gtest_main
                         $<BUILD_INTERFACE:sca_warnings>)
   target_compile_definitions(${name} PRIVATE
     SCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

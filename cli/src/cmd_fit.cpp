@@ -1,9 +1,9 @@
 // sca fit URDF [--package-path DIR]... [-K N] -o MODEL.collision.yaml [--manifest]
 #include <sca/collision/sidecar.hpp>
-#include <sca/control/arm_chains.hpp>
-#include <sca/control/fit_model.hpp>
 #include <sca/control/robot.hpp>
 #include <sca/control/urdf_options.hpp>
+#include <sca/modeling/arm_chains.hpp>
+#include <sca/modeling/fit_model.hpp>
 #include <sca/runner/cmd_realrobot.hpp>
 #include <sca/runner/input_error.hpp>
 
@@ -25,22 +25,22 @@ int fitCommand(const FitOptions& o, std::ostream& out) {
     throw InputError("-o: folder '" + out_path.parent_path().string() + "' does not exist");
   for (const std::string& p : o.package_paths)
     if (!fs::is_directory(p)) throw InputError("--package-path: '" + p + "' is not a folder");
-  control::FitUrdfOptions fo;
+  modeling::FitUrdfOptions fo;
   fo.geometry.package_paths = o.package_paths;
-  if (o.up_axis == "auto") fo.geometry.collada_up_axis = control::UpAxis::Auto;
-  else if (o.up_axis == "honour") fo.geometry.collada_up_axis = control::UpAxis::Honour;
-  else if (o.up_axis == "ignore") fo.geometry.collada_up_axis = control::UpAxis::Ignore;
+  if (o.up_axis == "auto") fo.geometry.collada_up_axis = modeling::UpAxis::Auto;
+  else if (o.up_axis == "honour") fo.geometry.collada_up_axis = modeling::UpAxis::Honour;
+  else if (o.up_axis == "ignore") fo.geometry.collada_up_axis = modeling::UpAxis::Ignore;
   else throw InputError("--up-axis: '" + o.up_axis + "' (expected auto, honour or ignore)");
   fo.fit.max_fine = o.max_fine;
 
   control::KinematicModel kin;
-  control::ModelFit fit;
+  modeling::ModelFit fit;
   std::vector<std::string> notes;
   try {
     control::UrdfOptions uo;
     uo.floating_root_as_fixed = true;
     kin = control::loadUrdf(o.urdf, uo, &notes);
-    fit = control::fitUrdf(o.urdf, kin, fo);
+    fit = modeling::fitUrdf(o.urdf, kin, fo);
   } catch (const std::exception& e) {
     throw InputError(oneLine(std::string("fit: ") + e.what()));
   }
@@ -48,10 +48,10 @@ int fitCommand(const FitOptions& o, std::ostream& out) {
     notes.push_back("root link '" + kin.link_names[0] + "' has no floating joint: its pose is the world frame (fixed base)");
   for (const std::string& n : notes) out << "note: " << n << "\n";
   for (const std::string& n : fit.notes) out << "note: " << n << "\n";
-  control::printFitReport(fit, out);
+  modeling::printFitReport(fit, out);
   out << "fit time: " << fit.seconds << " s\n";
   try {
-    control::writeSidecar(out_path.string(), fit);
+    modeling::writeSidecar(out_path.string(), fit);
   } catch (const std::exception& e) {
     throw InputError(oneLine(e.what()));
   }
@@ -60,12 +60,12 @@ int fitCommand(const FitOptions& o, std::ostream& out) {
     const fs::path dir = out_path.parent_path();
     const fs::path manifest = dir / "robot.yaml";
     try {
-      control::ArmGuess arms = control::guessArms(kin);
-      control::placeHandPoints(arms, kin, fit);
+      modeling::ArmGuess arms = modeling::guessArms(kin);
+      modeling::placeHandPoints(arms, kin, fit);
       out << "chains: " << arms.explanation << "\n";
       const std::string urdf_rel = fs::relative(fs::absolute(o.urdf), dir).string();
-      control::writeManifest(manifest.string(), kin.name, urdf_rel, out_path.filename().string(), kin, arms,
-                             o.virtual_base);
+      modeling::writeManifest(manifest.string(), kin.name, urdf_rel, out_path.filename().string(), kin, arms,
+                              o.virtual_base);
       const control::RobotDescription robot = control::loadRobot(manifest.string());  // read back
       out << "wrote " << manifest.string() << " (" << robot.collision.allowed_pairs.size()
           << " allowed pairs before `sca pairs`)\n";

@@ -1,5 +1,5 @@
 // sca model MODEL [--svg FILE]: what the robot description holds.
-#include <sca/control/model_svg.hpp>
+#include <sca/modeling/model_svg.hpp>
 #include <sca/runner/commands.hpp>
 #include <sca/runner/input_error.hpp>
 #include <sca/runner/target_file.hpp>
@@ -59,7 +59,7 @@ int modelCommand(const ModelOptions& o, std::ostream& out) {
   out << "allowed pairs: " << cm.allowed_pairs.size() << "\n";
   for (const auto& p : cm.allowed_pairs) out << "  " << cm.link_names[p.first] << " - " << cm.link_names[p.second] << "\n";
   if (!o.svg.empty()) {
-    writeFileAtomic(o.svg, control::modelSvg(robot, robot.q_rest, robot.name + " rest posture"));
+    writeFileAtomic(o.svg, modeling::modelSvg(robot, robot.q_rest, robot.name + " rest posture"));
     out << "wrote " << o.svg << "\n";
   }
   return 0;

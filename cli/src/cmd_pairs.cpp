@@ -1,5 +1,5 @@
 // sca pairs MODEL [--samples N] [--drop-never] -o MODEL.srdf
-#include <sca/control/collision_pairs.hpp>
+#include <sca/modeling/collision_pairs.hpp>
 #include <sca/runner/cmd_realrobot.hpp>
 #include <sca/runner/input_error.hpp>
 #include <sca/runner/target_file.hpp>
@@ -26,14 +26,14 @@ int pairsCommand(const PairsOptions& o, std::ostream& out) {
   if (!fs::is_directory(out_path.parent_path()))
     throw InputError("-o: folder '" + out_path.parent_path().string() + "' does not exist");
   const control::RobotDescription robot = loadRobotOrThrow(o.model, "pairs");
-  control::PairOptions po;
+  modeling::PairOptions po;
   po.samples = static_cast<int>(o.samples);
   po.seed = o.seed;
   po.never_margin = o.never_margin;
-  const std::vector<control::PairVerdict> verdicts = control::analysePairs(robot, po);
+  const std::vector<modeling::PairVerdict> verdicts = modeling::analysePairs(robot, po);
   int enabled = 0;
   try {
-    enabled = control::writeSrdf(out_path.string(), robot, verdicts, o.drop_never);
+    enabled = modeling::writeSrdf(out_path.string(), robot, verdicts, o.drop_never);
   } catch (const std::exception& e) {
     throw InputError(oneLine(e.what()));
   }
@@ -64,14 +64,14 @@ int pairsCommand(const PairsOptions& o, std::ostream& out) {
   const double clearance = control::ControllerParams{}.yellow_zone;
   control::VecX q_clear;
   std::string worst;
-  const bool clear = control::clearRestPosture(check, clearance, q_clear, worst, 0);
+  const bool clear = modeling::clearRestPosture(check, clearance, q_clear, worst, 0);
   if (clear) {
     out << "the rest posture clears the yellow zone (" << clearance << " m); closest pair " << worst << "\n";
   } else if (root["rest_posture"]) {
     out << "warning: the manifest's rest_posture has a checked pair inside the yellow zone (" << worst
         << "); runs start with avoidance acting\n";
   } else {
-    const bool found = control::clearRestPosture(check, clearance, q_clear, worst);
+    const bool found = modeling::clearRestPosture(check, clearance, q_clear, worst);
     std::ostringstream map;
     int changed = 0;
     for (int i = 0; i < check.kin.nq; ++i) {

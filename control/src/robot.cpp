@@ -199,7 +199,7 @@ RobotDescription loadRobot(const std::string& path, const std::string& srdf) {
   // Effectors: links whose origin tracks a target. An entry may instead be a
   // point on a link, {name: N, link: L, xyz: [x, y, z]} (L's frame, m): it
   // becomes a fixed frame N on L (addFixedFrame), for a URDF whose arm ends
-  // without a hand link (H1's forearm; see arm_chains.hpp).
+  // without a hand link (H1's forearm; see sca/modeling/arm_chains.hpp).
   for (const YAML::Node& e : mf.list(root["effectors"], "effectors")) {
     std::string name;
     int link = -1;

@@ -8,8 +8,8 @@
 #include <sca/control/kinematics.hpp>
 #include <sca/control/nullspace_task_interval.hpp>
 #include <sca/control/posture_search.hpp>
+#include <sca/modeling/collision_pairs.hpp>
 #include <sca/runner/posture_check.hpp>
-#include <sca/control/collision_pairs.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -269,7 +269,7 @@ TEST(Reconfiguration, CountsItsMovesAndResetsWithTheEpisode) {
 }
 
 // `sca pairs` writes a rest posture clear of the yellow zone when the
-// manifest has none (control::clearRestPosture). From an ASIMO rest posture
+// manifest has none (modeling::clearRestPosture). From an ASIMO rest posture
 // with the left forearm pushed into the pelvis' yellow zone it finds one
 // nearby; an independent query of the result checks the clearance.
 TEST(ClearRestPosture, PushesAPairOutOfTheYellowZoneNearby) {
@@ -282,7 +282,7 @@ TEST(ClearRestPosture, PushesAPairOutOfTheYellowZoneNearby) {
   ASSERT_LT(clearanceAt(robot, robot.q_rest, all), yz) << "the start posture should be inside the yellow zone";
   control::VecX q;
   std::string worst;
-  ASSERT_TRUE(control::clearRestPosture(robot, yz, q, worst)) << worst;
+  ASSERT_TRUE(modeling::clearRestPosture(robot, yz, q, worst)) << worst;
   EXPECT_GE(clearanceAt(robot, q, all), yz) << worst;
   for (int i = 0; i < robot.kin.nq; ++i) {
     EXPECT_GE(q[i], robot.kin.q_lower[i]);
@@ -291,6 +291,6 @@ TEST(ClearRestPosture, PushesAPairOutOfTheYellowZoneNearby) {
   EXPECT_LT((q - robot.q_rest).cwiseAbs().maxCoeff(), 0.8) << "the posture should stay near the given one";
   // Already clear: unchanged.
   control::VecX q2;
-  ASSERT_TRUE(control::clearRestPosture(asimo(), yz, q2, worst));
+  ASSERT_TRUE(modeling::clearRestPosture(asimo(), yz, q2, worst));
   EXPECT_EQ(q2, asimo().q_rest);
 }

@@ -1,6 +1,6 @@
 // modelSvg: one stadium path per primitive and view, well-formed enough for a
 // browser, and the projection puts the robot's left hand on the front view's right.
-#include <sca/control/model_svg.hpp>
+#include <sca/modeling/model_svg.hpp>
 
 #include "urdf_fixtures.hpp"
 
@@ -8,6 +8,8 @@
 
 namespace sca::control {
 namespace {
+
+using modeling::modelSvg;
 
 int count(const std::string& text, const std::string& needle) {
   int n = 0;

@@ -2,12 +2,12 @@
 // vertex, mesh placement against the kinematics, the written model loads.
 // Skips with a message when a robot folder is absent.
 #include <sca/collision/sidecar.hpp>
-#include <sca/control/arm_chains.hpp>
-#include <sca/control/collision_pairs.hpp>
-#include <sca/control/fit_model.hpp>
 #include <sca/control/kinematics.hpp>
 #include <sca/control/robot.hpp>
 #include <sca/control/urdf_options.hpp>
+#include <sca/modeling/arm_chains.hpp>
+#include <sca/modeling/collision_pairs.hpp>
+#include <sca/modeling/fit_model.hpp>
 
 #include <gtest/gtest.h>
 
@@ -16,6 +16,7 @@
 #include <map>
 
 using namespace sca::control;
+using namespace sca::modeling;
 namespace fs = std::filesystem;
 
 namespace {

@@ -3,8 +3,8 @@
 // missing meshes, urdfdom's silent drop after <capsule>, Pinocchio's capsule
 // annotation, floating roots, the manifest's movable chains.
 #include <sca/control/robot.hpp>
-#include <sca/control/urdf_geometry.hpp>
 #include <sca/control/urdf_options.hpp>
+#include <sca/modeling/urdf_geometry.hpp>
 
 #include <gtest/gtest.h>
 
@@ -14,6 +14,7 @@
 #include <fstream>
 
 using namespace sca::control;
+using namespace sca::modeling;
 namespace fs = std::filesystem;
 
 namespace {

@@ -1,7 +1,7 @@
 // readUrdfGeometry (see urdf_geometry.hpp): the <collision> elements of every
 // link, read with tinyxml2 (line numbers, names, Pinocchio's annotation) and
 // cross-checked against urdfdom's count; meshes through assimp.
-#include <sca/control/urdf_geometry.hpp>
+#include <sca/modeling/urdf_geometry.hpp>
 
 #include <assimp/Importer.hpp>
 #include <assimp/config.h>
@@ -23,7 +23,8 @@
 #include <sstream>
 #include <sys/stat.h>
 
-namespace sca::control {
+namespace sca::modeling {
+using namespace control;  // the robot types (KinematicModel, Vec3, ...) of sca::control
 namespace {
 
 bool isFile(const std::string& p) {
@@ -484,4 +485,4 @@ UrdfGeometry readUrdfGeometry(const std::string& urdf_path, const KinematicModel
   return out;
 }
 
-}  // namespace sca::control
+}  // namespace sca::modeling

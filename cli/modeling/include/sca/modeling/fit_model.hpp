@@ -3,13 +3,13 @@
 // collision sidecar, models/asimo/asimo.collision.yaml format) plus the
 // numbers of the report (capsule over convex-hull volume per link).
 #include <sca/collision/capsule_fit.hpp>
-#include <sca/control/urdf_geometry.hpp>
+#include <sca/modeling/urdf_geometry.hpp>
 
 #include <ostream>
 #include <string>
 #include <vector>
 
-namespace sca::control {
+namespace sca::modeling {
 
 struct LinkFit {
   std::string link;
@@ -38,7 +38,7 @@ struct FitUrdfOptions {
 
 /// Reads the URDF's collision geometry and fits both layers per link. Throws
 /// GeometryError / ModelError.
-ModelFit fitUrdf(const std::string& urdf_path, const KinematicModel& kin, const FitUrdfOptions& options = {});
+ModelFit fitUrdf(const std::string& urdf_path, const control::KinematicModel& kin, const FitUrdfOptions& options = {});
 ModelFit fitGeometry(const UrdfGeometry& geometry, const FitUrdfOptions& options = {});
 
 /// Writes the sidecar YAML (readSidecar reads it back).
@@ -50,4 +50,4 @@ void printFitReport(const ModelFit& fit, std::ostream& out);
 /// Median and maximum of coarse/hull over links with a hull volume.
 void volumeRatioStats(const ModelFit& fit, double& median, double& max, bool fine = false);
 
-}  // namespace sca::control
+}  // namespace sca::modeling

@@ -18,14 +18,14 @@
 // goes to the far end of that link's coarse capsule, where the hand is.
 // Measured on H1, 100 targets (seed 1): 184/200 reached at the origin,
 // 199/200 at the capsule end; 1,000 targets (seed 2007): 89.3 % and 99.2 %.
-#include <sca/control/fit_model.hpp>
 #include <sca/control/kinematic_model.hpp>
+#include <sca/modeling/fit_model.hpp>
 
 #include <ostream>
 #include <string>
 #include <vector>
 
-namespace sca::control {
+namespace sca::modeling {
 
 struct ArmGuess {
   int torso_link = -1;
@@ -34,29 +34,29 @@ struct ArmGuess {
   int hand_link[2] = {-1, -1};
   /// Set by placeHandPoints: the effector is a point on hand_link, not its
   /// origin, when hand_point_name[side] is not empty.
-  Vec3 hand_point[2] = {Vec3::Zero(), Vec3::Zero()};  ///< in hand_link's frame
+  control::Vec3 hand_point[2] = {control::Vec3::Zero(), control::Vec3::Zero()};  ///< in hand_link's frame
   std::string hand_point_name[2];        ///< name of the effector frame (empty: the link's origin)
   std::string explanation;               ///< one line: what was chosen and why
 };
 
 /// Throws ModelError when no torso with two arms is found.
-ArmGuess guessArms(const KinematicModel& kin);
+ArmGuess guessArms(const control::KinematicModel& kin);
 
 /// Arm joints (of arms.arm_q[side]) that move the origin of the hand link at
 /// q = 0 (clamped into the limits) or at the middle of every range: the
 /// origin lies more than 1 mm off the joint's axis (any prismatic).
-int jointsMovingHandOrigin(const KinematicModel& kin, const ArmGuess& arms, int side);
+int jointsMovingHandOrigin(const control::KinematicModel& kin, const ArmGuess& arms, int side);
 
 /// For each hand whose origin fewer than 4 arm joints move, sets the effector
 /// to the end of the link's coarse capsule farthest from its origin (when it
 /// lies at least 2 cm away) and says so in arms.explanation.
-void placeHandPoints(ArmGuess& arms, const KinematicModel& kin, const ModelFit& fit);
+void placeHandPoints(ArmGuess& arms, const control::KinematicModel& kin, const ModelFit& fit);
 
 /// Writes robot.yaml for a fitted model: urdf, collision, effectors, chains
 /// (torso, left_arm, right_arm), upper_body_joints, floating_root: fixed.
 /// Paths are written as given (relative to the manifest's folder, or absolute).
 void writeManifest(const std::string& path, const std::string& name, const std::string& urdf,
-                   const std::string& collision, const KinematicModel& kin, const ArmGuess& arms,
+                   const std::string& collision, const control::KinematicModel& kin, const ArmGuess& arms,
                    bool virtual_base);
 
-}  // namespace sca::control
+}  // namespace sca::modeling

@@ -1,5 +1,5 @@
 // guessArms / writeManifest (see arm_chains.hpp).
-#include <sca/control/arm_chains.hpp>
+#include <sca/modeling/arm_chains.hpp>
 #include <sca/control/kinematics.hpp>
 
 #include <algorithm>
@@ -8,7 +8,8 @@
 #include <fstream>
 #include <sstream>
 
-namespace sca::control {
+namespace sca::modeling {
+using namespace control;  // the robot types (KinematicModel, Vec3, ...) of sca::control
 namespace {
 
 std::vector<std::vector<int>> childrenOf(const KinematicModel& kin) {
@@ -197,4 +198,4 @@ void writeManifest(const std::string& path, const std::string& name, const std::
   if (!os) throw ModelError(path + ": write failed");
 }
 
-}  // namespace sca::control
+}  // namespace sca::modeling

@@ -2,7 +2,7 @@
 // projection of a capsule is the 2-D stadium of its projected segment with the
 // same radius, so each primitive is one closed path.
 #include <sca/control/kinematics.hpp>
-#include <sca/control/model_svg.hpp>
+#include <sca/modeling/model_svg.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -12,7 +12,8 @@
 #include <stdexcept>
 #include <vector>
 
-namespace sca::control {
+namespace sca::modeling {
+using namespace control;  // the robot types (KinematicModel, Vec3, ...) of sca::control
 namespace {
 
 using Vec2 = Eigen::Vector2d;
@@ -181,4 +182,4 @@ std::string modelSvg(const RobotDescription& robot, const VecX& q, const std::st
   return svg.str();
 }
 
-}  // namespace sca::control
+}  // namespace sca::modeling

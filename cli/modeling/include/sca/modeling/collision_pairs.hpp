@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-namespace sca::control {
+namespace sca::modeling {
 
 struct PairVerdict {
   int link_a = -1, link_b = -1;
@@ -41,20 +41,20 @@ struct PairOptions {
 /// with the movable joints (not locked, not walking), within the limits.
 /// Returns false when `iterations` steps do not get there; q_out is then the
 /// best posture found. `worst` describes the closest pair left.
-bool clearRestPosture(const RobotDescription& robot, double clearance, VecX& q_out, std::string& worst,
-                      int iterations = 3000);
+bool clearRestPosture(const control::RobotDescription& robot, double clearance, control::VecX& q_out,
+                      std::string& worst, int iterations = 3000);
 
 /// Every pair of links with geometry. "Rigid": no movable joint moves the two
 /// relative to each other (rigidlyJoined; loadRobot drops them anyway). The
 /// samples draw the movable joints uniformly within the limits (continuous
 /// joints in [-pi, pi], unlimited ones at their rest value); the locked joints
 /// hold their rest posture, as they do in every run.
-std::vector<PairVerdict> analysePairs(const RobotDescription& robot, const PairOptions& options = {});
+std::vector<PairVerdict> analysePairs(const control::RobotDescription& robot, const PairOptions& options = {});
 
 /// MoveIt SRDF with one <disable_collisions> per pair with a reason; "Never"
 /// pairs only when `drop_never` (a sampled "never" is no proof). Returns the
 /// number of pairs left enabled.
-int writeSrdf(const std::string& path, const RobotDescription& robot, const std::vector<PairVerdict>& verdicts,
-              bool drop_never);
+int writeSrdf(const std::string& path, const control::RobotDescription& robot,
+              const std::vector<PairVerdict>& verdicts, bool drop_never);
 
-}  // namespace sca::control
+}  // namespace sca::modeling

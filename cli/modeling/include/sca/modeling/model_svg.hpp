@@ -7,9 +7,9 @@
 
 #include <string>
 
-namespace sca::control {
+namespace sca::modeling {
 
 /// A complete SVG document. Throws std::invalid_argument when q.size() != nq.
-std::string modelSvg(const RobotDescription& robot, const VecX& q, const std::string& title);
+std::string modelSvg(const control::RobotDescription& robot, const control::VecX& q, const std::string& title);
 
-}  // namespace sca::control
+}  // namespace sca::modeling

@@ -1,8 +1,8 @@
 // analysePairs / writeSrdf (see collision_pairs.hpp).
 #include <sca/collision/backend.hpp>
 #include <sca/collision/segment_distance.hpp>
-#include <sca/control/collision_pairs.hpp>
 #include <sca/control/kinematics.hpp>
+#include <sca/modeling/collision_pairs.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -10,7 +10,8 @@
 #include <limits>
 #include <random>
 
-namespace sca::control {
+namespace sca::modeling {
+using namespace control;  // the robot types (KinematicModel, Vec3, ...) of sca::control
 namespace {
 
 /// Nearest ancestor with geometry (links without geometry are looked through,
@@ -181,4 +182,4 @@ int writeSrdf(const std::string& path, const RobotDescription& robot, const std:
   return enabled;
 }
 
-}  // namespace sca::control
+}  // namespace sca::modeling

@@ -1,5 +1,5 @@
 // fitUrdf / writeSidecar (see fit_model.hpp).
-#include <sca/control/fit_model.hpp>
+#include <sca/modeling/fit_model.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -8,7 +8,8 @@
 #include <iomanip>
 #include <random>
 
-namespace sca::control {
+namespace sca::modeling {
+using namespace control;  // the robot types (KinematicModel, Vec3, ...) of sca::control
 namespace {
 
 /// Hull input: the extreme points of 98 directions plus a random subsample.
@@ -136,4 +137,4 @@ void printFitReport(const ModelFit& fit, std::ostream& out) {
       << ", fine median " << fmed << " max " << fmx << std::defaultfloat << "\n";
 }
 
-}  // namespace sca::control
+}  // namespace sca::modeling

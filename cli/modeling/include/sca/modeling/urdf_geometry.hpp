@@ -26,7 +26,7 @@
 #include <string>
 #include <vector>
 
-namespace sca::control {
+namespace sca::modeling {
 
 struct GeometryError : std::runtime_error {
   using std::runtime_error::runtime_error;
@@ -39,13 +39,13 @@ struct CollisionElement {
   GeometryType type = GeometryType::Mesh;
   std::string name;                ///< the <collision name=...> attribute, may be empty
   int line = 0;                    ///< line of <collision> in the URDF
-  Pose X_LG = Pose::Identity();    ///< geometry frame in the link frame (<origin>)
-  double radius = 0, length = 0;   ///< sphere / cylinder
-  Vec3 size = Vec3::Zero();        ///< box
+  control::Pose X_LG = control::Pose::Identity();  ///< geometry frame in the link frame (<origin>)
+  double radius = 0, length = 0;                   ///< sphere / cylinder
+  control::Vec3 size = control::Vec3::Zero();      ///< box
   bool capsule = false;            ///< cylinder annotated <collision_checking><capsule name=.../> (Pinocchio)
   std::string uri;                 ///< mesh filename as written
   std::string path;                ///< resolved mesh file
-  Vec3 scale = Vec3::Ones();
+  control::Vec3 scale = control::Vec3::Ones();
   std::string up_axis;             ///< COLLADA <up_axis> ("Y_UP", ...), empty for other formats
   std::size_t vertex_count = 0;    ///< mesh vertices read
 };
@@ -60,7 +60,7 @@ struct LinkGeometry {
   collision::FitInput enclose_L;
   /// Points on the true surface (meshes, box corners, sampled primitive
   /// surfaces) for the convex-hull volume of the report.
-  std::vector<Vec3> hull_points_L;
+  std::vector<control::Vec3> hull_points_L;
   std::size_t vertex_count = 0;   ///< mesh vertices (in enclose_L.points, after box points)
 };
 
@@ -79,7 +79,7 @@ struct UrdfGeometry {
 
 /// Reads every link's collision geometry. `kin` (the same URDF) is used for
 /// the COLLADA up-axis decision. Throws GeometryError.
-UrdfGeometry readUrdfGeometry(const std::string& urdf_path, const KinematicModel& kin,
+UrdfGeometry readUrdfGeometry(const std::string& urdf_path, const control::KinematicModel& kin,
                               const GeometryOptions& options = {});
 
 /// `package://`, `file://`, absolute or relative mesh URI -> existing file;
@@ -91,10 +91,10 @@ std::string resolveMeshUri(const std::string& uri, const std::string& urdf_dir,
 /// COLLADA up axis NOT applied). `up_axis` receives the COLLADA <up_axis>;
 /// `surface` (optional) points on a grid of `spacing` inside triangles longer
 /// than that. Throws GeometryError naming the file.
-std::vector<Vec3> loadMeshVertices(const std::string& path, std::string* up_axis = nullptr,
-                                   std::vector<Vec3>* surface = nullptr, double spacing = 0.01);
+std::vector<control::Vec3> loadMeshVertices(const std::string& path, std::string* up_axis = nullptr,
+                                            std::vector<control::Vec3>* surface = nullptr, double spacing = 0.01);
 
 /// Rotation taking a COLLADA up axis ("X_UP", "Y_UP", "Z_UP") to Z up.
 Eigen::Matrix3d upAxisToZ(const std::string& up_axis);
 
-}  // namespace sca::control
+}  // namespace sca::modeling
