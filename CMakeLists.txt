@@ -65,14 +65,24 @@ endif()
 
 # ---- install + package config ----
 include(CMakePackageConfigHelpers)
+# Two export sets: scaTargets (sca::collision, sca::control: what a robot loop
+# links, no assimp) and scaModelingTargets (sca::modeling, the offline tools,
+# which need assimp). scaConfig.cmake looks for assimp and loads the second set
+# only when a consumer asks for the component: find_package(sca COMPONENTS modeling).
 install(TARGETS sca_collision sca_control EXPORT scaTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS sca_modeling EXPORT scaModelingTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS sca RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY collision/include/ control/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY collision/include/ control/include/ cli/modeling/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT scaTargets NAMESPACE sca:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sca)
+install(EXPORT scaModelingTargets NAMESPACE sca:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sca)
 configure_package_config_file(cmake/scaConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/scaConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sca)
