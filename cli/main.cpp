@@ -1,6 +1,7 @@
 // sca: the command-line driver. Only flag parsing lives here; the commands are
 // in sca_runner (cli/src/cmd_*.cpp). Exit codes: 0 success, 1 the run finished
 // with safety failures, 2 bad input (one line on stderr, nothing written).
+#include <sca/collision/backend.hpp>
 #include <sca/runner/bench_command.hpp>
 #include <sca/runner/cmd_realrobot.hpp>
 #include <sca/runner/commands.hpp>
@@ -11,12 +12,16 @@
 
 #include <functional>
 #include <iostream>
+#include <string>
 
 using namespace sca::runner;
 
 int main(int argc, char** argv) {
   CLI::App app{"sca: self-collision avoidance for humanoids (Sugiura et al. 2007)"};
   app.require_subcommand(1);
+  std::string backend_names;  // "ssl|fcl|ssl-scalar|..." (collision::backendNames())
+  for (const std::string& n : sca::collision::backendNames()) backend_names += (backend_names.empty() ? "" : "|") + n;
+  const std::string backend_help = "distance backend (" + backend_names + "; ssl-LEVEL forces ssl's SIMD width)";
   std::function<int()> action;
 
   RunOptions run;
@@ -24,7 +29,7 @@ int main(int argc, char** argv) {
   c_run->add_option("FILE", run.file, "Target file (YAML)")->required();
   c_run->add_option("--episode", run.episode, "Episode index (0-based)");
   c_run->add_option("--controller", run.controller, "Override the file's controller");
-  c_run->add_option("--backend", run.backend, "Override the file's distance backend (ssl|fcl; ssl-scalar|ssl-avx2|ssl-avx512 force ssl's SIMD width)");
+  c_run->add_option("--backend", run.backend, "Override the file's " + backend_help);
   c_run->add_option("--sim", run.sim, "kinematic (default: q += qdot dt) or mujoco (servos in a MuJoCo physics simulation)");
   c_run->add_option("--out", run.out, "Output folder")->required();
   bool run_html = false;
@@ -64,7 +69,7 @@ int main(int argc, char** argv) {
   c_batch->add_option("--clearance", batch.clearance, "Minimum distance of random target postures [m] (default: yellow zone)");
   c_batch->add_option("--duration", batch.duration, "Episode duration [s] (with --robot)");
   c_batch->add_option("--controller", batch.controller, "Override the controller");
-  c_batch->add_option("--backend", batch.backend, "Override the distance backend (ssl|fcl; ssl-scalar|ssl-avx2|ssl-avx512 force ssl's SIMD width)");
+  c_batch->add_option("--backend", batch.backend, "Override the " + backend_help);
   c_batch->add_option("--sim", batch.sim, "kinematic (default: q += qdot dt) or mujoco (servos in a MuJoCo physics simulation)");
   c_batch->add_option("--effectors", batch.effectors, "Effector links A,B (with --robot; default: the manifest's)");
   c_batch->add_option("--chains", batch.chains, "Chains of the manifest the controller may move, e.g. torso,left_arm (with --robot; default: all)");

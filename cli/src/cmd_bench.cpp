@@ -124,7 +124,10 @@ int benchCommand(const BenchOptions& o, std::ostream& out) {
     if (!fs::is_directory(parent)) throw InputError("--json: folder '" + parent.string() + "' does not exist");
   }
   const control::RobotDescription robot = loadRobotOrThrow(o.robot, "--robot");
-  const char* const backends[] = {"ssl", "fcl"};
+  // The two backends proper: the first two of collision::backendNames(), ssl
+  // (at the widest SIMD level) and fcl; the other names are ssl at a forced width.
+  const std::vector<std::string> backend_names = collision::backendNames();
+  const char* const backends[] = {backend_names[0].c_str(), backend_names[1].c_str()};
   const std::vector<std::string> controllers = control::controllerNames();
   const std::string paper = "nullspace-task-interval";
 

@@ -244,13 +244,6 @@ Episode readEpisode(const Ctx& c, const YAML::Node& node, int index, const contr
 
 }  // namespace
 
-const std::vector<std::string>& backendNames() {
-  // ssl-LEVEL forces the width of ssl's exact pass (collision/backend.hpp):
-  // every level gives the same results bit for bit.
-  static const std::vector<std::string> names = {"ssl", "fcl", "ssl-scalar", "ssl-avx2", "ssl-avx512"};
-  return names;
-}
-
 namespace {
 void checkName(const std::string& name, const std::vector<std::string>& known, const std::string& kindName,
                const std::string& what) {
@@ -266,7 +259,7 @@ void checkControllerName(const std::string& name, const std::string& what) {
 }
 
 void checkBackendName(const std::string& name, const std::string& what) {
-  checkName(name, backendNames(), "backend", what);
+  checkName(name, collision::backendNames(), "backend", what);
   if (collision::SimdLevel level{}; collision::sslBackendLevel(name, level) && !collision::simdLevelAvailable(level))
     throw InputError(oneLine(what + ": backend '" + name + "' is not available on this build or processor (ssl runs at " +
                              collision::simdLevelName(collision::bestSimdLevel()) + " here)"));

@@ -34,6 +34,12 @@ std::unique_ptr<DistanceBackend> makeSslBackend(const CollisionModel& model, Sim
   return detail::makeSslBackend(model, simd);
 }
 
+std::vector<std::string> backendNames() {
+  // ssl-LEVEL forces the width of ssl's exact pass (simdLevelName of each
+  // level): every level gives the same results bit for bit.
+  return {"ssl", "fcl", "ssl-scalar", "ssl-avx2", "ssl-avx512"};
+}
+
 std::unique_ptr<DistanceBackend> makeBackend(const std::string& name, const CollisionModel& model) {
   requireFinalized(model);
   if (name == "ssl") return detail::makeSslBackend(model, bestSimdLevel());
@@ -42,8 +48,10 @@ std::unique_ptr<DistanceBackend> makeBackend(const std::string& name, const Coll
   // bench/bench_collision.cpp): the box-prefiltered all-pairs loop.
   if (name == "fcl" || name == "fcl-allpairs") return detail::makeFclBackend(model, detail::FclMode::AllPairs);
   if (name == "fcl-broadphase") return detail::makeFclBackend(model, detail::FclMode::Broadphase);
-  throw std::invalid_argument("unknown distance backend '" + name +
-                              "' (expected ssl, ssl-scalar, ssl-avx2, ssl-avx512, fcl, fcl-broadphase or fcl-allpairs)");
+  std::string expected;
+  for (const std::string& n : backendNames()) expected += n + ", ";
+  throw std::invalid_argument("unknown distance backend '" + name + "' (expected " + expected +
+                              "fcl-broadphase or fcl-allpairs)");
 }
 
 bool sslBackendLevel(const std::string& name, SimdLevel& level) noexcept {

@@ -12,7 +12,10 @@
 #include <cstring>
 #include <filesystem>
 #include <map>
+#include <stdexcept>
+#include <string>
 #include <tuple>
+#include <vector>
 
 #include "synthetic_humanoid.hpp"
 
@@ -292,6 +295,46 @@ TEST(Backends, LayersAndCountsAreReported) {
   EXPECT_TRUE(coarse && fine);
   EXPECT_GT(r.fine_pairs_checked, 0);
   EXPECT_LT(r.coarse_pairs_checked, static_cast<int>(rb.model.allowed_pairs.size()));  // the far pairs were culled
+}
+
+// Every name offered to users is one makeBackend takes; an SIMD level the
+// build or processor lacks is the documented "not available" error.
+TEST(Backends, MakeBackendTakesEveryNameOfBackendNames) {
+  auto rb = test::syntheticHumanoid();
+  finalizeModel(rb.model, rb.parent, {});
+  const std::vector<std::string> names = backendNames();
+  ASSERT_GE(names.size(), 2u);
+  EXPECT_EQ(names[0], "ssl");  // the default first
+  EXPECT_EQ(names[1], "fcl");
+  for (const std::string& name : names) {
+    SimdLevel level{};
+    const bool forced = sslBackendLevel(name, level);
+    try {
+      auto b = makeBackend(name, rb.model);
+      ASSERT_NE(b, nullptr) << name;
+      EXPECT_NE(std::string(b->name()), "") << name;
+      if (forced) {
+        EXPECT_TRUE(simdLevelAvailable(level)) << name;
+      }
+    } catch (const std::invalid_argument& e) {
+      const bool unavailable = forced && !simdLevelAvailable(level) &&
+                               std::string(e.what()).find("is not available") != std::string::npos;
+      if (unavailable) {
+        std::printf("[ skipped ] %s: %s\n", name.c_str(), e.what());
+      } else {
+        ADD_FAILURE() << name << ": " << e.what();
+      }
+    }
+  }
+  for (const char* unknown : {"bullet", "", "SSL", "ssl-avx", "ssl-", "fcl-"}) {
+    try {
+      makeBackend(unknown, rb.model);
+      ADD_FAILURE() << "makeBackend took '" << unknown << "'";
+    } catch (const std::invalid_argument& e) {
+      // The message lists the names users may pick.
+      for (const std::string& name : names) EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(Backends, UnknownNameThrows) {

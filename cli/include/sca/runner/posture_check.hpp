@@ -14,7 +14,7 @@ namespace sca::runner {
 
 class BackendPostureCheck : public control::PostureCheck {
  public:
-  /// `backend`: "ssl" or "fcl" (collision::makeBackend). Reserves the report once.
+  /// `backend`: one of collision::backendNames() (collision::makeBackend). Reserves the report once.
   BackendPostureCheck(const std::string& backend, const collision::CollisionModel& model);
   /// The closest pair touching a moved link, from the finest layer computed
   /// for its link pair (a coarse entry counts when the pair has no fine one).

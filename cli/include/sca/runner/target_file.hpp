@@ -36,10 +36,9 @@ TargetFile readTargetFile(const std::string& path);
 /// Same from text; `source` names it in messages, relative paths resolve against `base_dir`.
 TargetFile parseTargetFile(const std::string& yaml, const std::string& source, const std::string& base_dir);
 
-/// Known distance backends ("ssl", "fcl").
-const std::vector<std::string>& backendNames();
 /// Throw InputError("<what>: unknown controller 'x' (known: ...)") for unknown names.
 void checkControllerName(const std::string& name, const std::string& what);
+/// Backend names: collision::backendNames() (sca/collision/backend.hpp).
 void checkBackendName(const std::string& name, const std::string& what);
 /// Known simulations ("kinematic", "mujoco") and the same check.
 const std::vector<std::string>& simNames();

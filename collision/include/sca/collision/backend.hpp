@@ -31,6 +31,11 @@ class DistanceBackend {
 /// Reserve a ProximityReport with it and no query ever reallocates.
 std::size_t maxReportEntries(const CollisionModel& model);
 
+/// The backend names to offer a user, the default first: {"ssl", "fcl",
+/// "ssl-scalar", "ssl-avx2", "ssl-avx512"} (makeBackend also takes FCL's two
+/// modes, "fcl-broadphase" and "fcl-allpairs", to compare them).
+std::vector<std::string> backendNames();
+
 /// "ssl" or "fcl"; throws std::invalid_argument for other names. "ssl" runs
 /// its exact pass at the widest SIMD level of the processor (bestSimdLevel());
 /// "ssl-scalar", "ssl-avx2" and "ssl-avx512" force a level (the same report
