@@ -14,3 +14,5 @@ target_link_libraries(sca_runner PUBLIC sca_modeling sca_control sca_collision P
 
 add_executable(sca main.cpp)
 target_link_libraries(sca PRIVATE sca_runner CLI11::CLI11 yaml-cpp $<BUILD_INTERFACE:sca_warnings>)
+# `sca --version`: the version of project() in the top-level CMakeLists.txt.
+target_compile_definitions(sca PRIVATE SCA_VERSION="${sca_VERSION}")

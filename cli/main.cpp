@@ -19,6 +19,7 @@ using namespace sca::runner;
 int main(int argc, char** argv) {
   CLI::App app{"sca: self-collision avoidance for humanoids (Sugiura et al. 2007)"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("sca ") + SCA_VERSION, "Print the version and exit");
   std::string backend_names;  // "ssl|fcl|ssl-scalar|..." (collision::backendNames())
   for (const std::string& n : sca::collision::backendNames()) backend_names += (backend_names.empty() ? "" : "|") + n;
   const std::string backend_help = "distance backend (" + backend_names + "; ssl-LEVEL forces ssl's SIMD width)";

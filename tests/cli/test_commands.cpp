@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <regex>
 
 namespace sca::testing {
 namespace {
@@ -58,6 +59,17 @@ std::string withoutWallTime(const std::string& json) {
 
 TEST(SupportFiles, AsimoModelIsInTheRepository) {
   ASSERT_TRUE(fs::exists(asimoDir() + "/robot.yaml")) << "models/asimo/robot.yaml missing";
+}
+
+TEST(Version, PrintsScaAndTheProjectVersion) {
+  Scratch s;
+  const Result r = s.sca({"--version"});
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out, std::string("sca ") + SCA_VERSION + "\n");
+  const auto l = lines(r.out);
+  ASSERT_EQ(l.size(), 1u) << r.out;
+  EXPECT_TRUE(std::regex_match(l[0], std::regex(R"(sca [0-9]+\.[0-9]+\.[0-9]+)"))) << l[0];
+  EXPECT_EQ(r.err, "");
 }
 
 TEST(Run, WritesTraceWithEveryColumnAndSummaryWithEveryContractKey) {
