@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.16)
-project(sca VERSION 0.1.0 LANGUAGES CXX)
+project(sca VERSION 0.2.0 LANGUAGES CXX)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -65,14 +65,24 @@ endif()
 
 # ---- install + package config ----
 include(CMakePackageConfigHelpers)
+# Two export sets: scaTargets (sca::collision, sca::control, sca::loop: what a
+# robot loop links, no assimp) and scaModelingTargets (sca::modeling, the offline tools,
+# which need assimp). scaConfig.cmake looks for assimp and loads the second set
+# only when a consumer asks for the component: find_package(sca COMPONENTS modeling).
 install(TARGETS sca_collision sca_control sca_loop EXPORT scaTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS sca_modeling EXPORT scaModelingTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS sca RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY collision/include/ control/include/ cli/loop/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY collision/include/ control/include/ cli/loop/include/ cli/modeling/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT scaTargets NAMESPACE sca:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sca)
+install(EXPORT scaModelingTargets NAMESPACE sca:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sca)
 configure_package_config_file(cmake/scaConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/scaConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sca)

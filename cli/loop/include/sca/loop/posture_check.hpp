@@ -14,7 +14,7 @@ namespace sca::loop {
 
 class BackendPostureCheck : public control::PostureCheck {
  public:
-  /// `backend`: a name of collision::backendNames(); `options`: the loop's
+  /// `backend`: one of collision::backendNames(); `options`: the loop's
   /// query options (LoopConfig::queryOptions). Reserves the report once.
   BackendPostureCheck(const std::string& backend, const collision::CollisionModel& model,
                       const collision::QueryOptions& options);
