@@ -2,9 +2,17 @@ add_subdirectory(loop)
 # sca_modeling: the offline modelling tools (cli/modeling).
 add_subdirectory(modeling)
 
-# sca_runner: the episode loop, target files, outputs (a library so tests use it);
-# sca: the thin command-line driver.
-file(GLOB SCA_RUNNER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+# sca_runner (a library, so that tests use it), in rooms:
+#   runner/    episodes on the loop, batches over threads and shards
+#   plants/    the MuJoCo plant
+#   formats/   target files, traces, summaries, JSON and number text
+#   render/    SVG plots and the viewer page
+#   commands/  one file per `sca` command
+# Headers: include/sca/runner/. sca: the thin command-line driver (main.cpp).
+file(GLOB SCA_RUNNER_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/runner/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/plants/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/formats/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/render/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/commands/*.cpp)
 add_library(sca_runner STATIC ${SCA_RUNNER_SOURCES})
 add_library(sca::runner ALIAS sca_runner)
 # sca view's page template (cli/assets/viewer.html), compiled in.

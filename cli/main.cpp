@@ -1,5 +1,5 @@
 // sca: the command-line driver. Only flag parsing lives here; the commands are
-// in sca_runner (cli/src/cmd_*.cpp). Exit codes: 0 success, 1 the run finished
+// in sca_runner (cli/commands/cmd_*.cpp). Exit codes: 0 success, 1 the run finished
 // with safety failures, 2 bad input (one line on stderr, nothing written).
 #include <sca/collision/backend.hpp>
 #include <sca/runner/bench_command.hpp>

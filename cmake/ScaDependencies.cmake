@@ -17,7 +17,7 @@ sca_require(yaml-cpp libyaml-cpp-dev)
 sca_require(tinyxml2 libtinyxml2-dev)
 sca_require(CLI11 libcli11-dev)
 
-# MuJoCo 2.2 (the physics simulation of `--sim mujoco`, cli/src/sim_mujoco.cpp).
+# MuJoCo 2.2 (the physics simulation of `--sim mujoco`, cli/plants/sim_mujoco.cpp).
 # Debian's libmujoco-dev ships a CMake config, but its mujoco::mujoco target
 # lists /usr/include/libqhull_r/ as an include directory, which exists only
 # with libqhull-dev, and CMake rejects an imported target naming a missing

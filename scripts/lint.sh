@@ -13,12 +13,13 @@ if ! command -v cppcheck >/dev/null; then
   exit 1
 fi
 mkdir -p build/cppcheck-cache
-dirs=(collision/src control/src cli/src cli/main.cpp tests bench)
+dirs=(collision/src control/src cli/loop cli/modeling cli/runner cli/plants cli/formats cli/render cli/commands cli/main.cpp tests bench)
 existing=()
 for d in "${dirs[@]}"; do [ -e "$d" ] && existing+=("$d"); done
 cppcheck --std=c++17 --language=c++ --enable=warning,style,performance,portability \
   --inline-suppr --error-exitcode=1 -q -j"$(nproc)" --cppcheck-build-dir=build/cppcheck-cache \
-  -I collision/include -I control/include -I cli/include -I collision/src -I control/src \
+  -I collision/include -I control/include -I cli/include -I cli/loop/include -I cli/modeling/include \
+  -I collision/src -I control/src \
   -DSCA_SOURCE_DIR='"."' -DSCA_SHARED_DIR='"."' -DSCA_BINARY='"sca"' \
   --suppressions-list=scripts/cppcheck.supp \
   -i tests/install/consumer/build "${existing[@]}"

@@ -1,4 +1,4 @@
-// libFuzzer harness: the target-file reader (cli/src/target_file.cpp,
+// libFuzzer harness: the target-file reader (cli/formats/target_file.cpp,
 // parseTargetFile) with relative paths resolved against models/asimo, so a
 // mutated file loads the real robot. Contract: an InputError with a one-line
 // message, or a TargetFile.
