@@ -132,6 +132,7 @@ L.append("\nControl step (paper's controller, ssl) against DOF on synthetic huma
 L.append("| " + " | ".join(f"DOF={d}" for d, _ in dof_pts) + " | k |")
 L.append("|" + "---:|" * (len(dof_pts) + 1))
 L.append("| " + " | ".join(f"{y / 1e3:.2f}" for _, y in dof_pts) + f" | {dof_exp:.2f} |")
+L.append("\nHow these numbers come about: [docs/performance.md](../docs/performance.md).")
 open(f"{out}/RESULTS.md", "w").write("\n".join(L) + "\n")
 print("\n".join(L))
 PY
