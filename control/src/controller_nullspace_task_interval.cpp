@@ -73,6 +73,79 @@ void NullspaceTaskIntervalController::reset(const VecX& q0) {
   reconfigurations_ = 0;
 }
 
+void NullspaceTaskIntervalController::advancePhase(int e, double err, const StepInput& in,
+                                                   const ControllerParams& P) noexcept {
+  // One step of an arm's reconfiguration state machine (see superviseArms).
+  const auto se = static_cast<size_t>(e);
+  ArmState& a = arms_[se];
+  const int max_tries = static_cast<int>(P.reconfigure_max_tries);
+  const VecX& q = *in.q;
+  switch (a.phase) {
+    case Phase::Track: {
+      // Progress: the best error shrinks by at least stall_progress, and, for a
+      // hand within stall_creep_band of its target, by stall_progress_ratio of its
+      // excess over the tolerance, within reconfigure_after. A hand that
+      // creeps in slower than that (a time constant above about 1.4 s)
+      // counts as stalled: measured on the 2007 and seed-42 sets, hands
+      // creeping along the yellow border at 0.2-0.5 mm per 0.5 s started
+      // their search too late to finish within the episode. Farther out
+      // the ratio is not applied: a hand being deflected around the body
+      // (Fig. 6) makes slow progress for a while and needs no search.
+      const double needed =
+          a.best_err < P.stall_creep_band
+              ? std::max(P.stall_progress, P.stall_progress_ratio * (a.best_err - P.stall_settle))
+              : P.stall_progress;
+      if (!std::isfinite(a.best_err) || err < a.best_err - needed) {
+        a.best_err = err;
+        a.stall = 0.0;
+      } else {
+        a.stall += in.dt;
+      }
+      bool others_busy = false;  // one reconfiguration at a time: the search moves the whole upper body
+      for (size_t k = 0; k < arms_.size(); ++k)
+        others_busy = others_busy || (k != se && arms_[k].phase != Phase::Track);
+      if (P.reconfigure_after > 0.0 && err > P.stall_settle && a.stall >= P.reconfigure_after && a.tries < max_tries &&
+          search_.state() != PostureSearch::State::Running && !others_busy && !core_.walking() && !latched_) {
+        search_.start(e, q, *in.targets);
+        a.phase = Phase::Search;
+      }
+      break;
+    }
+    case Phase::Search: {
+      const PostureSearch::State st = search_.iterate(static_cast<int>(P.search_iterations), in.posture_check, P.yellow_zone);
+      if (st == PostureSearch::State::Found) {
+        a.arm_only = search_.foundArmOnly();
+        for (int i : movedJoints(e)) q_home_[i] = search_.result()[i];
+        a.phase = Phase::Move;
+        a.t_phase = 0.0;
+        a.move_best = std::numeric_limits<double>::infinity();
+        ++a.tries;
+        ++reconfigurations_;
+        search_.cancel();
+      } else if (st != PostureSearch::State::Running) {
+        a.phase = Phase::Track;
+        a.tries = max_tries;
+        a.stall = 0.0;
+        search_.cancel();
+      }
+      break;
+    }
+    case Phase::Move: {
+      a.t_phase += in.dt;
+      double dist = 0.0;
+      for (int i : movedJoints(e)) dist = std::max(dist, std::abs(q[i] - q_home_[i]));
+      a.move_best = std::min(a.move_best, dist);
+      if (dist < P.move_done || a.t_phase > P.move_timeout || dist > a.move_best + P.move_diverge || latched_) {
+        a.rejoin = true;
+        a.phase = Phase::Track;
+        a.best_err = std::numeric_limits<double>::infinity();
+        a.stall = 0.0;
+      }
+      break;
+    }
+  }
+}
+
 void NullspaceTaskIntervalController::superviseArms(const StepInput& in, const ControllerParams& P) noexcept {
   // Beyond the paper: reconfiguration of a stalled arm. The controller is
   // local; from the rest posture it can end in a constrained local minimum
@@ -100,9 +173,7 @@ void NullspaceTaskIntervalController::superviseArms(const StepInput& in, const C
     core_.holdWalking(false);
     return;
   }
-  const int max_tries = static_cast<int>(P.reconfigure_max_tries);
   const RobotDescription& robot = core_.robot();
-  const VecX& q = *in.q;
   bool hold_walk = false;
   for (int e = 0; e < core_.numEffectors(); ++e) {
     const auto se = static_cast<size_t>(e);
@@ -134,70 +205,7 @@ void NullspaceTaskIntervalController::superviseArms(const StepInput& in, const C
     }
     const Vec3 x = in.data->X_WL[static_cast<size_t>(robot.effector_links[se])].translation();
     const double err = (T.x_W - x).norm();
-    switch (a.phase) {
-      case Phase::Track: {
-        // Progress: the best error shrinks by at least stall_progress, and, for a
-        // hand within stall_creep_band of its target, by stall_progress_ratio of its
-        // excess over the tolerance, within reconfigure_after. A hand that
-        // creeps in slower than that (a time constant above about 1.4 s)
-        // counts as stalled: measured on the 2007 and seed-42 sets, hands
-        // creeping along the yellow border at 0.2-0.5 mm per 0.5 s started
-        // their search too late to finish within the episode. Farther out
-        // the ratio is not applied: a hand being deflected around the body
-        // (Fig. 6) makes slow progress for a while and needs no search.
-        const double needed =
-            a.best_err < P.stall_creep_band
-                ? std::max(P.stall_progress, P.stall_progress_ratio * (a.best_err - P.stall_settle))
-                : P.stall_progress;
-        if (!std::isfinite(a.best_err) || err < a.best_err - needed) {
-          a.best_err = err;
-          a.stall = 0.0;
-        } else {
-          a.stall += in.dt;
-        }
-        bool others_busy = false;  // one reconfiguration at a time: the search moves the whole upper body
-        for (size_t k = 0; k < arms_.size(); ++k)
-          others_busy = others_busy || (k != se && arms_[k].phase != Phase::Track);
-        if (P.reconfigure_after > 0.0 && err > P.stall_settle && a.stall >= P.reconfigure_after && a.tries < max_tries &&
-            search_.state() != PostureSearch::State::Running && !others_busy && !core_.walking() && !latched_) {
-          search_.start(e, q, *in.targets);
-          a.phase = Phase::Search;
-        }
-        break;
-      }
-      case Phase::Search: {
-        const PostureSearch::State st = search_.iterate(static_cast<int>(P.search_iterations), in.posture_check, P.yellow_zone);
-        if (st == PostureSearch::State::Found) {
-          a.arm_only = search_.foundArmOnly();
-          for (int i : movedJoints(e)) q_home_[i] = search_.result()[i];
-          a.phase = Phase::Move;
-          a.t_phase = 0.0;
-          a.move_best = std::numeric_limits<double>::infinity();
-          ++a.tries;
-          ++reconfigurations_;
-          search_.cancel();
-        } else if (st != PostureSearch::State::Running) {
-          a.phase = Phase::Track;
-          a.tries = max_tries;
-          a.stall = 0.0;
-          search_.cancel();
-        }
-        break;
-      }
-      case Phase::Move: {
-        a.t_phase += in.dt;
-        double dist = 0.0;
-        for (int i : movedJoints(e)) dist = std::max(dist, std::abs(q[i] - q_home_[i]));
-        a.move_best = std::min(a.move_best, dist);
-        if (dist < P.move_done || a.t_phase > P.move_timeout || dist > a.move_best + P.move_diverge || latched_) {
-          a.rejoin = true;
-          a.phase = Phase::Track;
-          a.best_err = std::numeric_limits<double>::infinity();
-          a.stall = 0.0;
-        }
-        break;
-      }
-    }
+    advancePhase(e, err, in, P);
     const double blend = a.arm_only ? P.arm_move_blend : P.move_blend;
     a.pull = a.phase == Phase::Move ? std::min(1.0, a.pull + in.dt / blend) : std::max(0.0, a.pull - in.dt / blend);
     // The target is released and taken up again through the weight of its
@@ -253,18 +261,9 @@ void NullspaceTaskIntervalController::guardApproach(const StepInput& in, const C
   guard_.solve(core_.w(), guard_lo_, guard_hi_, qdot, static_cast<int>(P.guard_sweeps));
 }
 
-void NullspaceTaskIntervalController::step(const StepInput& in, VecX& qdot, Diagnostics& diag) noexcept {
-  const ControllerParams& P = core_.params();
+void NullspaceTaskIntervalController::shiftJointCentre(const StepInput& in, const ControllerParams& P, bool avoid,
+                                                       const Vec3& dx_virtual) noexcept {
   const RobotDescription& robot = core_.robot();
-  superviseArms(in, P);
-  core_.begin(in);
-  pair_.compute(in);
-  const Zone zone = pair_.valid ? classifyZone(pair_.d, P) : Zone::Free;
-  const bool avoid = zone == Zone::Yellow || zone == Zone::Red;
-
-  // Eqs. (5)-(6): virtual displacement and force along the closest-point vector.
-  const Vec3 dx_virtual = virtualDisplacement(pair_, P.yellow_zone);
-  const Vec3 f_virtual = P.k * dx_virtual;
   // Eqs. (7)-(9): dq = C^-1 Jp^T k dx.
   if (avoid) {
     jointCentreShift(pair_, dx_virtual, P.k, P.compliance, dq_);
@@ -331,7 +330,10 @@ void NullspaceTaskIntervalController::step(const StepInput& in, VecX& qdot, Diag
     for (int i : movedJoints(e))
       core_.xi()[i] += a.pull * std::clamp(-P.move_gain * (q[i] - q_home_[i]), -P.move_speed, P.move_speed);
   }
+}
 
+void NullspaceTaskIntervalController::updateTaskIntervals(const StepInput& in, const ControllerParams& P,
+                                                          bool avoid) noexcept {
   // Eq. (10): delta x_disp = alpha dH/dx = alpha dH/dq dq/dx. Only the
   // avoidance part of the criterion enters (dH_avoid/dq^T = W (q - (q + dq))
   // = -W dq), so the interval is exactly zero without avoidance: the
@@ -393,9 +395,12 @@ void NullspaceTaskIntervalController::step(const StepInput& in, VecX& qdot, Diag
     const Vec3 hi = core_.xTask(e) + hw_[se];
     core_.xRef(e) = (core_.xTask(e) + x_disp_[se]).cwiseMax(lo).cwiseMin(hi);
   }
+}
 
-  core_.solve(qdot);  // eq. (1)
-
+int NullspaceTaskIntervalController::commandSafety(const StepInput& in, const ControllerParams& P, Zone zone,
+                                                   VecX& qdot) noexcept {
+  const RobotDescription& robot = core_.robot();
+  const VecX& q = core_.q();
   // Beyond the paper: an approach-speed guard (a velocity damper in the sense
   // of Faverjon and Tournassoud) on the closest pair inside the yellow zone.
   // The joint centre and the task interval act through filters and the
@@ -430,6 +435,25 @@ void NullspaceTaskIntervalController::step(const StepInput& in, VecX& qdot, Diag
   // nullspace share back, so a latched emergency stop uses the plain one.
   if (latched_) freezeUpperBody(robot, qdot);
   bad += applyJointSafety(robot.kin, q, in.dt, qdot);
+  return bad;
+}
+
+void NullspaceTaskIntervalController::step(const StepInput& in, VecX& qdot, Diagnostics& diag) noexcept {
+  const ControllerParams& P = core_.params();
+  superviseArms(in, P);
+  core_.begin(in);
+  pair_.compute(in);
+  const Zone zone = pair_.valid ? classifyZone(pair_.d, P) : Zone::Free;
+  const bool avoid = zone == Zone::Yellow || zone == Zone::Red;
+
+  // Eqs. (5)-(6): virtual displacement and force along the closest-point vector.
+  const Vec3 dx_virtual = virtualDisplacement(pair_, P.yellow_zone);
+  const Vec3 f_virtual = P.k * dx_virtual;
+  shiftJointCentre(in, P, avoid, dx_virtual);  // eqs. (7)-(9) and the centre of eqs. (3)-(4)
+  updateTaskIntervals(in, P, avoid);           // eq. (10)
+
+  core_.solve(qdot);  // eq. (1)
+  const int bad = commandSafety(in, P, zone, qdot);  // the output stage, with the approach guard
 
   fillDiagnostics(core_, pair_, zone, q_centre_, diag);
   diag.f_virtual = f_virtual;

@@ -24,6 +24,13 @@ class NullspaceTaskIntervalController final : public Controller {
 
  private:
   void guardApproach(const StepInput& in, const ControllerParams& P, VecX& qdot) noexcept;
+  /// Eqs. (7)-(9): the joint-centre shift dq, and the centre the criterion pulls to.
+  void shiftJointCentre(const StepInput& in, const ControllerParams& P, bool avoid, const Vec3& dx_virtual) noexcept;
+  /// Eq. (10): the task intervals and the effector references inside them.
+  void updateTaskIntervals(const StepInput& in, const ControllerParams& P, bool avoid) noexcept;
+  /// The output stage: red-zone latch, velocity and position limits, the
+  /// approach guard. Returns the non-finite entries replaced.
+  int commandSafety(const StepInput& in, const ControllerParams& P, Zone zone, VecX& qdot) noexcept;
   WholeBodyCore core_;
   ClosestPair pair_;
   VecX dq_, q_centre_, centre_target_, xdisp_all_, Jn_;
@@ -47,6 +54,8 @@ class NullspaceTaskIntervalController final : public Controller {
     Vec3 target = Vec3::Zero();
   };
   void superviseArms(const StepInput& in, const ControllerParams& P) noexcept;
+  /// Track -> Search -> Move -> Track for effector e, whose error is err.
+  void advancePhase(int e, double err, const StepInput& in, const ControllerParams& P) noexcept;
   /// The joints a found posture of effector e sets: its arm's, or the whole body's.
   const std::vector<int>& movedJoints(int e) const {
     return arms_[static_cast<size_t>(e)].arm_only ? search_.armJoints(e) : search_.bodyJoints();
