@@ -223,3 +223,122 @@ TEST(ApproachGuardQp, RefusesRowsItCannotHold) {
   EXPECT_FALSE(qp.addRow(VecX::Ones(2), 1.0));  // full
   EXPECT_EQ(qp.rows(), 1);
 }
+
+// ---- The guard inside the paper's controller, on the closed loop -----------
+#include <sca/control/kinematics.hpp>
+#include <sca/loop/loop.hpp>
+#include <sca/runner/episode.hpp>
+
+namespace {
+
+const sca::control::RobotDescription& asimoRobot() {
+  static const auto robot = sca::control::loadRobot(std::string(SCA_SOURCE_DIR) + "/models/asimo");
+  return robot;
+}
+
+// Per step, from the report and the kinematics the controller saw and the
+// command it gave: the rate d' = n^T (J_b(p_b) - J_a(p_a)) qdot of every
+// fine pair inside the warning zone, against the guard's bound
+// -(d - d_stop) / tau_brake (computed here, independently of the guard).
+struct RateWatch final : sca::loop::StepObserver {
+  double d_stop = 0.0, tau = 0.0, warning = 0.0;
+  double worst = 1e9;          // min over steps and pairs of (d' - bound) [m/s]
+  double d_min = 1e9;          // closest fine distance seen
+  double first_guard_d = -1;   // set by the comparison below
+  long steps = 0;
+  Eigen::Matrix<double, 3, Eigen::Dynamic> Ja, Jb;
+  void commanded(sca::loop::Loop& loop) override {
+    const auto& kin = loop.robot().kin;
+    Ja.setZero(3, kin.nq);
+    Jb.setZero(3, kin.nq);
+    for (const auto& e : loop.report().entries) {
+      if (e.layer != sca::collision::Layer::Fine || !(e.distance < warning)) continue;
+      sca::control::pointJacobian(kin, loop.data(), e.link_a, e.p_a_W, Ja);
+      sca::control::pointJacobian(kin, loop.data(), e.link_b, e.p_b_W, Jb);
+      const double rate = e.normal_W.dot((Jb - Ja) * loop.qdot());
+      worst = std::min(worst, rate + (e.distance - d_stop) / tau);
+      d_min = std::min(d_min, e.distance);
+    }
+    ++steps;
+  }
+};
+
+sca::loop::LoopConfig paperConfig(bool guard) {
+  sca::loop::LoopConfig c;
+  c.params.approach_guard = guard ? 1.0 : 0.0;
+  return c;
+}
+
+// The bundled 100-target set (models/asimo/random-100.yaml: seed 2007,
+// clearance 50 mm, 6 s), each episode run on the loop with the paper's
+// controller; per episode the rate watch and the commands.
+struct EpisodeRun {
+  RateWatch watch;
+  std::vector<VecX> qdot;
+  std::vector<double> d;  // the report's minimum per step
+};
+
+std::vector<EpisodeRun> runBundledSet(bool guard) {
+  const auto& robot = asimoRobot();
+  const sca::loop::LoopConfig cfg = paperConfig(guard);
+  static const auto episodes = sca::runner::randomEpisodes(robot, 100, 2007, 0.05, 0.0);
+  sca::loop::Loop loop(robot, cfg);
+  std::vector<EpisodeRun> out;
+  for (const auto& ep : episodes) {
+    EpisodeRun r;
+    r.watch.d_stop = cfg.params.guard_stop_factor * cfg.params.red_zone;
+    r.watch.tau = cfg.params.guard_brake_time;
+    r.watch.warning = cfg.params.warning_zone;
+    loop.reset(robot.q_rest);
+    for (const auto& t : ep.targets) loop.setTarget(t.effector, t.x_W);
+    for (int k = 0; k < 1200; ++k) {
+      loop.step(&r.watch);
+      r.qdot.push_back(loop.qdot());
+      r.d.push_back(loop.report().has_min ? loop.report().min.distance : 1.0);
+    }
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+const std::vector<EpisodeRun>& bundled(bool guard) {
+  static const std::vector<EpisodeRun> on = runBundledSet(true), off = runBundledSet(false);
+  return guard ? on : off;
+}
+
+}  // namespace
+
+TEST(ApproachGuardInTheLoop, EveryPairClosesNoFasterThanTheBoundAndStopsAtTheStopDistance) {
+  double worst_on = 1e9, worst_off = 1e9, dmin_on = 1e9;
+  for (const EpisodeRun& r : bundled(true)) {
+    worst_on = std::min(worst_on, r.watch.worst);
+    dmin_on = std::min(dmin_on, r.watch.d_min);
+  }
+  for (const EpisodeRun& r : bundled(false)) worst_off = std::min(worst_off, r.watch.worst);
+  std::printf("guard on: closest fine distance %.5f m, worst margin to the bound %.3g m/s; guard off: %.3g m/s\n",
+              dmin_on, worst_on, worst_off);
+  EXPECT_GE(worst_on, -1e-9);            // every command meets every guarded pair's bound
+  EXPECT_LT(dmin_on, 0.0075);            // a pair really came down towards the stop distance ...
+  EXPECT_GE(dmin_on, 0.006 - 2e-4);      // ... and stopped there
+  EXPECT_LT(worst_off, -0.05);           // without the guard the same set breaks the bound (the test has teeth)
+}
+
+TEST(ApproachGuardInTheLoop, ActsFromTheWarningZoneBeforeTheYellowZone) {
+  // Per episode, the first step at which the guard changes the command. In
+  // some episodes that step lies in the warning band (50-100 mm), before
+  // the yellow zone: the guard brakes fast approaches from the fine layer
+  // on, not only once avoidance acts.
+  int in_band = 0, acted = 0;
+  const auto& on = bundled(true);
+  const auto& off = bundled(false);
+  for (size_t e = 0; e < on.size(); ++e)
+    for (size_t k = 0; k < on[e].qdot.size(); ++k)
+      if (on[e].qdot[k] != off[e].qdot[k]) {
+        ++acted;
+        if (on[e].d[k] > 0.05 && on[e].d[k] < 0.10) ++in_band;
+        break;
+      }
+  std::printf("the guard acted in %d episodes, first in the warning band in %d\n", acted, in_band);
+  EXPECT_GT(acted, 0);
+  EXPECT_GT(in_band, 0);
+}
