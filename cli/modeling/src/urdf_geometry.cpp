@@ -280,19 +280,28 @@ std::vector<Vec3> loadMeshVertices(const std::string& path, std::string* up_axis
   return out;
 }
 
-UrdfGeometry readUrdfGeometry(const std::string& urdf_path, const KinematicModel& kin, const GeometryOptions& options) {
-  const Fail fail(urdf_path);
+namespace {
+
+/// The whole file, read as is.
+std::string readFileText(const std::string& urdf_path, const Fail& fail) {
   std::ifstream in(urdf_path, std::ios::binary);
   if (!in) fail(0, "cannot open file");
   std::ostringstream ss;
   ss << in.rdbuf();
-  const std::string xml = ss.str();
-  tinyxml2::XMLDocument doc;
+  return ss.str();
+}
+
+/// `xml` parsed into `doc`; its root element, which must be <robot>.
+const tinyxml2::XMLElement* parseRobot(tinyxml2::XMLDocument& doc, const std::string& xml, const Fail& fail) {
   if (doc.Parse(xml.c_str(), xml.size()) != tinyxml2::XML_SUCCESS)
     fail(doc.ErrorLineNum(), std::string("malformed XML: ") + tinyxml2::XMLDocument::ErrorIDToName(doc.ErrorID()));
   const tinyxml2::XMLElement* robot = doc.RootElement();
   if (!robot || std::strcmp(robot->Name(), "robot") != 0) fail(1, "root element must be <robot>");
+  return robot;
+}
 
+/// The package roots: the options' own, then ROS_PACKAGE_PATH's if asked for.
+std::vector<std::string> packageRoots(const GeometryOptions& options) {
   std::vector<std::string> roots = options.package_paths;
   if (options.use_ros_package_path) {
     if (const char* env = std::getenv("ROS_PACKAGE_PATH")) {
@@ -302,170 +311,220 @@ UrdfGeometry readUrdfGeometry(const std::string& urdf_path, const KinematicModel
         if (!r.empty()) roots.push_back(r);
     }
   }
-  const std::string dir = folderOf(urdf_path);
-  const std::map<std::string, std::size_t> urdfdom_counts = urdfdomCollisionCounts(xml);
+  return roots;
+}
 
-  UrdfGeometry out;
-  out.urdf_path = urdf_path;
-  std::vector<MeshRef> meshes;
-  for (const tinyxml2::XMLElement* le = robot->FirstChildElement("link"); le; le = le->NextSiblingElement("link")) {
-    const char* lname = le->Attribute("name");
-    if (!lname) fail(le->GetLineNum(), "<link> without a name");
-    LinkGeometry lg;
-    lg.link = lname;
-    lg.line = le->GetLineNum();
-    std::set<std::string> capsule_names;  // Pinocchio: <collision_checking><capsule name="..."/>
-    for (const tinyxml2::XMLElement* cc = le->FirstChildElement("collision_checking"); cc;
-         cc = cc->NextSiblingElement("collision_checking"))
-      for (const tinyxml2::XMLElement* c = cc->FirstChildElement("capsule"); c; c = c->NextSiblingElement("capsule"))
-        if (const char* n = c->Attribute("name")) capsule_names.insert(n);
+/// Pinocchio: <collision_checking><capsule name="..."/>
+std::set<std::string> capsuleNames(const tinyxml2::XMLElement* le) {
+  std::set<std::string> capsule_names;
+  for (const tinyxml2::XMLElement* cc = le->FirstChildElement("collision_checking"); cc;
+       cc = cc->NextSiblingElement("collision_checking"))
+    for (const tinyxml2::XMLElement* c = cc->FirstChildElement("capsule"); c; c = c->NextSiblingElement("capsule"))
+      if (const char* n = c->Attribute("name")) capsule_names.insert(n);
+  return capsule_names;
+}
 
-    std::size_t count = 0;
-    for (const tinyxml2::XMLElement* ce = le->FirstChildElement("collision"); ce;
-         ce = ce->NextSiblingElement("collision"))
-      ++count;
-    const auto it = urdfdom_counts.find(lg.link);
-    if (it != urdfdom_counts.end() && it->second != count) {
-      // Find the tag urdfdom choked on, to name it.
-      std::string culprit;
-      int culprit_line = lg.line;
-      for (const tinyxml2::XMLElement* ce = le->FirstChildElement("collision"); ce && culprit.empty();
-           ce = ce->NextSiblingElement("collision")) {
-        const tinyxml2::XMLElement* g = ce->FirstChildElement("geometry");
-        const tinyxml2::XMLElement* s = g ? g->FirstChildElement() : nullptr;
-        if (!s) culprit = "<collision> without geometry", culprit_line = ce->GetLineNum();
-        else if (std::strcmp(s->Name(), "sphere") && std::strcmp(s->Name(), "cylinder") &&
-                 std::strcmp(s->Name(), "box") && std::strcmp(s->Name(), "mesh"))
-          culprit = std::string("unknown geometry <") + s->Name() + ">", culprit_line = s->GetLineNum();
-      }
-      fail(culprit_line, "link '" + lg.link + "' has " + std::to_string(count) + " <collision> elements but urdfdom keeps " +
-                             std::to_string(it->second) + (culprit.empty() ? "" : " (" + culprit + ")") +
-                             ": the rest would be silently dropped; use sphere, cylinder, box or mesh "
-                             "(a capsule: a cylinder with <collision_checking><capsule name=\"...\"/>)");
-    }
-
-    for (const tinyxml2::XMLElement* ce = le->FirstChildElement("collision"); ce;
-         ce = ce->NextSiblingElement("collision")) {
-      CollisionElement el;
-      el.line = ce->GetLineNum();
-      if (const char* n = ce->Attribute("name")) el.name = n;
-      const std::string what = "link '" + lg.link + "' <collision>";
-      el.X_LG = origin(ce, fail, what);
-      const tinyxml2::XMLElement* g = ce->FirstChildElement("geometry");
-      const tinyxml2::XMLElement* s = g ? g->FirstChildElement() : nullptr;
-      if (!s) fail(el.line, what + " has no geometry");
-      const std::string tag = s->Name();
-      const Pose& X = el.X_LG;
-      if (tag == "sphere") {
-        el.type = GeometryType::Sphere;
-        el.radius = positive(s, "radius", fail, what + " sphere");
-        const Vec3 c = X.translation();
-        lg.enclose_L.capsules.push_back({c, c, el.radius});
-        sampleSurface(c, c, el.radius, true, lg.hull_points_L);
-      } else if (tag == "cylinder") {
-        el.type = GeometryType::Cylinder;
-        el.radius = positive(s, "radius", fail, what + " cylinder");
-        el.length = positive(s, "length", fail, what + " cylinder");
-        el.capsule = !el.name.empty() && capsule_names.count(el.name) > 0;
-        // A cylinder lies inside the capsule on its axis with its radius (the
-        // exact map the issue asks for); the annotated cylinder IS that capsule
-        // (Pinocchio reads it so).
-        const Vec3 p0 = X * Vec3(0, 0, -0.5 * el.length), p1 = X * Vec3(0, 0, 0.5 * el.length);
-        lg.enclose_L.capsules.push_back({p0, p1, el.radius});
-        sampleSurface(p0, p1, el.radius, el.capsule, lg.hull_points_L);
-      } else if (tag == "box") {
-        el.type = GeometryType::Box;
-        const auto sz = numbers(s, "size", 3, fail, what + " box");
-        el.size = Vec3(sz[0], sz[1], sz[2]);
-        // Corners (the coarse capsule encloses the box through them) and a
-        // grid on the faces (the fine capsules, which split the box, need it).
-        const int n = 6;
-        for (int i = 0; i <= n; ++i)
-          for (int j = 0; j <= n; ++j)
-            for (int k = 0; k <= n; ++k) {
-              if (i % n && j % n && k % n) continue;  // interior
-              const Vec3 c((i / double(n) - 0.5) * el.size.x(), (j / double(n) - 0.5) * el.size.y(),
-                           (k / double(n) - 0.5) * el.size.z());
-              lg.enclose_L.points.push_back(X * c);
-              lg.hull_points_L.push_back(X * c);
-            }
-      } else if (tag == "mesh") {
-        el.type = GeometryType::Mesh;
-        const char* fn = s->Attribute("filename");
-        if (!fn || !*fn) fail(s->GetLineNum(), what + ": <mesh> without filename");
-        el.uri = fn;
-        if (s->Attribute("scale")) {
-          const auto sc = numbers(s, "scale", 3, fail, what + " mesh", true);
-          el.scale = Vec3(sc[0], sc[1], sc[2]);
-          if (el.scale.cwiseAbs().minCoeff() == 0) fail(s->GetLineNum(), what + ": mesh scale has a zero component");
-        }
-        std::vector<std::string> tried;
-        el.path = resolveMeshUri(el.uri, dir, roots, &tried);
-        if (el.path.empty()) {
-          std::string looked;
-          for (std::size_t i = 0; i < tried.size() && i < 4; ++i) looked += (i ? ", " : "") + tried[i];
-          fail(s->GetLineNum(), "link '" + lg.link + "': collision mesh '" + el.uri + "' not found" +
-                                    (looked.empty() ? std::string(" (no package root: give --package-path)")
-                                                    : " (looked at " + looked + ")"));
-        }
-        MeshRef ref{out.links.size(), lg.elements.size(), {}, {}};
-        try {
-          ref.vertices_M = loadMeshVertices(el.path, &el.up_axis, &ref.surface_M, 0.01);
-        } catch (const GeometryError& e) {
-          fail(s->GetLineNum(), "link '" + lg.link + "': " + e.what());
-        }
-        el.vertex_count = ref.vertices_M.size();
-        meshes.push_back(std::move(ref));
-      } else {
-        fail(s->GetLineNum(), what + ": unknown geometry <" + tag + ">");
-      }
-      lg.elements.push_back(el);
-    }
-    if (!lg.elements.empty()) out.links.push_back(std::move(lg));
+/// Fails when urdfdom keeps fewer <collision> elements of the link than it has.
+void checkUrdfdomCount(const tinyxml2::XMLElement* le, const LinkGeometry& lg,
+                       const std::map<std::string, std::size_t>& urdfdom_counts, const Fail& fail) {
+  std::size_t count = 0;
+  for (const tinyxml2::XMLElement* ce = le->FirstChildElement("collision"); ce;
+       ce = ce->NextSiblingElement("collision"))
+    ++count;
+  const auto it = urdfdom_counts.find(lg.link);
+  if (it == urdfdom_counts.end() || it->second == count) return;
+  // Find the tag urdfdom choked on, to name it.
+  std::string culprit;
+  int culprit_line = lg.line;
+  for (const tinyxml2::XMLElement* ce = le->FirstChildElement("collision"); ce && culprit.empty();
+       ce = ce->NextSiblingElement("collision")) {
+    const tinyxml2::XMLElement* g = ce->FirstChildElement("geometry");
+    const tinyxml2::XMLElement* s = g ? g->FirstChildElement() : nullptr;
+    if (!s) culprit = "<collision> without geometry", culprit_line = ce->GetLineNum();
+    else if (std::strcmp(s->Name(), "sphere") && std::strcmp(s->Name(), "cylinder") &&
+             std::strcmp(s->Name(), "box") && std::strcmp(s->Name(), "mesh"))
+      culprit = std::string("unknown geometry <") + s->Name() + ">", culprit_line = s->GetLineNum();
   }
+  fail(culprit_line, "link '" + lg.link + "' has " + std::to_string(count) + " <collision> elements but urdfdom keeps " +
+                         std::to_string(it->second) + (culprit.empty() ? "" : " (" + culprit + ")") +
+                         ": the rest would be silently dropped; use sphere, cylinder, box or mesh "
+                         "(a capsule: a cylinder with <collision_checking><capsule name=\"...\"/>)");
+}
 
-  // COLLADA up axis: candidate rules, scored by how many movable joints'
-  // origins lie within 2 cm of the bounding box of their parent's or child's meshes.
+/// What reading one link's <collision> elements needs to know besides the link.
+struct ElementReader {
+  const Fail& fail;
+  const std::string& dir;                 // the URDF's folder
+  const std::vector<std::string>& roots;  // package roots
+  std::size_t link_index;                 // where the link will be in UrdfGeometry::links
+  std::vector<MeshRef>& meshes;           // the meshes read so far
+};
+
+void readSphere(const tinyxml2::XMLElement* s, const std::string& what, const Fail& fail, CollisionElement& el,
+                LinkGeometry& lg) {
+  el.type = GeometryType::Sphere;
+  el.radius = positive(s, "radius", fail, what + " sphere");
+  const Vec3 c = el.X_LG.translation();
+  lg.enclose_L.capsules.push_back({c, c, el.radius});
+  sampleSurface(c, c, el.radius, true, lg.hull_points_L);
+}
+
+void readCylinder(const tinyxml2::XMLElement* s, const std::string& what, const Fail& fail,
+                  const std::set<std::string>& capsule_names, CollisionElement& el, LinkGeometry& lg) {
+  const Pose& X = el.X_LG;
+  el.type = GeometryType::Cylinder;
+  el.radius = positive(s, "radius", fail, what + " cylinder");
+  el.length = positive(s, "length", fail, what + " cylinder");
+  el.capsule = !el.name.empty() && capsule_names.count(el.name) > 0;
+  // A cylinder lies inside the capsule on its axis with its radius (the
+  // exact map the issue asks for); the annotated cylinder IS that capsule
+  // (Pinocchio reads it so).
+  const Vec3 p0 = X * Vec3(0, 0, -0.5 * el.length), p1 = X * Vec3(0, 0, 0.5 * el.length);
+  lg.enclose_L.capsules.push_back({p0, p1, el.radius});
+  sampleSurface(p0, p1, el.radius, el.capsule, lg.hull_points_L);
+}
+
+void readBox(const tinyxml2::XMLElement* s, const std::string& what, const Fail& fail, CollisionElement& el,
+             LinkGeometry& lg) {
+  const Pose& X = el.X_LG;
+  el.type = GeometryType::Box;
+  const auto sz = numbers(s, "size", 3, fail, what + " box");
+  el.size = Vec3(sz[0], sz[1], sz[2]);
+  // Corners (the coarse capsule encloses the box through them) and a
+  // grid on the faces (the fine capsules, which split the box, need it).
+  const int n = 6;
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; j <= n; ++j)
+      for (int k = 0; k <= n; ++k) {
+        if (i % n && j % n && k % n) continue;  // interior
+        const Vec3 c((i / double(n) - 0.5) * el.size.x(), (j / double(n) - 0.5) * el.size.y(),
+                     (k / double(n) - 0.5) * el.size.z());
+        lg.enclose_L.points.push_back(X * c);
+        lg.hull_points_L.push_back(X * c);
+      }
+}
+
+void readMesh(const tinyxml2::XMLElement* s, const std::string& what, const ElementReader& r, CollisionElement& el,
+              const LinkGeometry& lg) {
+  const Fail& fail = r.fail;
+  el.type = GeometryType::Mesh;
+  const char* fn = s->Attribute("filename");
+  if (!fn || !*fn) fail(s->GetLineNum(), what + ": <mesh> without filename");
+  el.uri = fn;
+  if (s->Attribute("scale")) {
+    const auto sc = numbers(s, "scale", 3, fail, what + " mesh", true);
+    el.scale = Vec3(sc[0], sc[1], sc[2]);
+    if (el.scale.cwiseAbs().minCoeff() == 0) fail(s->GetLineNum(), what + ": mesh scale has a zero component");
+  }
+  std::vector<std::string> tried;
+  el.path = resolveMeshUri(el.uri, r.dir, r.roots, &tried);
+  if (el.path.empty()) {
+    std::string looked;
+    for (std::size_t i = 0; i < tried.size() && i < 4; ++i) looked += (i ? ", " : "") + tried[i];
+    fail(s->GetLineNum(), "link '" + lg.link + "': collision mesh '" + el.uri + "' not found" +
+                              (looked.empty() ? std::string(" (no package root: give --package-path)")
+                                              : " (looked at " + looked + ")"));
+  }
+  MeshRef ref{r.link_index, lg.elements.size(), {}, {}};
+  try {
+    ref.vertices_M = loadMeshVertices(el.path, &el.up_axis, &ref.surface_M, 0.01);
+  } catch (const GeometryError& e) {
+    fail(s->GetLineNum(), "link '" + lg.link + "': " + e.what());
+  }
+  el.vertex_count = ref.vertices_M.size();
+  r.meshes.push_back(std::move(ref));
+}
+
+/// One <collision> element, appended to the link (and its mesh, if any, to r.meshes).
+void readCollision(const tinyxml2::XMLElement* ce, const std::set<std::string>& capsule_names,
+                   const ElementReader& r, LinkGeometry& lg) {
+  const Fail& fail = r.fail;
+  CollisionElement el;
+  el.line = ce->GetLineNum();
+  if (const char* n = ce->Attribute("name")) el.name = n;
+  const std::string what = "link '" + lg.link + "' <collision>";
+  el.X_LG = origin(ce, fail, what);
+  const tinyxml2::XMLElement* g = ce->FirstChildElement("geometry");
+  const tinyxml2::XMLElement* s = g ? g->FirstChildElement() : nullptr;
+  if (!s) fail(el.line, what + " has no geometry");
+  const std::string tag = s->Name();
+  if (tag == "sphere") readSphere(s, what, fail, el, lg);
+  else if (tag == "cylinder") readCylinder(s, what, fail, capsule_names, el, lg);
+  else if (tag == "box") readBox(s, what, fail, el, lg);
+  else if (tag == "mesh") readMesh(s, what, r, el, lg);
+  else fail(s->GetLineNum(), what + ": unknown geometry <" + tag + ">");
+  lg.elements.push_back(el);
+}
+
+/// One <link>: its name, line and collision elements.
+LinkGeometry readLink(const tinyxml2::XMLElement* le, const std::map<std::string, std::size_t>& urdfdom_counts,
+                      const ElementReader& r) {
+  const char* lname = le->Attribute("name");
+  if (!lname) r.fail(le->GetLineNum(), "<link> without a name");
+  LinkGeometry lg;
+  lg.link = lname;
+  lg.line = le->GetLineNum();
+  const std::set<std::string> capsule_names = capsuleNames(le);
+  checkUrdfdomCount(le, lg, urdfdom_counts, r.fail);
+  for (const tinyxml2::XMLElement* ce = le->FirstChildElement("collision"); ce;
+       ce = ce->NextSiblingElement("collision"))
+    readCollision(ce, capsule_names, r, lg);
+  return lg;
+}
+
+/// The mesh points of each link in its frame, COLLADA up axis converted or not;
+/// the vertices, or the extra surface points.
+std::vector<std::vector<Vec3>> meshPoints(const UrdfGeometry& out, const std::vector<MeshRef>& meshes, bool convert,
+                                          bool surface) {
+  std::vector<std::vector<Vec3>> per_link(out.links.size());
+  for (const MeshRef& m : meshes) {
+    const CollisionElement& el = out.links[m.link].elements[m.element];
+    const Eigen::Matrix3d U = convert ? upAxisToZ(el.up_axis) : Eigen::Matrix3d::Identity();
+    for (const Vec3& p : surface ? m.surface_M : m.vertices_M)
+      per_link[m.link].push_back(el.X_LG * (el.scale.cwiseProduct(U * p)));
+  }
+  return per_link;
+}
+
+/// A candidate rule's score: how many movable joints' origins lie within 2 cm
+/// of the bounding box of their parent's or child's mesh points `pts`.
+int upAxisScore(const UrdfGeometry& out, const KinematicModel& kin, const std::vector<std::vector<Vec3>>& pts) {
+  std::map<std::string, std::pair<Vec3, Vec3>> box;
+  for (std::size_t l = 0; l < pts.size(); ++l) {
+    if (pts[l].empty()) continue;
+    Vec3 lo = pts[l][0], hi = pts[l][0];
+    for (const Vec3& p : pts[l]) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+    box[out.links[l].link] = {lo - Vec3::Constant(0.02), hi + Vec3::Constant(0.02)};
+  }
+  auto inside = [&](const std::string& link, const Vec3& p) {
+    const auto b = box.find(link);
+    return b != box.end() && (p.array() >= b->second.first.array()).all() &&
+           (p.array() <= b->second.second.array()).all();
+  };
+  int n = 0;
+  for (const Joint& j : kin.joints) {
+    if (j.q_index < 0) continue;
+    const std::string& parent = kin.link_names[static_cast<std::size_t>(j.parent_link)];
+    const std::string& child = kin.link_names[static_cast<std::size_t>(j.child_link)];
+    if (inside(parent, j.X_PJ.translation()) || inside(child, Vec3::Zero())) ++n;
+  }
+  return n;
+}
+
+// COLLADA up axis: candidate rules, scored by how many movable joints'
+// origins lie within 2 cm of the bounding box of their parent's or child's meshes.
+/// Whether to convert the meshes to Z up; sets out.collada_converted and notes the choice.
+bool chooseUpAxisConversion(UrdfGeometry& out, const std::vector<MeshRef>& meshes, const KinematicModel& kin,
+                            const GeometryOptions& options) {
   bool any_up = false;
   for (const MeshRef& m : meshes) {
     const std::string& up = out.links[m.link].elements[m.element].up_axis;
     any_up = any_up || (!up.empty() && up != "Z_UP");
   }
-  auto meshPoints = [&](bool convert, bool surface) {
-    std::vector<std::vector<Vec3>> per_link(out.links.size());
-    for (const MeshRef& m : meshes) {
-      const CollisionElement& el = out.links[m.link].elements[m.element];
-      const Eigen::Matrix3d U = convert ? upAxisToZ(el.up_axis) : Eigen::Matrix3d::Identity();
-      for (const Vec3& p : surface ? m.surface_M : m.vertices_M)
-        per_link[m.link].push_back(el.X_LG * (el.scale.cwiseProduct(U * p)));
-    }
-    return per_link;
-  };
   bool convert = options.collada_up_axis == UpAxis::Honour;
   if (any_up && options.collada_up_axis == UpAxis::Auto) {
-    auto score = [&](const std::vector<std::vector<Vec3>>& pts) {
-      std::map<std::string, std::pair<Vec3, Vec3>> box;
-      for (std::size_t l = 0; l < pts.size(); ++l) {
-        if (pts[l].empty()) continue;
-        Vec3 lo = pts[l][0], hi = pts[l][0];
-        for (const Vec3& p : pts[l]) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
-        box[out.links[l].link] = {lo - Vec3::Constant(0.02), hi + Vec3::Constant(0.02)};
-      }
-      auto inside = [&](const std::string& link, const Vec3& p) {
-        const auto b = box.find(link);
-        return b != box.end() && (p.array() >= b->second.first.array()).all() &&
-               (p.array() <= b->second.second.array()).all();
-      };
-      int n = 0;
-      for (const Joint& j : kin.joints) {
-        if (j.q_index < 0) continue;
-        const std::string& parent = kin.link_names[static_cast<std::size_t>(j.parent_link)];
-        const std::string& child = kin.link_names[static_cast<std::size_t>(j.child_link)];
-        if (inside(parent, j.X_PJ.translation()) || inside(child, Vec3::Zero())) ++n;
-      }
-      return n;
-    };
-    const int with = score(meshPoints(true, false)), without = score(meshPoints(false, false));
+    const int with = upAxisScore(out, kin, meshPoints(out, meshes, true, false)),
+              without = upAxisScore(out, kin, meshPoints(out, meshes, false, false));
     convert = with >= without;
     std::ostringstream os;
     os << "COLLADA meshes declare a non-Z up axis: " << (convert ? "converted to Z up" : "up axis ignored") << " ("
@@ -474,7 +533,12 @@ UrdfGeometry readUrdfGeometry(const std::string& urdf_path, const KinematicModel
     out.notes.push_back(os.str());
   }
   out.collada_converted = convert && any_up;
-  const auto pts = meshPoints(convert, false), extra = meshPoints(convert, true);
+  return convert;
+}
+
+/// The mesh points join each link's enclosure and hull point sets.
+void addMeshPoints(UrdfGeometry& out, const std::vector<MeshRef>& meshes, bool convert) {
+  const auto pts = meshPoints(out, meshes, convert, false), extra = meshPoints(out, meshes, convert, true);
   for (std::size_t l = 0; l < pts.size(); ++l) {
     auto& lg = out.links[l];
     lg.vertex_count = pts[l].size();
@@ -482,6 +546,30 @@ UrdfGeometry readUrdfGeometry(const std::string& urdf_path, const KinematicModel
     lg.enclose_L.points.insert(lg.enclose_L.points.end(), extra[l].begin(), extra[l].end());
     lg.hull_points_L.insert(lg.hull_points_L.end(), pts[l].begin(), pts[l].end());
   }
+}
+
+}  // namespace
+
+UrdfGeometry readUrdfGeometry(const std::string& urdf_path, const KinematicModel& kin, const GeometryOptions& options) {
+  const Fail fail(urdf_path);
+  const std::string xml = readFileText(urdf_path, fail);
+  tinyxml2::XMLDocument doc;
+  const tinyxml2::XMLElement* robot = parseRobot(doc, xml, fail);
+
+  const std::vector<std::string> roots = packageRoots(options);
+  const std::string dir = folderOf(urdf_path);
+  const std::map<std::string, std::size_t> urdfdom_counts = urdfdomCollisionCounts(xml);
+
+  UrdfGeometry out;
+  out.urdf_path = urdf_path;
+  std::vector<MeshRef> meshes;
+  for (const tinyxml2::XMLElement* le = robot->FirstChildElement("link"); le; le = le->NextSiblingElement("link")) {
+    LinkGeometry lg = readLink(le, urdfdom_counts, ElementReader{fail, dir, roots, out.links.size(), meshes});
+    if (!lg.elements.empty()) out.links.push_back(std::move(lg));
+  }
+
+  const bool convert = chooseUpAxisConversion(out, meshes, kin, options);
+  addMeshPoints(out, meshes, convert);
   return out;
 }
 
