@@ -157,13 +157,10 @@ bool rigidlyJoined(const RobotDescription& robot, int a, int b) {
   return true;
 }
 
-RobotDescription loadRobot(const std::string& path, const std::string& srdf) {
-  std::string file = path;
-  if (isDirectory(path)) file = path + "/robot.yaml";
-  Manifest mf(file);
-  const YAML::Node root = mf.load();
-  if (!root.IsMap()) mf.fail(root, "robot.yaml must be a map of keys");
+namespace {
 
+/// Every top-level key known and given once; the required ones present.
+void checkTopLevelKeys(const Manifest& mf, const YAML::Node& root) {
   static const std::set<std::string> known{"name",      "urdf",           "collision",
                                            "srdf",      "effectors",      "walking_joints",
                                            "upper_body_joints", "rest_posture", "weights",
@@ -176,9 +173,10 @@ RobotDescription loadRobot(const std::string& path, const std::string& srdf) {
   }
   for (const char* required : {"urdf", "collision", "effectors"})
     if (!root[required]) mf.fail(root, std::string("missing key '") + required + "'");
+}
 
-  RobotDescription robot;
-  robot.folder = folderOf(file);
+/// floating_root and virtual_base: how the URDF is to be loaded.
+UrdfOptions readUrdfOptions(const Manifest& mf, const YAML::Node& root) {
   UrdfOptions urdf_options;
   if (const YAML::Node fr = root["floating_root"]) {
     const std::string v = mf.str(fr, "floating_root");
@@ -190,40 +188,44 @@ RobotDescription loadRobot(const std::string& path, const std::string& srdf) {
     if (v != "true" && v != "false") mf.fail(vb, "virtual_base must be true or false, got '" + v + "'");
     urdf_options.virtual_base = v == "true";
   }
-  if (urdf_options.floating_root_as_fixed || urdf_options.virtual_base)
-    robot.kin = loadUrdf(resolve(robot.folder, mf.str(root["urdf"], "urdf")), urdf_options, &robot.notes);
-  else
-    robot.kin = loadUrdf(resolve(robot.folder, mf.str(root["urdf"], "urdf")));
-  robot.name = root["name"] ? mf.str(root["name"], "name") : robot.kin.name;
+  return urdf_options;
+}
 
-  // Effectors: links whose origin tracks a target. An entry may instead be a
-  // point on a link, {name: N, link: L, xyz: [x, y, z]} (L's frame, m): it
-  // becomes a fixed frame N on L (addFixedFrame), for a URDF whose arm ends
-  // without a hand link (H1's forearm; see sca/modeling/arm_chains.hpp).
+/// An effector point {name: N, link: L, xyz: [x, y, z]}: sets `name`, returns
+/// the fixed frame N added on L.
+int readEffectorPoint(const Manifest& mf, KinematicModel& kin, const YAML::Node& e, std::string& name) {
+  for (const auto& kv : e) {
+    const std::string key = kv.first.Scalar();
+    if (key != "name" && key != "link" && key != "xyz") mf.fail(kv.first, "effector: unknown key '" + key + "'");
+  }
+  for (const char* required : {"name", "link", "xyz"})
+    if (!e[required]) mf.fail(e, std::string("effector point: missing key '") + required + "'");
+  name = mf.str(e["name"], "effector name");
+  const std::string on = mf.str(e["link"], "effector link");
+  const int parent = kin.linkIndex(on);
+  if (parent < 0) mf.fail(e["link"], "effector '" + name + "': link '" + on + "' is not a link of the URDF");
+  if (kin.linkIndex(name) >= 0) mf.fail(e["name"], "effector point '" + name + "': a link of that name exists");
+  const std::vector<YAML::Node> xyz = mf.list(e["xyz"], "effector xyz");
+  if (xyz.size() != 3) mf.fail(e["xyz"], "effector '" + name + "': xyz must be [x, y, z]");
+  Pose X = Pose::Identity();
+  for (int k = 0; k < 3; ++k) {
+    const double v = mf.number(xyz[static_cast<size_t>(k)], "effector xyz");
+    if (std::abs(v) > 100.0) mf.fail(xyz[static_cast<size_t>(k)], "effector '" + name + "': xyz beyond 100 m");
+    X.translation()[k] = v;
+  }
+  return addFixedFrame(kin, name, parent, X);
+}
+
+// Effectors: links whose origin tracks a target. An entry may instead be a
+// point on a link, {name: N, link: L, xyz: [x, y, z]} (L's frame, m): it
+// becomes a fixed frame N on L (addFixedFrame), for a URDF whose arm ends
+// without a hand link (H1's forearm; see sca/modeling/arm_chains.hpp).
+void readEffectors(const Manifest& mf, const YAML::Node& root, RobotDescription& robot) {
   for (const YAML::Node& e : mf.list(root["effectors"], "effectors")) {
     std::string name;
     int link = -1;
     if (e.IsMap()) {
-      for (const auto& kv : e) {
-        const std::string key = kv.first.Scalar();
-        if (key != "name" && key != "link" && key != "xyz") mf.fail(kv.first, "effector: unknown key '" + key + "'");
-      }
-      for (const char* required : {"name", "link", "xyz"})
-        if (!e[required]) mf.fail(e, std::string("effector point: missing key '") + required + "'");
-      name = mf.str(e["name"], "effector name");
-      const std::string on = mf.str(e["link"], "effector link");
-      const int parent = robot.kin.linkIndex(on);
-      if (parent < 0) mf.fail(e["link"], "effector '" + name + "': link '" + on + "' is not a link of the URDF");
-      if (robot.kin.linkIndex(name) >= 0) mf.fail(e["name"], "effector point '" + name + "': a link of that name exists");
-      const std::vector<YAML::Node> xyz = mf.list(e["xyz"], "effector xyz");
-      if (xyz.size() != 3) mf.fail(e["xyz"], "effector '" + name + "': xyz must be [x, y, z]");
-      Pose X = Pose::Identity();
-      for (int k = 0; k < 3; ++k) {
-        const double v = mf.number(xyz[static_cast<size_t>(k)], "effector xyz");
-        if (std::abs(v) > 100.0) mf.fail(xyz[static_cast<size_t>(k)], "effector '" + name + "': xyz beyond 100 m");
-        X.translation()[k] = v;
-      }
-      link = addFixedFrame(robot.kin, name, parent, X);
+      link = readEffectorPoint(mf, robot.kin, e, name);
     } else {
       name = mf.str(e, "effector");
       link = robot.kin.linkIndex(name);
@@ -235,40 +237,37 @@ RobotDescription loadRobot(const std::string& path, const std::string& srdf) {
     robot.effector_links.push_back(link);
   }
   if (robot.effector_links.empty()) mf.fail(root["effectors"], "effectors: the list is empty");
+}
+
+// Movable joints: the chains and/or the list; everything else is locked.
+void readMovableJoints(const Manifest& mf, const YAML::Node& root, RobotDescription& robot) {
   const KinematicModel& kin = robot.kin;
-
-  if (root["walking_joints"]) robot.walking_q = jointList(mf, kin, root["walking_joints"], "walking_joints");
-  else if (urdf_options.virtual_base)
-    for (const std::string& j : virtualBaseJoints()) robot.walking_q.push_back(kin.qIndex(j));
-
-  // Movable joints: the chains and/or the list; everything else is locked.
-  if (root["chains"] || root["movable_joints"]) {
-    std::vector<char> movable(static_cast<std::size_t>(kin.nq), 0);
-    if (const YAML::Node ch = root["chains"]) {
-      if (!ch.IsMap()) mf.fail(ch, "chains must be a map name: [joints]");
-      for (const auto& kv : ch) {
-        const std::string name = mf.str(kv.first, "chain name");
-        std::vector<int> q = jointList(mf, kin, kv.second, "chains." + name);
-        for (int i : q) movable[static_cast<std::size_t>(i)] = 1;
-        robot.chains.emplace_back(name, std::move(q));
-      }
+  if (!root["chains"] && !root["movable_joints"]) return;
+  std::vector<char> movable(static_cast<std::size_t>(kin.nq), 0);
+  if (const YAML::Node ch = root["chains"]) {
+    if (!ch.IsMap()) mf.fail(ch, "chains must be a map name: [joints]");
+    for (const auto& kv : ch) {
+      const std::string name = mf.str(kv.first, "chain name");
+      std::vector<int> q = jointList(mf, kin, kv.second, "chains." + name);
+      for (int i : q) movable[static_cast<std::size_t>(i)] = 1;
+      robot.chains.emplace_back(name, std::move(q));
     }
-    if (const YAML::Node mj = root["movable_joints"])
-      for (int i : jointList(mf, kin, mj, "movable_joints")) movable[static_cast<std::size_t>(i)] = 1;
-    for (int i : robot.walking_q) movable[static_cast<std::size_t>(i)] = 1;
-    for (int i = 0; i < kin.nq; ++i)
-      if (!movable[static_cast<std::size_t>(i)]) robot.locked_q.push_back(i);
   }
-  if (root["upper_body_joints"])
-    robot.upper_body_q = jointList(mf, kin, root["upper_body_joints"], "upper_body_joints");
+  if (const YAML::Node mj = root["movable_joints"])
+    for (int i : jointList(mf, kin, mj, "movable_joints")) movable[static_cast<std::size_t>(i)] = 1;
+  for (int i : robot.walking_q) movable[static_cast<std::size_t>(i)] = 1;
+  for (int i = 0; i < kin.nq; ++i)
+    if (!movable[static_cast<std::size_t>(i)]) robot.locked_q.push_back(i);
+}
 
-  // Rest posture = default joint centre. Joints not named: 0 when within the
-  // limits, else the middle of the range (or the finite limit closest to 0).
-  robot.q_rest = VecX::Zero(kin.nq);
+// Rest posture = default joint centre. Joints not named: 0 when within the
+// limits, else the middle of the range (or the finite limit closest to 0).
+VecX readRestPosture(const Manifest& mf, const YAML::Node& root, const KinematicModel& kin) {
+  VecX q_rest = VecX::Zero(kin.nq);
   for (int i = 0; i < kin.nq; ++i) {
     const double lo = kin.q_lower[i], hi = kin.q_upper[i];
     if (0.0 < lo || 0.0 > hi)
-      robot.q_rest[i] = (std::isfinite(lo) && std::isfinite(hi)) ? 0.5 * (lo + hi) : (0.0 < lo ? lo : hi);
+      q_rest[i] = (std::isfinite(lo) && std::isfinite(hi)) ? 0.5 * (lo + hi) : (0.0 < lo ? lo : hi);
   }
   if (const YAML::Node rest = root["rest_posture"]) {
     if (!rest.IsMap()) mf.fail(rest, "rest_posture must be a map joint: value");
@@ -281,22 +280,31 @@ RobotDescription loadRobot(const std::string& path, const std::string& srdf) {
            << kin.q_lower[i] << ", " << kin.q_upper[i] << "]";
         mf.fail(kv.second, os.str());
       }
-      robot.q_rest[i] = v;
+      q_rest[i] = v;
     }
   }
+  return q_rest;
+}
 
-  robot.w_diag = VecX::Ones(kin.nq);
+/// The joint weights: 1 unless the manifest gives one (> 0).
+VecX readWeights(const Manifest& mf, const YAML::Node& root, const KinematicModel& kin) {
+  VecX w_diag = VecX::Ones(kin.nq);
   if (const YAML::Node w = root["weights"]) {
     if (!w.IsMap()) mf.fail(w, "weights must be a map joint: value");
     for (const auto& kv : w) {
       const int i = qOf(mf, kin, kv.first, "weights joint");
       const double v = mf.number(kv.second, "weights." + kv.first.Scalar());
       if (v <= 0) mf.fail(kv.second, "weights." + kv.first.Scalar() + " must be > 0");
-      robot.w_diag[i] = v;
+      w_diag[i] = v;
     }
   }
+  return w_diag;
+}
 
-  // Collision model: sidecar, optional SRDF exclusions, then the pair filter.
+// Collision model: sidecar, optional SRDF exclusions, then the pair filter.
+void readCollisionModel(const Manifest& mf, const YAML::Node& root, const std::string& srdf,
+                        RobotDescription& robot) {
+  const KinematicModel& kin = robot.kin;
   const std::string sidecar = resolve(robot.folder, mf.str(root["collision"], "collision"));
   collision::PairExclusions exclusions;
   robot.collision = collision::readSidecar(sidecar, kin.link_names, exclusions);
@@ -324,6 +332,42 @@ RobotDescription loadRobot(const std::string& path, const std::string& srdf) {
     }
     throw ModelError(sidecar + ": " + collision::printable(e.what()));
   }
+}
+
+}  // namespace
+
+RobotDescription loadRobot(const std::string& path, const std::string& srdf) {
+  std::string file = path;
+  if (isDirectory(path)) file = path + "/robot.yaml";
+  Manifest mf(file);
+  const YAML::Node root = mf.load();
+  if (!root.IsMap()) mf.fail(root, "robot.yaml must be a map of keys");
+  checkTopLevelKeys(mf, root);
+
+  RobotDescription robot;
+  robot.folder = folderOf(file);
+  const UrdfOptions urdf_options = readUrdfOptions(mf, root);
+  if (urdf_options.floating_root_as_fixed || urdf_options.virtual_base)
+    robot.kin = loadUrdf(resolve(robot.folder, mf.str(root["urdf"], "urdf")), urdf_options, &robot.notes);
+  else
+    robot.kin = loadUrdf(resolve(robot.folder, mf.str(root["urdf"], "urdf")));
+  robot.name = root["name"] ? mf.str(root["name"], "name") : robot.kin.name;
+
+  readEffectors(mf, root, robot);
+  const KinematicModel& kin = robot.kin;
+
+  if (root["walking_joints"]) robot.walking_q = jointList(mf, kin, root["walking_joints"], "walking_joints");
+  else if (urdf_options.virtual_base)
+    for (const std::string& j : virtualBaseJoints()) robot.walking_q.push_back(kin.qIndex(j));
+
+  readMovableJoints(mf, root, robot);
+  if (root["upper_body_joints"])
+    robot.upper_body_q = jointList(mf, kin, root["upper_body_joints"], "upper_body_joints");
+
+  robot.q_rest = readRestPosture(mf, root, kin);
+  robot.w_diag = readWeights(mf, root, kin);
+
+  readCollisionModel(mf, root, srdf, robot);
   // Pairs that no movable joint can move relative to each other (both links
   // moved by exactly the same movable joints: the same rigid body once the
   // locked joints hold) keep a constant distance. Checking them only costs
