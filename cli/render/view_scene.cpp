@@ -132,35 +132,50 @@ Closest closestOfLinks(const std::vector<const collision::Primitive*>& A, const 
   return best;
 }
 
-std::string runJson(const ViewRun& r, long max_frames) {
-  const control::RobotDescription& robot = r.robot;
-  const collision::CollisionModel& cm = robot.collision;
-  const std::size_t rows = r.trace.rows();
-  if (rows == 0) throw InputError(r.source + ":2:1: the trace has no steps");
+/// Links with geometry, in link order; geom index per link id.
+struct GeomLinks {
+  std::vector<int> links, of_link;
+};
 
-  // Links with geometry, in link order; geom index per link id.
-  std::vector<int> geom_links, geom_of_link(static_cast<std::size_t>(cm.numLinks()), -1);
+GeomLinks geomLinks(const collision::CollisionModel& cm) {
+  GeomLinks g;
+  g.of_link.assign(static_cast<std::size_t>(cm.numLinks()), -1);
   for (int l = 0; l < cm.numLinks(); ++l)
     if (!finePrimitives(cm, l).empty()) {
-      geom_of_link[static_cast<std::size_t>(l)] = static_cast<int>(geom_links.size());
-      geom_links.push_back(l);
+      g.of_link[static_cast<std::size_t>(l)] = static_cast<int>(g.links.size());
+      g.links.push_back(l);
     }
+  return g;
+}
 
-  const auto& t = need(r, "t");
-  std::vector<const std::vector<double>*> q_cols;
-  for (const auto& j : robot.kin.q_names) q_cols.push_back(&need(r, "q_" + j));
-  const auto& min_d = need(r, "min_distance");
-  const auto& f_norm = need(r, "f_norm");
-  const auto& link_a = needText(r, "link_a");
-  const auto& link_b = needText(r, "link_b");
-  const auto& zone = needText(r, "zone");
-  const int walk_col = r.trace.column("walking");
-  const char* axes[3] = {"_x", "_y", "_z"};
-  struct EffCols {
-    const std::vector<double>*x[3], *active, *tgt[3], *lo[3], *hi[3];
-  };
+struct EffCols {
+  const std::vector<double>*x[3], *active, *tgt[3], *lo[3], *hi[3];
+};
+
+/// The trace columns the scene reads (looked up in this order: the first one
+/// missing is the one named).
+struct TraceColumns {
+  const std::vector<double>* t;
+  std::vector<const std::vector<double>*> q;
+  const std::vector<double>*min_d, *f_norm;
+  const std::vector<std::string>*link_a, *link_b, *zone;
+  int walk_col;
   std::vector<EffCols> eff;
-  int curve_effector = -1;
+  int curve_effector = -1;  ///< the first effector with an active target (0 if none)
+};
+
+TraceColumns traceColumns(const ViewRun& r) {
+  const control::RobotDescription& robot = r.robot;
+  TraceColumns col;
+  col.t = &need(r, "t");
+  for (const auto& j : robot.kin.q_names) col.q.push_back(&need(r, "q_" + j));
+  col.min_d = &need(r, "min_distance");
+  col.f_norm = &need(r, "f_norm");
+  col.link_a = &needText(r, "link_a");
+  col.link_b = &needText(r, "link_b");
+  col.zone = &needText(r, "zone");
+  col.walk_col = r.trace.column("walking");
+  const char* axes[3] = {"_x", "_y", "_z"};
   for (const auto& e : robot.effector_names) {
     EffCols c{};
     for (int d = 0; d < 3; ++d) {
@@ -170,83 +185,111 @@ std::string runJson(const ViewRun& r, long max_frames) {
       c.hi[d] = &need(r, "interval_hi_" + e + axes[d]);
     }
     c.active = &need(r, "target_" + e + "_active");
-    if (curve_effector < 0 && std::any_of(c.active->begin(), c.active->end(), [](double v) { return v == 1.0; }))
-      curve_effector = static_cast<int>(eff.size());
-    eff.push_back(c);
+    if (col.curve_effector < 0 &&
+        std::any_of(c.active->begin(), c.active->end(), [](double v) { return v == 1.0; }))
+      col.curve_effector = static_cast<int>(col.eff.size());
+    col.eff.push_back(c);
   }
-  if (curve_effector < 0) curve_effector = 0;
+  if (col.curve_effector < 0) col.curve_effector = 0;
+  return col;
+}
 
+/// The rows shown: every stride-th, and the last; at most about max_frames.
+std::vector<std::size_t> frameRows(std::size_t rows, long max_frames, std::size_t& stride) {
   std::vector<std::size_t> frames;
-  const std::size_t stride =
+  stride =
       std::max<std::size_t>(1, (rows + static_cast<std::size_t>(max_frames) - 1) / static_cast<std::size_t>(max_frames));
   for (std::size_t i = 0; i < rows; i += stride) frames.push_back(i);
   if (frames.back() != rows - 1) frames.push_back(rows - 1);
+  return frames;
+}
 
-  control::KinematicData kd(robot.kin);
-  VecX q(robot.kin.nq);
-  Array a_t, a_pose, a_zone, a_pair, a_p, a_d, a_f, a_eff, a_tgt, a_lo, a_hi, a_walk;
-  for (std::size_t i : frames) {
-    for (std::size_t k = 0; k < q_cols.size(); ++k) {
-      q[static_cast<Eigen::Index>(k)] = (*q_cols[k])[i];
-      if (!std::isfinite(q[static_cast<Eigen::Index>(k)]))
-        throw InputError(r.source + ":" + std::to_string(i + 2) + ":1: q_" + robot.kin.q_names[k] +
-                         " is not a finite number");
-    }
-    control::forwardKinematics(robot.kin, q, kd);
-    a_t.fix(t[i], 6);
-    for (int l : geom_links) {
-      const Pose& X = kd.X_WL[static_cast<std::size_t>(l)];
-      const Eigen::Quaterniond rot(X.rotation());
-      for (int d = 0; d < 3; ++d) a_pose.fix(X.translation()[d], kPos);
-      for (double c : {rot.x(), rot.y(), rot.z(), rot.w()}) a_pose.fix(c, 6);
-    }
-    a_zone.integer(zoneCode(zone[i]));
-    // The closest pair and its points p_a, p_b: recomputed from the posed
-    // primitives. The backend reports the finest layer computed for the pair
-    // (fine inside the warning zone, else coarse), so the layer whose distance
-    // matches the trace's min_distance is the one shown.
-    const int la = cm.linkIndex(link_a[i]), lb = cm.linkIndex(link_b[i]);
-    if (!link_a[i].empty() && la < 0)
-      throw InputError(r.source + ":" + std::to_string(i + 2) + ":1: unknown link '" + link_a[i] + "'");
-    if (!link_b[i].empty() && lb < 0)
-      throw InputError(r.source + ":" + std::to_string(i + 2) + ":1: unknown link '" + link_b[i] + "'");
-    Closest c;
-    if (la >= 0 && lb >= 0) {
-      const Pose& XA = kd.X_WL[static_cast<std::size_t>(la)];
-      const Pose& XB = kd.X_WL[static_cast<std::size_t>(lb)];
-      c = closestOfLinks(finePrimitives(cm, la), XA, finePrimitives(cm, lb), XB);
-      const int ca = cm.coarse_of_link[static_cast<std::size_t>(la)], cb = cm.coarse_of_link[static_cast<std::size_t>(lb)];
-      if (ca >= 0 && cb >= 0 && std::isfinite(min_d[i])) {
-        const Closest coarse = closestOfLinks({&cm.coarse[static_cast<std::size_t>(ca)]}, XA,
-                                              {&cm.coarse[static_cast<std::size_t>(cb)]}, XB);
-        if (std::abs(coarse.distance - min_d[i]) < std::abs(c.distance - min_d[i])) {
-          c = coarse;
-          c.prim_a = c.prim_b = -1;
-        }
-      }
-    }
-    const bool have_pair = la >= 0 && lb >= 0 && std::isfinite(c.distance);
-    // Per frame: link a, its primitive, link b, its primitive (-1: the coarse one).
-    a_pair.integer(have_pair ? geom_of_link[static_cast<std::size_t>(la)] : -1);
-    a_pair.integer(have_pair ? c.prim_a : -1);
-    a_pair.integer(have_pair ? geom_of_link[static_cast<std::size_t>(lb)] : -1);
-    a_pair.integer(have_pair ? c.prim_b : -1);
-    for (int d = 0; d < 3; ++d) a_p.fix(have_pair ? c.p_a[d] : kNaN, kPos);
-    for (int d = 0; d < 3; ++d) a_p.fix(have_pair ? c.p_b[d] : kNaN, kPos);
-    a_d.fix(min_d[i], 6);
-    a_f.gen(f_norm[i]);
-    for (const auto& e : eff) {
-      const bool active = (*e.active)[i] == 1.0;
-      for (int d = 0; d < 3; ++d) {
-        a_eff.fix((*e.x[d])[i], kPos);
-        a_tgt.fix(active ? (*e.tgt[d])[i] : kNaN, kPos);
-        a_lo.fix((*e.lo[d])[i], kPos);
-        a_hi.fix((*e.hi[d])[i], kPos);
-      }
-    }
-    a_walk.integer(walk_col >= 0 && r.trace.numbers[static_cast<std::size_t>(walk_col)][i] == 1.0 ? 1 : 0);
+/// The per-frame arrays of the scene.
+struct FrameArrays {
+  Array t, pose, zone, pair, p, d, f, eff, tgt, lo, hi, walk;
+};
+
+/// The posture of trace row i, or throws naming the joint that is not finite.
+void postureOfRow(const ViewRun& r, const TraceColumns& col, std::size_t i, VecX& q) {
+  for (std::size_t k = 0; k < col.q.size(); ++k) {
+    q[static_cast<Eigen::Index>(k)] = (*col.q[k])[i];
+    if (!std::isfinite(q[static_cast<Eigen::Index>(k)]))
+      throw InputError(r.source + ":" + std::to_string(i + 2) + ":1: q_" + r.robot.kin.q_names[k] +
+                       " is not a finite number");
   }
+}
 
+/// The closest pair of row i (links la, lb; -1: none) and its points p_a, p_b.
+Closest closestPairOfRow(const ViewRun& r, const TraceColumns& col, const control::KinematicData& kd,
+                         std::size_t i, int& la, int& lb) {
+  const collision::CollisionModel& cm = r.robot.collision;
+  const auto& link_a = *col.link_a;
+  const auto& link_b = *col.link_b;
+  const auto& min_d = *col.min_d;
+  // The closest pair and its points p_a, p_b: recomputed from the posed
+  // primitives. The backend reports the finest layer computed for the pair
+  // (fine inside the warning zone, else coarse), so the layer whose distance
+  // matches the trace's min_distance is the one shown.
+  la = cm.linkIndex(link_a[i]), lb = cm.linkIndex(link_b[i]);
+  if (!link_a[i].empty() && la < 0)
+    throw InputError(r.source + ":" + std::to_string(i + 2) + ":1: unknown link '" + link_a[i] + "'");
+  if (!link_b[i].empty() && lb < 0)
+    throw InputError(r.source + ":" + std::to_string(i + 2) + ":1: unknown link '" + link_b[i] + "'");
+  Closest c;
+  if (la >= 0 && lb >= 0) {
+    const Pose& XA = kd.X_WL[static_cast<std::size_t>(la)];
+    const Pose& XB = kd.X_WL[static_cast<std::size_t>(lb)];
+    c = closestOfLinks(finePrimitives(cm, la), XA, finePrimitives(cm, lb), XB);
+    const int ca = cm.coarse_of_link[static_cast<std::size_t>(la)], cb = cm.coarse_of_link[static_cast<std::size_t>(lb)];
+    if (ca >= 0 && cb >= 0 && std::isfinite(min_d[i])) {
+      const Closest coarse = closestOfLinks({&cm.coarse[static_cast<std::size_t>(ca)]}, XA,
+                                            {&cm.coarse[static_cast<std::size_t>(cb)]}, XB);
+      if (std::abs(coarse.distance - min_d[i]) < std::abs(c.distance - min_d[i])) {
+        c = coarse;
+        c.prim_a = c.prim_b = -1;
+      }
+    }
+  }
+  return c;
+}
+
+/// Appends row i (posed by kd) to the frame arrays.
+void appendFrame(const ViewRun& r, const TraceColumns& col, const GeomLinks& geom, const control::KinematicData& kd,
+                 std::size_t i, FrameArrays& a) {
+  a.t.fix((*col.t)[i], 6);
+  for (int l : geom.links) {
+    const Pose& X = kd.X_WL[static_cast<std::size_t>(l)];
+    const Eigen::Quaterniond rot(X.rotation());
+    for (int d = 0; d < 3; ++d) a.pose.fix(X.translation()[d], kPos);
+    for (double c : {rot.x(), rot.y(), rot.z(), rot.w()}) a.pose.fix(c, 6);
+  }
+  a.zone.integer(zoneCode((*col.zone)[i]));
+  int la = -1, lb = -1;
+  const Closest c = closestPairOfRow(r, col, kd, i, la, lb);
+  const bool have_pair = la >= 0 && lb >= 0 && std::isfinite(c.distance);
+  // Per frame: link a, its primitive, link b, its primitive (-1: the coarse one).
+  a.pair.integer(have_pair ? geom.of_link[static_cast<std::size_t>(la)] : -1);
+  a.pair.integer(have_pair ? c.prim_a : -1);
+  a.pair.integer(have_pair ? geom.of_link[static_cast<std::size_t>(lb)] : -1);
+  a.pair.integer(have_pair ? c.prim_b : -1);
+  for (int d = 0; d < 3; ++d) a.p.fix(have_pair ? c.p_a[d] : kNaN, kPos);
+  for (int d = 0; d < 3; ++d) a.p.fix(have_pair ? c.p_b[d] : kNaN, kPos);
+  a.d.fix((*col.min_d)[i], 6);
+  a.f.gen((*col.f_norm)[i]);
+  for (const auto& e : col.eff) {
+    const bool active = (*e.active)[i] == 1.0;
+    for (int d = 0; d < 3; ++d) {
+      a.eff.fix((*e.x[d])[i], kPos);
+      a.tgt.fix(active ? (*e.tgt[d])[i] : kNaN, kPos);
+      a.lo.fix((*e.lo[d])[i], kPos);
+      a.hi.fix((*e.hi[d])[i], kPos);
+    }
+  }
+  a.walk.integer(col.walk_col >= 0 && r.trace.numbers[static_cast<std::size_t>(col.walk_col)][i] == 1.0 ? 1 : 0);
+}
+
+/// The links with geometry: name, fine primitives and coarse one (or null).
+std::string linksJson(const collision::CollisionModel& cm, const std::vector<int>& geom_links) {
   std::string links = "[";
   for (std::size_t g = 0; g < geom_links.size(); ++g) {
     const int l = geom_links[g];
@@ -258,10 +301,10 @@ std::string runJson(const ViewRun& r, long max_frames) {
     links += "],\"coarse\":" + (c >= 0 ? primitiveJson(cm.coarse[static_cast<std::size_t>(c)]) : std::string("null")) + "}";
   }
   links += "]";
-  std::string effs = "[";
-  for (std::size_t e = 0; e < robot.effector_names.size(); ++e)
-    effs += (e ? "," : "") + jsonQuote(robot.effector_names[e]);
-  effs += "]";
+  return links;
+}
+
+std::string zonesJson(const ViewRun& r) {
   const auto& zp = r.config.params;
   std::string zones;
   zones += "{\"warning\":";
@@ -271,15 +314,44 @@ std::string runJson(const ViewRun& r, long max_frames) {
   zones += ",\"red\":";
   general(zones, zp.red_zone);
   zones += "}";
+  return zones;
+}
+
+std::string runJson(const ViewRun& r, long max_frames) {
+  const control::RobotDescription& robot = r.robot;
+  const collision::CollisionModel& cm = robot.collision;
+  const std::size_t rows = r.trace.rows();
+  if (rows == 0) throw InputError(r.source + ":2:1: the trace has no steps");
+
+  const GeomLinks geom = geomLinks(cm);
+  const TraceColumns col = traceColumns(r);
+  std::size_t stride = 1;
+  const std::vector<std::size_t> frames = frameRows(rows, max_frames, stride);
+
+  control::KinematicData kd(robot.kin);
+  VecX q(robot.kin.nq);
+  FrameArrays a;
+  for (std::size_t i : frames) {
+    postureOfRow(r, col, i, q);
+    control::forwardKinematics(robot.kin, q, kd);
+    appendFrame(r, col, geom, kd, i, a);
+  }
+
+  const std::string links = linksJson(cm, geom.links);
+  std::string effs = "[";
+  for (std::size_t e = 0; e < robot.effector_names.size(); ++e)
+    effs += (e ? "," : "") + jsonQuote(robot.effector_names[e]);
+  effs += "]";
+  const std::string zones = zonesJson(r);
 
   std::string s = "{\"label\":" + jsonQuote(r.label) + ",\"episode\":" + jsonQuote(r.episode_name) +
                   ",\"robot\":" + jsonQuote(robot.name) + ",\"zones\":" + zones + ",\"effectors\":" + effs +
-                  ",\"curve_effector\":" + std::to_string(curve_effector) + ",\"links\":" + links +
+                  ",\"curve_effector\":" + std::to_string(col.curve_effector) + ",\"links\":" + links +
                   ",\"n\":" + std::to_string(frames.size()) + ",\"stride\":" + std::to_string(stride);
-  s += ",\"t\":" + a_t.done() + ",\"pose\":" + a_pose.done() + ",\"zone\":" + a_zone.done() + ",\"pair\":" +
-       a_pair.done() + ",\"p\":" + a_p.done() + ",\"d\":" + a_d.done() + ",\"f\":" + a_f.done() + ",\"eff\":" +
-       a_eff.done() + ",\"tgt\":" + a_tgt.done() + ",\"lo\":" + a_lo.done() + ",\"hi\":" + a_hi.done() +
-       ",\"walk\":" + a_walk.done() + "}";
+  s += ",\"t\":" + a.t.done() + ",\"pose\":" + a.pose.done() + ",\"zone\":" + a.zone.done() + ",\"pair\":" +
+       a.pair.done() + ",\"p\":" + a.p.done() + ",\"d\":" + a.d.done() + ",\"f\":" + a.f.done() + ",\"eff\":" +
+       a.eff.done() + ",\"tgt\":" + a.tgt.done() + ",\"lo\":" + a.lo.done() + ",\"hi\":" + a.hi.done() +
+       ",\"walk\":" + a.walk.done() + "}";
   return s;
 }
 
