@@ -42,9 +42,7 @@ double uniform(std::mt19937_64& rng, double lo, double hi) {
   return lo + (hi - lo) * u;
 }
 
-}  // namespace
-
-int compareDistanceCommand(const CompareOptions& o, std::ostream& out) {
+void checkOptions(const CompareOptions& o) {
   if (o.samples < 0 || o.samples > 100'000'000) throw InputError("--samples: must be in [0, 1e8]");
   if (!(o.query_radius > 0.0) || !std::isfinite(o.query_radius)) throw InputError("--radius: must be > 0");
   if (!(o.warning_zone > 0.0) || o.warning_zone > o.query_radius)
@@ -53,29 +51,33 @@ int compareDistanceCommand(const CompareOptions& o, std::ostream& out) {
     const fs::path parent = fs::absolute(o.json).parent_path();
     if (!fs::is_directory(parent)) throw InputError("--json: folder '" + parent.string() + "' does not exist");
   }
-  const control::RobotDescription robot = loadRobotOrThrow(o.robot, "--robot");
-  const control::KinematicModel& kin = robot.kin;
+}
 
-  // Postures: the trace's, then random ones within limits.
+/// The postures of the trace file, row by row.
+std::vector<control::VecX> tracePostures(const std::string& trace, const control::KinematicModel& kin) {
   std::vector<control::VecX> postures;
-  if (!o.trace.empty()) {
-    const TraceTable t = readTrace(o.trace);
-    std::vector<int> col(static_cast<std::size_t>(kin.nq));
-    for (int i = 0; i < kin.nq; ++i) {
-      col[static_cast<std::size_t>(i)] = t.column("q_" + kin.q_names[i]);
-      if (col[static_cast<std::size_t>(i)] < 0)
-        throw InputError(o.trace + ":1:1: no column q_" + kin.q_names[i] + " (trace of another robot?)");
-    }
-    for (std::size_t r = 0; r < t.rows(); ++r) {
-      control::VecX q(kin.nq);
-      for (int i = 0; i < kin.nq; ++i) q[i] = t.numbers[static_cast<std::size_t>(col[static_cast<std::size_t>(i)])][r];
-      if (!q.allFinite()) throw InputError(o.trace + ":" + std::to_string(r + 2) + ":1: posture is not finite");
-      postures.push_back(q);
-    }
+  const TraceTable t = readTrace(trace);
+  std::vector<int> col(static_cast<std::size_t>(kin.nq));
+  for (int i = 0; i < kin.nq; ++i) {
+    col[static_cast<std::size_t>(i)] = t.column("q_" + kin.q_names[i]);
+    if (col[static_cast<std::size_t>(i)] < 0)
+      throw InputError(trace + ":1:1: no column q_" + kin.q_names[i] + " (trace of another robot?)");
   }
-  const long trace_postures = static_cast<long>(postures.size());
-  std::mt19937_64 rng(o.seed);
-  for (long s = 0; s < o.samples; ++s) {
+  for (std::size_t r = 0; r < t.rows(); ++r) {
+    control::VecX q(kin.nq);
+    for (int i = 0; i < kin.nq; ++i) q[i] = t.numbers[static_cast<std::size_t>(col[static_cast<std::size_t>(i)])][r];
+    if (!q.allFinite()) throw InputError(trace + ":" + std::to_string(r + 2) + ":1: posture is not finite");
+    postures.push_back(q);
+  }
+  return postures;
+}
+
+/// Appends `samples` random postures within the joint limits ([-pi, pi] where unlimited).
+void addRandomPostures(const control::RobotDescription& robot, long samples, std::uint64_t seed,
+                       std::vector<control::VecX>& postures) {
+  const control::KinematicModel& kin = robot.kin;
+  std::mt19937_64 rng(seed);
+  for (long s = 0; s < samples; ++s) {
     control::VecX q = robot.q_rest;
     for (int i = 0; i < kin.nq; ++i) {
       const double lo = std::isfinite(kin.q_lower[i]) ? kin.q_lower[i] : -M_PI;
@@ -84,8 +86,43 @@ int compareDistanceCommand(const CompareOptions& o, std::ostream& out) {
     }
     postures.push_back(q);
   }
-  if (postures.empty()) throw InputError("--samples: nothing to compare (0 samples and no --trace)");
+}
 
+/// What the comparison found, over all postures.
+struct Comparison {
+  double max_diff_min = 0.0, max_diff_all = 0.0, t_ssl = 0.0, t_fcl = 0.0;
+  long pairs_compared = 0, pair_disagree = 0, presence_disagree = 0;
+};
+
+/// One posture's reports compared: the minimum, then every pair both computed.
+void compareReports(const collision::ProximityReport& rs, const collision::ProximityReport& rf, Comparison& c) {
+  if (rs.has_min != rf.has_min) {
+    ++c.presence_disagree;
+  } else if (rs.has_min) {
+    c.max_diff_min = std::max(c.max_diff_min, std::abs(rs.min.distance - rf.min.distance));
+    const bool same = rs.min.link_a == rf.min.link_a && rs.min.link_b == rf.min.link_b;
+    if (!same) {
+      // A tie (another pair within 1e-9 of the minimum) is no disagreement.
+      const double ssl_other = finestDistance(rs, rf.min.link_a, rf.min.link_b);
+      const double fcl_other = finestDistance(rf, rs.min.link_a, rs.min.link_b);
+      const bool tie = std::abs(ssl_other - rs.min.distance) <= kTie || std::abs(fcl_other - rf.min.distance) <= kTie;
+      if (!tie) ++c.pair_disagree;
+    }
+  }
+  for (const auto& e : rs.entries)
+    for (const auto& f : rf.entries)
+      if (e.link_a == f.link_a && e.link_b == f.link_b && e.layer == f.layer && e.prim_a == f.prim_a &&
+          e.prim_b == f.prim_b) {
+        c.max_diff_all = std::max(c.max_diff_all, std::abs(e.distance - f.distance));
+        ++c.pairs_compared;
+        break;
+      }
+}
+
+/// Every posture through both backends, timed.
+Comparison compareBackends(const CompareOptions& o, const control::RobotDescription& robot,
+                           const std::vector<control::VecX>& postures) {
+  const control::KinematicModel& kin = robot.kin;
   auto ssl = collision::makeBackend("ssl", robot.collision);
   auto fcl = collision::makeBackend("fcl", robot.collision);
   collision::QueryOptions opt;
@@ -97,8 +134,7 @@ int compareDistanceCommand(const CompareOptions& o, std::ostream& out) {
   rf.entries.reserve(cap);
   control::KinematicData data(kin);
 
-  double max_diff_min = 0.0, max_diff_all = 0.0, t_ssl = 0.0, t_fcl = 0.0;
-  long pairs_compared = 0, pair_disagree = 0, presence_disagree = 0;
+  Comparison c;
   using clock = std::chrono::steady_clock;
   // Warm-up so that first-touch costs do not enter the timing.
   control::forwardKinematics(kin, postures.front(), data);
@@ -117,35 +153,20 @@ int compareDistanceCommand(const CompareOptions& o, std::ostream& out) {
     fcl->update(data.X_WL);
     fcl->query(opt, rf);
     const auto a2 = clock::now();
-    t_ssl += std::chrono::duration<double>(a1 - a0).count();
-    t_fcl += std::chrono::duration<double>(a2 - a1).count();
-
-    if (rs.has_min != rf.has_min) {
-      ++presence_disagree;
-    } else if (rs.has_min) {
-      max_diff_min = std::max(max_diff_min, std::abs(rs.min.distance - rf.min.distance));
-      const bool same = rs.min.link_a == rf.min.link_a && rs.min.link_b == rf.min.link_b;
-      if (!same) {
-        // A tie (another pair within 1e-9 of the minimum) is no disagreement.
-        const double ssl_other = finestDistance(rs, rf.min.link_a, rf.min.link_b);
-        const double fcl_other = finestDistance(rf, rs.min.link_a, rs.min.link_b);
-        const bool tie = std::abs(ssl_other - rs.min.distance) <= kTie || std::abs(fcl_other - rf.min.distance) <= kTie;
-        if (!tie) ++pair_disagree;
-      }
-    }
-    for (const auto& e : rs.entries)
-      for (const auto& f : rf.entries)
-        if (e.link_a == f.link_a && e.link_b == f.link_b && e.layer == f.layer && e.prim_a == f.prim_a &&
-            e.prim_b == f.prim_b) {
-          max_diff_all = std::max(max_diff_all, std::abs(e.distance - f.distance));
-          ++pairs_compared;
-          break;
-        }
+    c.t_ssl += std::chrono::duration<double>(a1 - a0).count();
+    c.t_fcl += std::chrono::duration<double>(a2 - a1).count();
+    compareReports(rs, rf, c);
   }
-  const double n = static_cast<double>(postures.size());
-  const double ssl_us = 1e6 * t_ssl / n, fcl_us = 1e6 * t_fcl / n;
-  const double speedup = ssl_us > 0.0 ? fcl_us / ssl_us : 0.0;
+  return c;
+}
 
+/// The figures reported, per query.
+struct Timing {
+  double ssl_us, fcl_us, speedup;
+};
+
+void printSummary(std::ostream& out, const CompareOptions& o, const control::RobotDescription& robot,
+                  std::size_t postures, long trace_postures, const Comparison& c, const Timing& tm) {
   char buf[200];
   auto row = [&](const char* k, const std::string& v) {
     std::snprintf(buf, sizeof buf, "  %-34s %s\n", k, v.c_str());
@@ -155,38 +176,62 @@ int compareDistanceCommand(const CompareOptions& o, std::ostream& out) {
     std::snprintf(buf, sizeof buf, f, v);
     return std::string(buf);
   };
-  out << "compare-distance: " << robot.name << ", " << postures.size() << " postures (" << trace_postures
+  out << "compare-distance: " << robot.name << ", " << postures << " postures (" << trace_postures
       << " from the trace), seed " << o.seed << "\n";
-  row("samples", std::to_string(postures.size()));
-  row("max |d_fcl - d_ssl| minimum [m]", fmt("%.3g", max_diff_min));
-  row("max |d_fcl - d_ssl| all pairs [m]", fmt("%.3g", max_diff_all) + " over " + std::to_string(pairs_compared) + " pairs");
-  row("min-pair disagreements", std::to_string(pair_disagree) + " (ties within 1e-9 m not counted)");
-  row("has-minimum disagreements", std::to_string(presence_disagree));
-  row("ssl [us/query]", fmt("%.2f", ssl_us));
-  row("fcl [us/query]", fmt("%.2f", fcl_us));
-  row("speedup (fcl / ssl)", fmt("%.2f", speedup));
+  row("samples", std::to_string(postures));
+  row("max |d_fcl - d_ssl| minimum [m]", fmt("%.3g", c.max_diff_min));
+  row("max |d_fcl - d_ssl| all pairs [m]", fmt("%.3g", c.max_diff_all) + " over " + std::to_string(c.pairs_compared) + " pairs");
+  row("min-pair disagreements", std::to_string(c.pair_disagree) + " (ties within 1e-9 m not counted)");
+  row("has-minimum disagreements", std::to_string(c.presence_disagree));
+  row("ssl [us/query]", fmt("%.2f", tm.ssl_us));
+  row("fcl [us/query]", fmt("%.2f", tm.fcl_us));
+  row("speedup (fcl / ssl)", fmt("%.2f", tm.speedup));
+}
 
-  if (!o.json.empty()) {
-    JsonWriter j;
-    j.beginObject();
-    j.value("samples", static_cast<long>(postures.size()));
-    j.value("max_abs_diff_m", max_diff_min);
-    j.value("min_pair_disagreements", pair_disagree);
-    j.value("ssl_us_per_query", ssl_us);
-    j.value("fcl_us_per_query", fcl_us);
-    j.value("speedup", speedup);
-    j.value("max_abs_diff_all_pairs_m", max_diff_all);
-    j.value("pairs_compared", pairs_compared);
-    j.value("has_min_disagreements", presence_disagree);
-    j.value("trace_postures", trace_postures);
-    j.value("random_samples", o.samples);
-    j.value("seed", std::to_string(o.seed));
-    j.value("robot", robot.name);
-    j.value("query_radius_m", o.query_radius);
-    j.value("warning_zone_m", o.warning_zone);
-    j.endObject();
-    writeFileAtomic(o.json, j.str());
-  }
+void writeJsonSummary(const CompareOptions& o, const control::RobotDescription& robot, std::size_t postures,
+                      long trace_postures, const Comparison& c, const Timing& tm) {
+  JsonWriter j;
+  j.beginObject();
+  j.value("samples", static_cast<long>(postures));
+  j.value("max_abs_diff_m", c.max_diff_min);
+  j.value("min_pair_disagreements", c.pair_disagree);
+  j.value("ssl_us_per_query", tm.ssl_us);
+  j.value("fcl_us_per_query", tm.fcl_us);
+  j.value("speedup", tm.speedup);
+  j.value("max_abs_diff_all_pairs_m", c.max_diff_all);
+  j.value("pairs_compared", c.pairs_compared);
+  j.value("has_min_disagreements", c.presence_disagree);
+  j.value("trace_postures", trace_postures);
+  j.value("random_samples", o.samples);
+  j.value("seed", std::to_string(o.seed));
+  j.value("robot", robot.name);
+  j.value("query_radius_m", o.query_radius);
+  j.value("warning_zone_m", o.warning_zone);
+  j.endObject();
+  writeFileAtomic(o.json, j.str());
+}
+
+}  // namespace
+
+int compareDistanceCommand(const CompareOptions& o, std::ostream& out) {
+  checkOptions(o);
+  const control::RobotDescription robot = loadRobotOrThrow(o.robot, "--robot");
+
+  // Postures: the trace's, then random ones within limits.
+  std::vector<control::VecX> postures;
+  if (!o.trace.empty()) postures = tracePostures(o.trace, robot.kin);
+  const long trace_postures = static_cast<long>(postures.size());
+  addRandomPostures(robot, o.samples, o.seed, postures);
+  if (postures.empty()) throw InputError("--samples: nothing to compare (0 samples and no --trace)");
+
+  const Comparison c = compareBackends(o, robot, postures);
+  const double n = static_cast<double>(postures.size());
+  const double ssl_us = 1e6 * c.t_ssl / n, fcl_us = 1e6 * c.t_fcl / n;
+  const double speedup = ssl_us > 0.0 ? fcl_us / ssl_us : 0.0;
+  const Timing tm{ssl_us, fcl_us, speedup};
+
+  printSummary(out, o, robot, postures.size(), trace_postures, c, tm);
+  if (!o.json.empty()) writeJsonSummary(o, robot, postures.size(), trace_postures, c, tm);
   return 0;
 }
 
