@@ -76,76 +76,53 @@ std::string lower(std::string s) {
   return s;
 }
 
-}  // namespace
-
-int plotCommand(const PlotOptions& o, std::ostream& out) {
-  const fs::path dir(o.dir);
-  const std::string summary_path = (dir / "summary.json").string(), trace_path = (dir / "trace.csv").string();
-  if (!fs::is_regular_file(summary_path) || !fs::is_regular_file(trace_path))
-    throw InputError(o.dir + ": not a run folder (needs trace.csv and summary.json from `sca run`)");
-  const SummaryHeader head = readSummaryHeader(summary_path);
-  if (head.info.command != "run") throw InputError(summary_path + ":1:1: plot needs the output of `sca run`");
-  TargetFile tf = readTargetFile(head.info.target_file);
-  if (head.info.episode < 0 || head.info.episode >= static_cast<long>(tf.episodes.size()))
-    throw InputError(summary_path + ":1:1: episode " + std::to_string(head.info.episode) + " is not in " +
-                     head.info.target_file + " any more");
-  const Episode& episode = tf.episodes[static_cast<std::size_t>(head.info.episode)];
-  const control::RobotDescription& robot = tf.robot;
-  int eff = -1;
+/// The effector plotted: --effector, else the episode's first target's.
+int plotEffector(const PlotOptions& o, const control::RobotDescription& robot, const Episode& episode) {
   if (!o.effector.empty()) {
     const auto it = std::find(robot.effector_names.begin(), robot.effector_names.end(), o.effector);
     if (it == robot.effector_names.end()) throw InputError("--effector: unknown effector '" + o.effector + "'");
-    eff = static_cast<int>(it - robot.effector_names.begin());
-  } else {
-    eff = episode.targets.empty() ? 0 : episode.targets.front().effector;
+    return static_cast<int>(it - robot.effector_names.begin());
   }
-  const std::string effn = robot.effector_names[static_cast<std::size_t>(eff)];
-  const std::string out_dir = o.out_dir.empty() ? o.dir : o.out_dir;
-  checkOutputDir(out_dir, "-o");
-  const TraceTable trace = readTrace(trace_path);
-  const auto& t = column(trace, "t", trace_path);
-  const auto& hx = column(trace, effn + "_x", trace_path);
-  const auto& hy = column(trace, effn + "_y", trace_path);
-  const auto& f_norm = column(trace, "f_norm", trace_path);
-  const auto& lo_y = column(trace, "interval_lo_" + effn + "_y", trace_path);
-  const auto& hi_y = column(trace, "interval_hi_" + effn + "_y", trace_path);
-  const auto& tgt_y = column(trace, "target_" + effn + "_y", trace_path);
-  const auto& trace_min = column(trace, "min_distance", trace_path);
-  const int zone_col = trace.column("zone");
+  return episode.targets.empty() ? 0 : episode.targets.front().effector;
+}
 
-  // Reruns: the recorded controller (pair distances) and `none` (no avoidance).
-  RunConfig cfg = head.config;
-  PairRecorder pairs;
+// Reruns: the recorded controller (pair distances) and `none` (no avoidance).
+void rerunEpisode(const control::RobotDescription& robot, RunConfig cfg, const Episode& episode, PairRecorder& pairs,
+                  PathRecorder& free_path) {
   {
     EpisodeRunner runner(robot, cfg);
     runner.run(episode, &pairs);
   }
   cfg.controller = "none";
-  PathRecorder free_path;
-  free_path.effector = eff;
   {
     EpisodeRunner runner(robot, cfg);
     runner.run(episode, &free_path);
   }
+}
+
+/// Warns when the rerun's minimum distance is not the trace's.
+void warnIfRerunDiffers(const std::vector<double>& rerun_min, const std::vector<double>& trace_min,
+                        const std::string& trace_path) {
   double mismatch = 0.0;
-  const std::size_t n = std::min(pairs.min_distance.size(), trace_min.size());
+  const std::size_t n = std::min(rerun_min.size(), trace_min.size());
   for (std::size_t i = 0; i < n; ++i)
-    if (std::isfinite(trace_min[i]) && std::isfinite(pairs.min_distance[i]))
-      mismatch = std::max(mismatch, std::abs(trace_min[i] - pairs.min_distance[i]));
-  if (pairs.min_distance.size() != trace_min.size() || mismatch > 1e-9)
+    if (std::isfinite(trace_min[i]) && std::isfinite(rerun_min[i]))
+      mismatch = std::max(mismatch, std::abs(trace_min[i] - rerun_min[i]));
+  if (rerun_min.size() != trace_min.size() || mismatch > 1e-9)
     std::cerr << "sca plot: warning: the rerun differs from " << trace_path << " (max " << mismatch
               << " m): was it written by another build?\n";
+}
 
-  createOutputDir(out_dir);
-  const auto& names = robot.collision.link_names;
-  // (a) XY path.
+// (a) XY path.
+svg::Panel xyPanel(const std::string& effn, int eff, const Episode& episode, const PathRecorder& free_path,
+                   const std::vector<double>& hx, const std::vector<double>& hy, const std::string& controller) {
   svg::Panel xy;
   xy.title = "(a) " + effn + " XY path";
   xy.xlabel = "x [m]";
   xy.ylabel = "y [m]";
   xy.equal_aspect = true;
   xy.series.push_back({free_path.x, free_path.y, "#d62728", "without avoidance (none)", true, false, 1.6});
-  xy.series.push_back({hx, hy, "#1f77b4", "with avoidance (" + head.config.controller + ")", false, false, 1.8});
+  xy.series.push_back({hx, hy, "#1f77b4", "with avoidance (" + controller + ")", false, false, 1.8});
   svg::Series targets{{}, {}, "#2ca02c", "targets", false, true, 1.0};
   for (const auto& tt : episode.targets)
     if (tt.effector == eff) {
@@ -153,10 +130,12 @@ int plotCommand(const PlotOptions& o, std::ostream& out) {
       targets.y.push_back(tt.x_W.y());
     }
   if (!targets.x.empty()) xy.series.push_back(targets);
-  const std::string a_path = (fs::path(out_dir) / "fig6a_xy.svg").string();
-  writeFileAtomic(a_path, svg::render({xy}, episode.name + ": " + effn + " path", 640.0, 480.0));
+  return xy;
+}
 
-  // (b) stacked panels over time.
+/// The distance of the two closest model pairs (by their minimum over the
+/// episode), zone thresholds dashed.
+svg::Panel distancePanel(PairRecorder& pairs, const std::vector<std::string>& names, const control::ControllerParams& zp) {
   std::vector<std::pair<double, std::pair<int, int>>> ranked;
   for (const auto& [key, series] : pairs.pairs) {
     double m = INFINITY;
@@ -178,10 +157,72 @@ int plotCommand(const PlotOptions& o, std::ostream& out) {
                                names[static_cast<std::size_t>(ranked[i].second.second)],
                            false, false, 1.6});
   }
-  const auto& zp = head.config.params;
   dist.lines.push_back({true, zp.warning_zone, "#7f7f7f", "warning zone"});
   dist.lines.push_back({true, zp.yellow_zone, "#e6a800", "yellow zone"});
   dist.lines.push_back({true, zp.red_zone, "#d62728", "red zone"});
+  return dist;
+}
+
+// t1 / t2: entering and leaving the yellow zone (first and last yellow-or-red step).
+void markYellowZone(const std::vector<std::string>& z, const std::vector<double>& t,
+                    std::initializer_list<svg::Panel*> panels) {
+  double t1 = kNaN, t2 = kNaN;
+  for (std::size_t i = 0; i < z.size(); ++i) {
+    const std::string zl = lower(z[i]);
+    if (zl == "yellow" || zl == "red") {
+      if (std::isnan(t1)) t1 = t[i];
+      t2 = t[i];
+    }
+  }
+  for (auto* p : panels) {
+    if (std::isfinite(t1)) p->lines.push_back({false, t1, "#555555", "t1"});
+    if (std::isfinite(t2)) p->lines.push_back({false, t2, "#555555", "t2"});
+  }
+}
+
+}  // namespace
+
+int plotCommand(const PlotOptions& o, std::ostream& out) {
+  const fs::path dir(o.dir);
+  const std::string summary_path = (dir / "summary.json").string(), trace_path = (dir / "trace.csv").string();
+  if (!fs::is_regular_file(summary_path) || !fs::is_regular_file(trace_path))
+    throw InputError(o.dir + ": not a run folder (needs trace.csv and summary.json from `sca run`)");
+  const SummaryHeader head = readSummaryHeader(summary_path);
+  if (head.info.command != "run") throw InputError(summary_path + ":1:1: plot needs the output of `sca run`");
+  TargetFile tf = readTargetFile(head.info.target_file);
+  if (head.info.episode < 0 || head.info.episode >= static_cast<long>(tf.episodes.size()))
+    throw InputError(summary_path + ":1:1: episode " + std::to_string(head.info.episode) + " is not in " +
+                     head.info.target_file + " any more");
+  const Episode& episode = tf.episodes[static_cast<std::size_t>(head.info.episode)];
+  const control::RobotDescription& robot = tf.robot;
+  const int eff = plotEffector(o, robot, episode);
+  const std::string effn = robot.effector_names[static_cast<std::size_t>(eff)];
+  const std::string out_dir = o.out_dir.empty() ? o.dir : o.out_dir;
+  checkOutputDir(out_dir, "-o");
+  const TraceTable trace = readTrace(trace_path);
+  const auto& t = column(trace, "t", trace_path);
+  const auto& hx = column(trace, effn + "_x", trace_path);
+  const auto& hy = column(trace, effn + "_y", trace_path);
+  const auto& f_norm = column(trace, "f_norm", trace_path);
+  const auto& lo_y = column(trace, "interval_lo_" + effn + "_y", trace_path);
+  const auto& hi_y = column(trace, "interval_hi_" + effn + "_y", trace_path);
+  const auto& tgt_y = column(trace, "target_" + effn + "_y", trace_path);
+  const auto& trace_min = column(trace, "min_distance", trace_path);
+  const int zone_col = trace.column("zone");
+
+  PairRecorder pairs;
+  PathRecorder free_path;
+  free_path.effector = eff;
+  rerunEpisode(robot, head.config, episode, pairs, free_path);
+  warnIfRerunDiffers(pairs.min_distance, trace_min, trace_path);
+
+  createOutputDir(out_dir);
+  const svg::Panel xy = xyPanel(effn, eff, episode, free_path, hx, hy, head.config.controller);
+  const std::string a_path = (fs::path(out_dir) / "fig6a_xy.svg").string();
+  writeFileAtomic(a_path, svg::render({xy}, episode.name + ": " + effn + " path", 640.0, 480.0));
+
+  // (b) stacked panels over time.
+  svg::Panel dist = distancePanel(pairs, robot.collision.link_names, head.config.params);
   svg::Panel force;
   force.title = "virtual force |f| (eq. 6)";
   force.xlabel = "t [s]";
@@ -195,22 +236,7 @@ int plotCommand(const PlotOptions& o, std::ostream& out) {
   ypos.series.push_back({t, lo_y, "#1f77b4", "task interval borders", false, false, 1.2});
   ypos.series.push_back({t, hi_y, "#1f77b4", "", false, false, 1.2});
   ypos.series.push_back({t, tgt_y, "#2ca02c", "target y", true, false, 1.2});
-  // t1 / t2: entering and leaving the yellow zone (first and last yellow-or-red step).
-  if (zone_col >= 0) {
-    const auto& z = trace.text[static_cast<std::size_t>(zone_col)];
-    double t1 = kNaN, t2 = kNaN;
-    for (std::size_t i = 0; i < z.size(); ++i) {
-      const std::string zl = lower(z[i]);
-      if (zl == "yellow" || zl == "red") {
-        if (std::isnan(t1)) t1 = t[i];
-        t2 = t[i];
-      }
-    }
-    for (auto* p : {&dist, &force, &ypos}) {
-      if (std::isfinite(t1)) p->lines.push_back({false, t1, "#555555", "t1"});
-      if (std::isfinite(t2)) p->lines.push_back({false, t2, "#555555", "t2"});
-    }
-  }
+  if (zone_col >= 0) markYellowZone(trace.text[static_cast<std::size_t>(zone_col)], t, {&dist, &force, &ypos});
   const std::string b_path = (fs::path(out_dir) / "fig6b_time.svg").string();
   writeFileAtomic(b_path, svg::render({dist, force, ypos}, episode.name + ": distance, force, task interval", 760.0,
                                       190.0));
