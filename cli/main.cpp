@@ -12,20 +12,31 @@
 
 #include <functional>
 #include <iostream>
+#include <memory>
 #include <string>
 
 using namespace sca::runner;
 
-int main(int argc, char** argv) {
-  CLI::App app{"sca: self-collision avoidance for humanoids (Sugiura et al. 2007)"};
-  app.require_subcommand(1);
-  app.set_version_flag("--version", std::string("sca ") + SCA_VERSION, "Print the version and exit");
+namespace {
+
+// One function per subcommand: its options, and the action its callback sets.
+// The options live in a shared_ptr the callbacks hold (as addFitCommand's do).
+using Action = std::function<int()>;
+
+/// "distance backend (ssl|fcl|...; ssl-LEVEL forces ssl's SIMD width)"
+std::string backendHelp() {
   std::string backend_names;  // "ssl|fcl|ssl-scalar|..." (collision::backendNames())
   for (const std::string& n : sca::collision::backendNames()) backend_names += (backend_names.empty() ? "" : "|") + n;
-  const std::string backend_help = "distance backend (" + backend_names + "; ssl-LEVEL forces ssl's SIMD width)";
-  std::function<int()> action;
+  return "distance backend (" + backend_names + "; ssl-LEVEL forces ssl's SIMD width)";
+}
 
-  RunOptions run;
+void addRunCommand(CLI::App& app, Action& action, const std::string& backend_help) {
+  struct Options {
+    RunOptions run;
+    bool run_html = false;
+  };
+  auto o = std::make_shared<Options>();
+  RunOptions& run = o->run;
   auto* c_run = app.add_subcommand("run", "Run one episode of a target file; writes DIR/trace.csv and DIR/summary.json");
   c_run->add_option("FILE", run.file, "Target file (YAML)")->required();
   c_run->add_option("--episode", run.episode, "Episode index (0-based)");
@@ -36,33 +47,37 @@ int main(int argc, char** argv) {
   c_run->add_option("--param", run.params, "Set a controller parameter NAME=VALUE (repeatable; names as in params:)")
       ->allow_extra_args(false);
   c_run->add_option("--out", run.out, "Output folder")->required();
-  bool run_html = false;
-  c_run->add_flag("--html", run_html, "Also write DIR/run.html (the `sca view` replay)");
-  c_run->callback([&] {
-    action = [&] {
-      if (run_html) readThreeJs("");  // a missing three.js fails before the run
-      const int code = runCommand(run, std::cout);
-      if (run_html) {
+  c_run->add_flag("--html", o->run_html, "Also write DIR/run.html (the `sca view` replay)");
+  c_run->callback([o, &action] {
+    action = [o] {
+      if (o->run_html) readThreeJs("");  // a missing three.js fails before the run
+      const int code = runCommand(o->run, std::cout);
+      if (o->run_html) {
         ViewOptions v;
-        v.dirs = {run.out};
-        v.out = run.out + "/run.html";
+        v.dirs = {o->run.out};
+        v.out = o->run.out + "/run.html";
         viewCommand(v, std::cout);
       }
       return code;
     };
   });
+}
 
-  ViewOptions view;
+void addViewCommand(CLI::App& app, Action& action) {
+  auto view = std::make_shared<ViewOptions>();
   auto* c_view = app.add_subcommand("view", "A self-contained HTML page replaying one or two `sca run` folders in 3-D");
-  c_view->add_option("DIR", view.dirs, "Output folder(s) of `sca run` (two: side by side)")->required()->expected(1, 2);
-  c_view->add_option("-o,--out", view.out, "HTML file to write")->required();
-  c_view->add_option("--compare", view.compare, "Also rerun the episode with this controller (e.g. none)");
-  c_view->add_option("--three", view.three_js, std::string("three.js to inline (default: $SCA_THREE_JS, else ") +
-                                                   kDefaultThreeJs + ")");
-  c_view->add_option("--max-frames", view.max_frames, "Playback frames per run (the trace is strided to fit)");
-  c_view->callback([&] { action = [&] { return viewCommand(view, std::cout); }; });
+  c_view->add_option("DIR", view->dirs, "Output folder(s) of `sca run` (two: side by side)")->required()->expected(1, 2);
+  c_view->add_option("-o,--out", view->out, "HTML file to write")->required();
+  c_view->add_option("--compare", view->compare, "Also rerun the episode with this controller (e.g. none)");
+  c_view->add_option("--three", view->three_js, std::string("three.js to inline (default: $SCA_THREE_JS, else ") +
+                                                    kDefaultThreeJs + ")");
+  c_view->add_option("--max-frames", view->max_frames, "Playback frames per run (the trace is strided to fit)");
+  c_view->callback([view, &action] { action = [view] { return viewCommand(*view, std::cout); }; });
+}
 
-  BatchOptions batch;
+void addBatchCommand(CLI::App& app, Action& action, const std::string& backend_help) {
+  auto o = std::make_shared<BatchOptions>();
+  BatchOptions& batch = *o;
   auto* c_batch = app.add_subcommand(
       "batch", "Run many episodes on all cores; writes DIR/episodes.csv and DIR/summary.json");
   c_batch->add_option("FILE", batch.file, "Target file (YAML); or use --robot with --random");
@@ -84,51 +99,79 @@ int main(int argc, char** argv) {
   c_batch->add_option("--param", batch.params, "Set a controller parameter NAME=VALUE (repeatable; names as in params:)")
       ->allow_extra_args(false);
   c_batch->add_option("--out", batch.out, "Output folder")->required();
-  c_batch->callback([&] {
-    batch.seed_given = c_batch->count("--seed") > 0;
-    action = [&] { return batchCommand(batch, std::cout); };
+  c_batch->callback([o, c_batch, &action] {
+    o->seed_given = c_batch->count("--seed") > 0;
+    action = [o] { return batchCommand(*o, std::cout); };
   });
+}
 
-  MergeOptions merge;
+void addMergeCommand(CLI::App& app, Action& action) {
+  auto merge = std::make_shared<MergeOptions>();
   auto* c_merge = app.add_subcommand("merge", "Combine the output folders of `batch --shard` into one");
-  c_merge->add_option("DIR", merge.dirs, "Shard output folders")->required();
-  c_merge->add_option("--out", merge.out, "Output folder")->required();
-  c_merge->callback([&] { action = [&] { return mergeCommand(merge, std::cout); }; });
+  c_merge->add_option("DIR", merge->dirs, "Shard output folders")->required();
+  c_merge->add_option("--out", merge->out, "Output folder")->required();
+  c_merge->callback([merge, &action] { action = [merge] { return mergeCommand(*merge, std::cout); }; });
+}
 
-  CompareOptions cmp;
+void addCompareCommand(CLI::App& app, Action& action) {
+  auto cmp = std::make_shared<CompareOptions>();
   auto* c_cmp = app.add_subcommand("compare-distance", "The same postures through the ssl and fcl backends");
-  c_cmp->add_option("--robot", cmp.robot, "Robot model (folder or robot.yaml)")->required();
-  c_cmp->add_option("--samples", cmp.samples, "Random configurations within the joint limits");
-  c_cmp->add_option("--seed", cmp.seed, "Seed of the random configurations");
-  c_cmp->add_option("--trace", cmp.trace, "Also compare the postures of a run's trace.csv");
-  c_cmp->add_option("--json", cmp.json, "Write the results as JSON");
-  c_cmp->add_option("--radius", cmp.query_radius, "Query radius [m]");
-  c_cmp->add_option("--warning-zone", cmp.warning_zone, "Coarse-to-fine threshold [m]");
-  c_cmp->callback([&] { action = [&] { return compareDistanceCommand(cmp, std::cout); }; });
+  c_cmp->add_option("--robot", cmp->robot, "Robot model (folder or robot.yaml)")->required();
+  c_cmp->add_option("--samples", cmp->samples, "Random configurations within the joint limits");
+  c_cmp->add_option("--seed", cmp->seed, "Seed of the random configurations");
+  c_cmp->add_option("--trace", cmp->trace, "Also compare the postures of a run's trace.csv");
+  c_cmp->add_option("--json", cmp->json, "Write the results as JSON");
+  c_cmp->add_option("--radius", cmp->query_radius, "Query radius [m]");
+  c_cmp->add_option("--warning-zone", cmp->warning_zone, "Coarse-to-fine threshold [m]");
+  c_cmp->callback([cmp, &action] { action = [cmp] { return compareDistanceCommand(*cmp, std::cout); }; });
+}
 
-  PlotOptions plot;
+void addPlotCommand(CLI::App& app, Action& action) {
+  auto plot = std::make_shared<PlotOptions>();
   auto* c_plot = app.add_subcommand("plot", "SVG figures like the paper's Fig. 6 from a `sca run` folder");
-  c_plot->add_option("DIR", plot.dir, "Output folder of `sca run`")->required();
-  c_plot->add_option("-o,--out", plot.out_dir, "Folder for the SVGs (default: DIR)");
-  c_plot->add_option("--effector", plot.effector, "Effector to plot (default: the first with a target)");
-  c_plot->callback([&] { action = [&] { return plotCommand(plot, std::cout); }; });
+  c_plot->add_option("DIR", plot->dir, "Output folder of `sca run`")->required();
+  c_plot->add_option("-o,--out", plot->out_dir, "Folder for the SVGs (default: DIR)");
+  c_plot->add_option("--effector", plot->effector, "Effector to plot (default: the first with a target)");
+  c_plot->callback([plot, &action] { action = [plot] { return plotCommand(*plot, std::cout); }; });
+}
 
-  ModelOptions model;
+void addModelCommand(CLI::App& app, Action& action) {
+  auto model = std::make_shared<ModelOptions>();
   auto* c_model = app.add_subcommand("model", "DOF, links, primitives per layer and allowed pairs of a robot model");
-  c_model->add_option("MODEL", model.model, "Model folder or robot.yaml")->required();
-  c_model->add_option("--svg", model.svg, "Draw the rest posture (front and side views)");
-  c_model->callback([&] { action = [&] { return modelCommand(model, std::cout); }; });
+  c_model->add_option("MODEL", model->model, "Model folder or robot.yaml")->required();
+  c_model->add_option("--svg", model->svg, "Draw the rest posture (front and side views)");
+  c_model->callback([model, &action] { action = [model] { return modelCommand(*model, std::cout); }; });
+}
 
+void addBenchCommand(CLI::App& app, Action& action) {
+  auto bench = std::make_shared<BenchOptions>();
+  auto* c_bench = app.add_subcommand("bench", "Time the distance query and the control step on a robot (median, p99, p99.9)");
+  c_bench->add_option("--robot", bench->robot, "Robot model (folder or robot.yaml)")->required();
+  c_bench->add_option("--json", bench->json, "Write the results as JSON");
+  c_bench->add_option("--samples", bench->samples, "Timed calls per row (default 20000)");
+  c_bench->add_option("--seed", bench->seed, "Seed of the postures and targets");
+  c_bench->callback([bench, &action] { action = [bench] { return benchCommand(*bench, std::cout); }; });
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"sca: self-collision avoidance for humanoids (Sugiura et al. 2007)"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("sca ") + SCA_VERSION, "Print the version and exit");
+  const std::string backend_help = backendHelp();
+  std::function<int()> action;
+
+  addRunCommand(app, action, backend_help);
+  addViewCommand(app, action);
+  addBatchCommand(app, action, backend_help);
+  addMergeCommand(app, action);
+  addCompareCommand(app, action);
+  addPlotCommand(app, action);
+  addModelCommand(app, action);
   addFitCommand(app, action);
   addPairsCommand(app, action);
-
-  BenchOptions bench;
-  auto* c_bench = app.add_subcommand("bench", "Time the distance query and the control step on a robot (median, p99, p99.9)");
-  c_bench->add_option("--robot", bench.robot, "Robot model (folder or robot.yaml)")->required();
-  c_bench->add_option("--json", bench.json, "Write the results as JSON");
-  c_bench->add_option("--samples", bench.samples, "Timed calls per row (default 20000)");
-  c_bench->add_option("--seed", bench.seed, "Seed of the postures and targets");
-  c_bench->callback([&] { action = [&] { return benchCommand(bench, std::cout); }; });
+  addBenchCommand(app, action);
 
   try {
     app.parse(argc, argv);
