@@ -14,6 +14,8 @@ pkgs=(
   # the viewer's browser test (sca view) runs in headless Chromium
   chromium
   cppcheck
+  # the Python module (cli/python, tests/python): Debian's /usr/bin/python3
+  pybind11-dev python3-pybind11 python3-numpy python3-dev python3-pytest
 )
 missing=()
 for p in "${pkgs[@]}" "$@"; do
