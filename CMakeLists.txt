@@ -41,6 +41,7 @@ endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(ScaDependencies)
+include(ScaPython)
 include(GNUInstallDirs)
 
 # Warning flags for our own targets only (third-party headers are SYSTEM).

@@ -25,3 +25,8 @@ add_executable(sca main.cpp)
 target_link_libraries(sca PRIVATE sca_runner CLI11::CLI11 yaml-cpp $<BUILD_INTERFACE:sca_warnings>)
 # `sca --version`: the version of project() in the top-level CMakeLists.txt.
 target_compile_definitions(sca PRIVATE SCA_VERSION="${sca_VERSION}")
+
+# The Python module `sca` (pybind11; cmake/ScaPython.cmake decides).
+if(SCA_PYTHON)
+  add_subdirectory(python)
+endif()
