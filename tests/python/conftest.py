@@ -25,8 +25,11 @@ def sca_binary():
 
 
 def run_cli(*args):
-    """Runs `sca ARGS...`; returns the completed process (check=True)."""
-    return subprocess.run([sca_binary(), *map(str, args)], check=True, capture_output=True, text=True)
+    """Runs `sca ARGS...`; exit code 0, or 1 (finished with safety failures, e.g. a baseline controller)."""
+    r = subprocess.run([sca_binary(), *map(str, args)], capture_output=True, text=True)
+    if r.returncode not in (0, 1):
+        raise AssertionError(f"sca {' '.join(map(str, args))}: exit code {r.returncode}\n{r.stderr}")
+    return r
 
 
 @pytest.fixture(scope="session")

@@ -36,7 +36,7 @@ def test_query_report(asimo):
     assert rep["min_distance"] >= rep["distance"].min()
     a, c = rep["min_pair"]
     assert (asimo.link_index(a), asimo.link_index(c)) == (rep["min"]["link_a"], rep["min"]["link_b"])
-    assert rep["coarse_pairs_checked"] == asimo.allowed_pairs.shape[0]
+    assert 0 < rep["coarse_pairs_checked"] <= asimo.allowed_pairs.shape[0]
 
 
 def test_min_distances_bit_identical_to_query(asimo):

@@ -98,7 +98,7 @@ def test_params_and_presets(asimo):
     assert loop.controller == "nullspace-task-interval" and loop.backend == "ssl" and loop.dt == 0.005
     with pytest.raises(sca.InputError, match="params: unknown parameter 'nope'"):
         sca.Loop(asimo, params={"nope": 1.0})
-    with pytest.raises(sca.InputError, match="params: k: must be > 0"):
+    with pytest.raises(sca.InputError, match="params: k: must be >= 0, got -1"):
         sca.Loop(asimo, params={"k": -1.0})
     with pytest.raises(TypeError, match=r"params\['k'\]: expected a number"):
         sca.Loop(asimo, params={"k": "x"})
