@@ -17,6 +17,14 @@ if(Python3_FOUND)
 endif()
 if(Python3_FOUND AND pybind11_FOUND)
   set(SCA_PYTHON ON)
+  # Where `cmake --install --prefix P` puts the package, relative to P.
+  # Debian's /usr/bin/python3 searches <prefix>/lib/python3.X/dist-packages
+  # for prefix /usr/local (sysconfig scheme posix_local) and for /usr; its
+  # lib/python3/dist-packages is searched only under /usr (Debian's own
+  # packages), not under /usr/local. So `--prefix /usr/local` (or /usr)
+  # makes `/usr/bin/python3 -c 'import sca'` work.
+  set(SCA_PYTHON_INSTALL_DIR "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages" CACHE STRING
+      "Install folder of the Python package sca, relative to the prefix")
   message(STATUS "sca: Python module with pybind11 ${pybind11_VERSION}, ${Python3_EXECUTABLE}")
 else()
   message(STATUS "sca: Python module skipped (needs pybind11-dev and python3-dev: scripts/install-deps.sh)")
