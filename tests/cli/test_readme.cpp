@@ -71,3 +71,21 @@ TEST(Readme, RandomHundredFiguresAreWhatTheBatchPrints) {
   ASSERT_EQ(reached.size(), 1u);
   EXPECT_EQ(std::stod(reached[0]), summaryNumber(s / "b", "targets_reached"));
 }
+
+#include <sca/control/controller.hpp>
+
+// Catches a change of any default: every ControllerParams field's default
+// is the value the documentation gives (the README's `params` table for the
+// paper's parameters, docs/method.md's table for the additions); a field
+// documented nowhere fails too.
+TEST(Readme, EveryParameterDefaultIsTheDocumentedOne) {
+  const std::string docs = readme() + readText(fs::path(SCA_SOURCE_DIR) / "docs/method.md");
+  const sca::control::ControllerParams d;
+  for (const auto& f : sca::control::controllerParamFields()) {
+    const std::regex row("\\n\\| `" + std::string(f.name) + "`(?: \\*)? \\| ([-0-9.e]+)");
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(docs, m, row)) << f.name << " is not documented with its default";
+    EXPECT_EQ(std::stod(m[1]), d.*f.member) << f.name << ": documented " << m[1] << ", the code's default "
+                                            << d.*f.member;
+  }
+}
