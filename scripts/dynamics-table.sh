@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The README's kinematic-vs-MuJoCo table (issue 10): the 100-target set on
+# The kinematic-vs-MuJoCo table of docs/results.md: the 100-target set on
 # ASIMO (models/asimo/random-100.yaml) for every controller, in the kinematic
 # loop and in the MuJoCo simulation, with the reach counted at 1 mm (the
 # file's tolerance) and at 5 mm (the issue's). Prints a markdown table; the

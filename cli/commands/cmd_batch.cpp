@@ -44,7 +44,7 @@ static std::vector<std::string> splitList(const std::string& text) {
   return v;
 }
 
-/// Issue 6: the command line may choose the effector links and the chains
+/// The command line may choose the effector links and the chains
 /// the controller moves; returns the line that says what the run uses.
 static std::string selectEffectorsAndChains(control::RobotDescription& robot, const std::string& effectors,
                                             const std::string& chains) {
@@ -118,13 +118,7 @@ int batchCommand(const BatchOptions& o, std::ostream& out) {
     config = tf.config;
     robot = std::move(tf.robot);
     episodes = std::move(tf.episodes);
-    info.target_file = fs::absolute(o.file).lexically_normal().string();
-    info.robot = tf.robot_path;
-    info.srdf = tf.srdf_path;
-    info.random_n = tf.random.n;
-    info.seed = tf.random.seed;
-    info.clearance = tf.random.clearance;
-    info.random_duration = tf.random.duration;
+    recordTargetFile(info, tf, o.file);
   } else {
     if (o.random < 1 || o.random > 10'000'000) throw InputError("--random: must be in [1, 10000000]");
     if (!std::isfinite(o.clearance) || o.clearance > 1.0) throw InputError("--clearance: must be in [0, 1] m");

@@ -149,7 +149,7 @@ void parseEpisodeRow(const std::string& line, const std::string& file, long line
 std::string summaryJson(const SummaryTotals& t, const RunConfig& config, const RunInfo& info, double wall_s) {
   JsonWriter j;
   j.beginObject();
-  // ---- contract keys (issue 5): names and meaning are fixed ----
+  // ---- contract keys: names and meaning are fixed ----
   j.value("controller", config.controller);
   j.value("backend", config.backend);
   j.value("episodes", t.episodes);
@@ -181,7 +181,7 @@ std::string summaryJson(const SummaryTotals& t, const RunConfig& config, const R
   j.value("query_radius_m", config.query_radius);
   j.value("sim", config.sim);
   if (config.sim == "mujoco") {
-    // Physics simulation (issue 10): MuJoCo's own self-contacts (the oracle),
+    // Physics simulation: MuJoCo's own self-contacts (the oracle),
     // servo tracking, and MuJoCo's distances against ours on the simulated postures.
     j.value("sim_contacts", t.sim_contacts);
     j.value("sim_contact_episodes", t.sim_contact_episodes);
@@ -300,7 +300,7 @@ SummaryHeader readSummaryHeader(const std::string& path) {
   h.config.dt = num(root, "dt_s");
   h.config.duration = num(root, "duration_s");
   h.config.query_radius = num(root, "query_radius_m");
-  if (root["sim"]) h.config.sim = str(root, "sim");  // absent in summaries before issue 10
+  if (root["sim"]) h.config.sim = str(root, "sim");  // absent: the default, kinematic
   h.wall_s = num(root, "wall_s");
   h.episodes = integer(root, "episodes");
   const YAML::Node params = get(root, "params");

@@ -474,4 +474,14 @@ TargetFile readTargetFile(const std::string& path) {
   return parseTargetFile(ss.str(), path, base);
 }
 
+void recordTargetFile(RunInfo& info, const TargetFile& tf, const std::string& file) {
+  info.target_file = std::filesystem::absolute(file).lexically_normal().string();
+  info.robot = tf.robot_path;
+  info.srdf = tf.srdf_path;
+  info.random_n = tf.random.n;
+  info.seed = tf.random.seed;
+  info.clearance = tf.random.clearance;
+  info.random_duration = tf.random.duration;
+}
+
 }  // namespace sca::runner

@@ -530,13 +530,7 @@ py::tuple runBatch(const std::string& file, int threads, const std::string& cont
   applyOverrides(tf.config, controller, backend, preset, params);
   runner::RunInfo info;
   info.command = "batch";
-  info.target_file = std::filesystem::absolute(file).lexically_normal().string();
-  info.robot = tf.robot_path;
-  info.srdf = tf.srdf_path;
-  info.random_n = tf.random.n;
-  info.seed = tf.random.seed;
-  info.clearance = tf.random.clearance;
-  info.random_duration = tf.random.duration;
+  runner::recordTargetFile(info, tf, file);
   return runEpisodes(tf.robot, tf.config, tf.episodes, info, threads);
 }
 

@@ -289,13 +289,10 @@ void NullspaceTaskIntervalController::shiftJointCentre(const StepInput& in, cons
   // the hand is exactly at its target (the paper's "targets outside the
   // yellow zone are reached exactly"). The centre follows its target through
   // a low-pass (tau_centre), so switching never makes the nullspace term jump.
-  // (The first version kept the centre's last value in the band; entering
-  // from outside, that is the rest posture, whose pull went on driving the
+  // (Keeping the centre's last value in the band instead would keep, for a
+  // pair entering from outside, the rest posture's pull, which drives the
   // self-motion into the yellow zone with the hands on their targets, where
-  // the interval let them creep off. Measured, 1,000 targets, seeds 2007 / 5:
-  // H1 1,993 -> 1,994 / 1,985 -> 1,988, iCub 1,986 -> 1,988 / 1,978 -> 1,983,
-  // G1 1,999 / 1,998 -> 2,000 of 2,000; ASIMO, 10,000 targets: 19,948 ->
-  // 19,964 of 20,000.)
+  // the interval lets them creep off.)
   const VecX& q = core_.q();
   const double ac = lowPassGain(in.dt, P.tau_centre);
   // hold_band = 0 switches the band off: the centre returns to rest right at

@@ -1,4 +1,4 @@
-# The bad-input catalogue (issue 7) and the runtime-fault tests, through the real binary.
+# The bad-input catalogue and the runtime-fault tests, through the real binary.
 sca_add_test(test_badinput_catalogue test_badinput_catalogue.cpp)
 add_dependencies(test_badinput_catalogue sca)
 sca_add_test(test_runtime_faults test_runtime_faults.cpp)

@@ -1,4 +1,4 @@
-// The bad-input catalogue (issue 7): one malformed input per row, for every
+// The bad-input catalogue: one malformed input per row, for every
 // file type sca reads (robot.yaml, URDF, collision sidecar, SRDF, target file)
 // and for command-line arguments, run through the real binary (SCA_BINARY).
 // Each row must give exit code 2, exactly one line on stderr naming the file

@@ -1,4 +1,4 @@
-// Runtime faults (issue 7), on the bundled ASIMO model with the paper's
+// Runtime faults, on the bundled ASIMO model with the paper's
 // controller: a start posture inside the red zone freezes and is reported; a
 // singular (stretched-arm) configuration keeps qdot bounded; a target outside
 // the workspace ends `unreachable` with a bounded, settled error; SIGINT

@@ -108,9 +108,9 @@ TEST(RandomTargets, HundredBothArmsAllControllers) {
     if (name == "nullspace-task-interval") {
       EXPECT_EQ(red, 0);
       EXPECT_GE(mind, control::ControllerParams{}.red_zone);
-      // The paper reports every target reached, and so does this set (issue
-      // 4), with the reconfiguration of stalled arms (whole-body posture
-      // search, README).
+      // The paper reports every target reached, and so does this set, with
+      // the reconfiguration of stalled arms (whole-body posture search,
+      // docs/method.md).
       EXPECT_EQ(reached, targets);
     }
     if (name == "none") {

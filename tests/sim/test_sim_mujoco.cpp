@@ -1,4 +1,4 @@
-// Issue 10: the controller in a physics simulation (MuJoCo). The generated
+// The controller in a physics simulation (MuJoCo). The generated
 // model loads and its geometry agrees with ours (MuJoCo's distances as an
 // oracle of the ssl backend), and the paper's 100-target test holds with
 // servos, inertia, gravity and torque limits: no red zone, no MuJoCo
@@ -275,7 +275,7 @@ TEST(MujocoRandom100, PaperControllerNoRedZoneNoContact) {
 TEST(MujocoRandom100, PaperControllerReaches99PercentWithin5mm) {
   const Totals t = runSet("nullspace-task-interval", "mujoco", 100, 0.005);
   ASSERT_EQ(t.episodes, 100);
-  EXPECT_GE(t.reached, (99 * t.targets + 99) / 100) << "issue 10 floor: 99% of the targets within 5 mm in MuJoCo";
+  EXPECT_GE(t.reached, (99 * t.targets + 99) / 100) << "floor: 99% of the targets within 5 mm in MuJoCo";
 }
 
 TEST(MujocoRandom100, NoneMakesMujocoReportSelfContacts) {

@@ -1,5 +1,5 @@
 #pragma once
-// The physics simulation behind the episode loop (`--sim mujoco`, issue 10):
+// The physics simulation behind the episode loop (`--sim mujoco`):
 // the robot as a MuJoCo model generated from our description, joint servos
 // following the controller's command, and MuJoCo's own contact detection as
 // an independent oracle of our distances. MuJoCo's headers stay in

@@ -4,6 +4,7 @@
 // Strict: every problem throws InputError "file:line:col: problem" (1-based)
 // before anything runs. Format: README.md, examples in models/asimo/.
 #include <sca/runner/episode.hpp>
+#include <sca/runner/summary.hpp>
 
 #include <cstdint>
 #include <string>
@@ -57,5 +58,9 @@ void applyParamOverrides(const std::string& preset, const std::vector<std::strin
 
 /// Loads a robot for commands that take --robot; errors become InputError.
 control::RobotDescription loadRobotOrThrow(const std::string& path, const std::string& what);
+
+/// What a batch over target file `file` records in summary.json["input"]:
+/// the file, its robot and SRDF, and its random set.
+void recordTargetFile(RunInfo& info, const TargetFile& tf, const std::string& file);
 
 }  // namespace sca::runner

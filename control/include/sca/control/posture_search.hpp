@@ -23,13 +23,13 @@
 // solution is accepted when every effector with a target is within
 // search_tolerance of it and, if a PostureCheck is given, the posture keeps a
 // minimum self-distance on every pair involving a link the body joints move.
-// An arm whose point only three joints move (no redundancy of its own: H1
-// with its elbow as the point, as before sca fit put the point at the end of
-// the forearm) is searched alone with the trunk at rest (see newSeed); foundArmOnly()
-// says whether the found posture sets that arm's joints only.
-// An arm-only search (the first version) assumed the trunk at rest; measured
-// on the 2007 set, the trunk stood 0.2-0.8 rad from there once the other arm
-// held its target, and the hand ended 5-24 cm off after the move.
+// An arm whose point only three joints move (no redundancy of its own, e.g.
+// a point at an elbow) is searched alone with the trunk at rest (see
+// newSeed); foundArmOnly() says whether the found posture sets that arm's
+// joints only. Every other arm is searched with the trunk: an arm-only search
+// assumes the trunk at rest, and once the other arm holds its target the
+// trunk stands 0.2-0.8 rad from there (measured on the 2007 set: the hand
+// ended 5-24 cm off after the move).
 // The work is split into a bounded number of iterations per control step
 // (iterate), so a step stays within the real-time budget; nothing allocates
 // after construction and the seed sequence is reset with the episode, so
