@@ -19,7 +19,8 @@ const char* const kEpisodeColumns[] = {"index",          "name",          "statu
                                        "min_distance_m", "final_error_m", "mean_time_to_reach_s",
                                        "red_zone_entered", "emergency_stop", "nan_count",
                                        "joint_limit_violations", "peak_qdot_jump", "peak_acceleration",
-                                       "peak_jerk",      "walked",
+                                       "peak_jerk",      "acceleration_limit_violations",
+                                       "jerk_limit_violations", "chatter_steps", "walked",
                                        // sim = "mujoco" (0 in a kinematic run)
                                        "sim_contacts", "sim_max_penetration_m", "tracking_error_max",
                                        "tracking_error_rms", "effector_tracking_max_m", "sim_distance_max_diff_m",
@@ -46,6 +47,10 @@ void SummaryTotals::add(const EpisodeResult& r) {
   peak_qdot_jump = std::max(peak_qdot_jump, r.peak_qdot_jump);
   peak_acceleration = std::max(peak_acceleration, r.peak_acceleration);
   peak_jerk = std::max(peak_jerk, r.peak_jerk);
+  acceleration_limit_violations += r.acceleration_limit_violations;
+  jerk_limit_violations += r.jerk_limit_violations;
+  chatter_steps += r.chatter_steps;
+  chatter_episodes += r.chatter_steps > 0 ? 1 : 0;
   sim_contacts += r.sim_contacts;
   sim_contact_episodes += r.sim_contacts > 0 ? 1 : 0;
   sim_distance_unmatched += r.sim_distance_unmatched;
@@ -87,6 +92,10 @@ std::string episodeCsvRow(long index, const EpisodeResult& r) {
     appendNumber(s, v);
   }
   for (double v : {r.peak_qdot_jump, r.peak_acceleration, r.peak_jerk}) {
+    s += ',';
+    appendNumber(s, v);
+  }
+  for (long v : {r.acceleration_limit_violations, r.jerk_limit_violations, r.chatter_steps}) {
     s += ',';
     appendNumber(s, v);
   }
@@ -136,14 +145,17 @@ void parseEpisodeRow(const std::string& line, const std::string& file, long line
   r.peak_qdot_jump = num(13);
   r.peak_acceleration = num(14);
   r.peak_jerk = num(15);
-  r.walked = integer(16) != 0;
-  r.sim_contacts = integer(17);
-  r.sim_max_penetration = num(18);
-  r.tracking_error_max = num(19);
-  r.tracking_error_rms = num(20);
-  r.effector_tracking_max = num(21);
-  r.sim_distance_max_diff = num(22);
-  r.sim_distance_unmatched = integer(23);
+  r.acceleration_limit_violations = integer(16);
+  r.jerk_limit_violations = integer(17);
+  r.chatter_steps = integer(18);
+  r.walked = integer(19) != 0;
+  r.sim_contacts = integer(20);
+  r.sim_max_penetration = num(21);
+  r.tracking_error_max = num(22);
+  r.tracking_error_rms = num(23);
+  r.effector_tracking_max = num(24);
+  r.sim_distance_max_diff = num(25);
+  r.sim_distance_unmatched = integer(26);
 }
 
 std::string summaryJson(const SummaryTotals& t, const RunConfig& config, const RunInfo& info, double wall_s) {
@@ -176,6 +188,10 @@ std::string summaryJson(const SummaryTotals& t, const RunConfig& config, const R
   j.value("peak_qdot_jump_rad_s", t.peak_qdot_jump);
   j.value("peak_acceleration_rad_s2", t.peak_acceleration);
   j.value("peak_jerk_rad_s3", t.peak_jerk);
+  j.value("acceleration_limit_violations", t.acceleration_limit_violations);
+  j.value("jerk_limit_violations", t.jerk_limit_violations);
+  j.value("chatter_steps", t.chatter_steps);
+  j.value("chatter_episodes", t.chatter_episodes);
   j.value("dt_s", config.dt);
   j.value("duration_s", config.duration);
   j.value("query_radius_m", config.query_radius);
@@ -242,7 +258,11 @@ std::string summaryTable(const SummaryTotals& t, const RunConfig& config, double
   row("nan_count", std::to_string(t.nan_count));
   row("joint_limit_violations", std::to_string(t.joint_limit_violations));
   row("walked_episodes", std::to_string(t.walked));
-  row("peak_jerk_rad_s3", fmt("%.4g", t.peak_jerk));
+  row("peak_acceleration", fmt("%.4g", t.peak_acceleration) + " rad/s^2, jerk " + fmt("%.4g", t.peak_jerk) +
+                               " rad/s^3");
+  row("limit_violations", std::to_string(t.acceleration_limit_violations) + " acceleration, " +
+                              std::to_string(t.jerk_limit_violations) + " jerk (steps)");
+  row("chatter", std::to_string(t.chatter_steps) + " steps in " + std::to_string(t.chatter_episodes) + " episodes");
   if (config.sim == "mujoco") {
     row("sim", config.sim);
     row("sim_contacts", std::to_string(t.sim_contacts) + " (in " + std::to_string(t.sim_contact_episodes) +

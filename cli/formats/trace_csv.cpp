@@ -22,6 +22,7 @@ void appendOptional(std::string& line, bool have, double v) {
 std::vector<std::string> traceColumns(const control::RobotDescription& robot) {
   std::vector<std::string> cols{"t"};
   for (const auto& j : robot.kin.q_names) cols.push_back("q_" + j);
+  for (const auto& j : robot.kin.q_names) cols.push_back("qdot_" + j);
   for (const auto& e : robot.effector_names)
     for (const char* a : kAxes) cols.push_back(e + a);
   for (const auto& e : robot.effector_names) {
@@ -56,6 +57,9 @@ void TraceCsvWriter::onStep(const StepView& s) {
     line_ += ',';
     appendNumber(line_, (*s.q)[i]);
   }
+  // The command of this step (empty in the final row, which commands nothing).
+  for (Eigen::Index i = 0; i < s.q->size(); ++i)
+    appendOptional(line_, s.qdot != nullptr, s.qdot != nullptr ? (*s.qdot)[i] : 0.0);
   for (std::size_t e = 0; e < ne; ++e)
     for (int d = 0; d < 3; ++d) {
       const bool have = s.x_effector && e < s.x_effector->size();

@@ -469,6 +469,9 @@ py::object episodesArray(const std::vector<long>& indices, const std::vector<run
   reals("peak_qdot_jump", [&](py::ssize_t i) { return R(i).peak_qdot_jump; });
   reals("peak_acceleration", [&](py::ssize_t i) { return R(i).peak_acceleration; });
   reals("peak_jerk", [&](py::ssize_t i) { return R(i).peak_jerk; });
+  ints("acceleration_limit_violations", [&](py::ssize_t i) { return R(i).acceleration_limit_violations; });
+  ints("jerk_limit_violations", [&](py::ssize_t i) { return R(i).jerk_limit_violations; });
+  ints("chatter_steps", [&](py::ssize_t i) { return R(i).chatter_steps; });
   flags("walked", [&](py::ssize_t i) { return R(i).walked; });
   ints("sim_contacts", [&](py::ssize_t i) { return R(i).sim_contacts; });
   reals("sim_max_penetration_m", [&](py::ssize_t i) { return R(i).sim_max_penetration; });

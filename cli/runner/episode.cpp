@@ -2,6 +2,7 @@
 // metrics and the trace around its step; and the paper's random test set.
 #include <sca/control/kinematics.hpp>
 #include <sca/runner/episode.hpp>
+#include <sca/runner/motion_metrics.hpp>
 #include <sca/runner/sim_mujoco.hpp>
 
 #include <algorithm>
@@ -92,13 +93,16 @@ struct EpisodeRunner::Impl {
   RunConfig config;
   std::unique_ptr<MujocoPlant> sim;  // sim = "mujoco" only
   loop::Loop loop;
-  VecX qdot_prev, acc_prev;
+  MotionMeter meter;
   std::vector<Vec3> x_eff;
 
   Impl(const control::RobotDescription& r, const RunConfig& c)
       : config(c), sim(makePlant(r, c)), loop(r, loopConfig(c), sim.get()) {
-    qdot_prev.setZero(r.kin.nq);
-    acc_prev.setZero(r.kin.nq);
+    // The limits the stream is judged by: the robot's, also when the
+    // jerk-limited stage is switched off.
+    VecX a = r.qddot_max, j = r.qdddot_max;
+    if (a.size() != r.kin.nq || j.size() != r.kin.nq) control::defaultMotionLimits(r, a, j);
+    meter.configure(a, j, c.dt);
     x_eff.assign(r.effector_links.size(), Vec3::Zero());
   }
 };
@@ -114,9 +118,9 @@ namespace {
 class EpisodeObserver final : public loop::StepObserver {
  public:
   EpisodeObserver(const Episode& episode, const RunConfig& cfg, Schedule& schedule, std::vector<Vec3>& x_eff,
-                  VecX& qdot_prev, VecX& acc_prev, EpisodeResult& res, TraceSink* sink)
-      : episode_(episode), cfg_(cfg), sch_(schedule), x_eff_(x_eff), qdot_prev_(qdot_prev), acc_prev_(acc_prev),
-        res_(res), sink_(sink), current_(x_eff.size(), -1) {}
+                  MotionMeter& meter, EpisodeResult& res, TraceSink* sink)
+      : episode_(episode), cfg_(cfg), sch_(schedule), x_eff_(x_eff), meter_(meter), res_(res), sink_(sink),
+        current_(x_eff.size(), -1) {}
 
   long k = 0;  // the step being run
 
@@ -168,19 +172,9 @@ class EpisodeObserver final : public loop::StepObserver {
       v.q_cmd = loop.plant().command();
       sink_->onStep(v);
     }
-    // Smoothness metrics: qdot jump, acceleration (qdot diff / dt), jerk.
-    const VecX& qdot = loop.qdot();
-    double jump = 0.0, jerk = 0.0;
-    for (Eigen::Index i = 0; i < qdot.size(); ++i) {
-      const double a = (qdot[i] - qdot_prev_[i]) / cfg_.dt;
-      jump = std::max(jump, std::abs(qdot[i] - qdot_prev_[i]));
-      if (k >= 1) jerk = std::max(jerk, std::abs(a - acc_prev_[i]) / cfg_.dt);
-      acc_prev_[i] = a;
-    }
-    res_.peak_qdot_jump = std::max(res_.peak_qdot_jump, jump);
-    res_.peak_acceleration = std::max(res_.peak_acceleration, jump / cfg_.dt);
-    res_.peak_jerk = std::max(res_.peak_jerk, jerk);
-    qdot_prev_ = qdot;
+    // Smoothness of the command stream: jumps, acceleration, jerk, limit
+    // violations and chatter, by finite differences (motion_metrics.hpp).
+    meter_.add(loop.qdot());
   }
 
   const std::vector<int>& current() const { return current_; }
@@ -190,8 +184,7 @@ class EpisodeObserver final : public loop::StepObserver {
   const RunConfig& cfg_;
   Schedule& sch_;
   std::vector<Vec3>& x_eff_;
-  VecX& qdot_prev_;
-  VecX& acc_prev_;
+  MotionMeter& meter_;
   EpisodeResult& res_;
   TraceSink* sink_;
   std::vector<int> current_;  // target index active per effector
@@ -212,13 +205,12 @@ EpisodeResult EpisodeRunner::run(const Episode& episode, TraceSink* sink) {
   const size_t nt = episode.targets.size();
 
   loop.reset(episode.q_start.size() == nq ? episode.q_start : robot.q_rest);
-  s.qdot_prev.setZero();
-  s.acc_prev.setZero();
+  s.meter.reset();
   EpisodeResult res;
   res.name = episode.name;
   res.targets_total = static_cast<int>(nt);
   res.min_distance = std::numeric_limits<double>::infinity();
-  EpisodeObserver obs(episode, cfg, sch, s.x_eff, s.qdot_prev, s.acc_prev, res, sink);
+  EpisodeObserver obs(episode, cfg, sch, s.x_eff, s.meter, res, sink);
 
   double rest_time = 0.0;
   long& k = obs.k;
@@ -244,6 +236,12 @@ EpisodeResult EpisodeRunner::run(const Episode& episode, TraceSink* sink) {
     }
   }
   res.steps = k;
+  res.peak_qdot_jump = s.meter.peak_jump;
+  res.peak_acceleration = s.meter.peak_acceleration;
+  res.peak_jerk = s.meter.peak_jerk;
+  res.acceleration_limit_violations = s.meter.acceleration_violations;
+  res.jerk_limit_violations = s.meter.jerk_violations;
+  res.chatter_steps = s.meter.chatter_steps;
   // Final state: windows that reach the end of the episode close here.
   for (size_t j = 0; j < nt; ++j)
     if (sch.end_step[j] >= k) sch.end_step[j] = k;
@@ -253,7 +251,7 @@ EpisodeResult EpisodeRunner::run(const Episode& episode, TraceSink* sink) {
     StepView v;
     v.t = static_cast<double>(k) * cfg.dt;
     v.q = &loop.q();
-    v.qdot = &loop.qdot();
+    v.qdot = nullptr;  // the final posture: no command
     v.x_effector = &s.x_eff;
     v.targets = &loop.targets();
     v.diag = &loop.diagnostics();

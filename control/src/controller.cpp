@@ -32,6 +32,7 @@ const std::vector<ControllerParamField>& controllerParamFields() {
   const char* limits = "joint-limit weighting";
   const char* filt = "second task low-pass";
   const char* leak = "leak correction";
+  const char* shaping = "jerk-limited output stage";
   static const std::vector<ControllerParamField> fields = {
       {"warning_zone", &P::warning_zone, true},      {"yellow_zone", &P::yellow_zone, true},
       {"red_zone", &P::red_zone, true},              {"k", &P::k, false},
@@ -47,6 +48,7 @@ const std::vector<ControllerParamField>& controllerParamFields() {
       {"approach_guard", &P::approach_guard, false, F::Switch, guard, 0.0},
       {"guard_stop_factor", &P::guard_stop_factor, false, F::Real, guard, keep},
       {"guard_brake_time", &P::guard_brake_time, true, F::Real, guard, keep},
+      {"guard_brake_share", &P::guard_brake_share, false, F::Real, guard, keep},
       {"guard_sweeps", &P::guard_sweeps, false, F::Count, guard, keep},
       {"hold_band", &P::hold_band, false, F::Real, band, 0.0},
       {"prioritized_safety", &P::prioritized_safety, false, F::Switch, prio, 0.0},
@@ -82,6 +84,7 @@ const std::vector<ControllerParamField>& controllerParamFields() {
       {"limit_passes", &P::limit_passes, false, F::Count, limits, 0.0},
       {"task_filter_ratio", &P::task_filter_ratio, false, F::Real, filt, 0.0},
       {"leak_correction", &P::leak_correction, false, F::Switch, leak, 0.0},
+      {"command_shaping", &P::command_shaping, false, F::Switch, shaping, 0.0},
   };
   return fields;
 }

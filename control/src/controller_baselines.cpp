@@ -97,7 +97,9 @@ void BaselineController::step(const StepInput& in, VecX& qdot, Diagnostics& diag
   if (kind_ != Kind::None && zone == Zone::Red) latched_ = true;
   holdLockedJoints(robot, qdot);
   if (latched_) freezeUpperBody(robot, qdot);
-  const int bad = applyJointSafety(robot.kin, core_.q(), in.dt, qdot);
+  // Latched: the upper body's command is zero; with the jerk-limited stage
+  // that is a braking stop at the largest allowed deceleration.
+  const int bad = finishCommand(in, core_.q(), qdot);
 
   fillDiagnostics(core_, pair_, zone, robot.q_rest, diag);
   diag.f_virtual = f;

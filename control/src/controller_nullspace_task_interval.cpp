@@ -73,6 +73,12 @@ void NullspaceTaskIntervalController::reset(const VecX& q0) {
   reconfigurations_ = 0;
 }
 
+double NullspaceTaskIntervalController::progressNeeded(const ArmState& a, const ControllerParams& P) noexcept {
+  return a.best_err < P.stall_creep_band
+             ? std::max(P.stall_progress, P.stall_progress_ratio * (a.best_err - P.stall_settle))
+             : P.stall_progress;
+}
+
 void NullspaceTaskIntervalController::advancePhase(int e, double err, const StepInput& in,
                                                    const ControllerParams& P) noexcept {
   // One step of an arm's reconfiguration state machine (see superviseArms).
@@ -91,11 +97,7 @@ void NullspaceTaskIntervalController::advancePhase(int e, double err, const Step
       // their search too late to finish within the episode. Farther out
       // the ratio is not applied: a hand being deflected around the body
       // (Fig. 6) makes slow progress for a while and needs no search.
-      const double needed =
-          a.best_err < P.stall_creep_band
-              ? std::max(P.stall_progress, P.stall_progress_ratio * (a.best_err - P.stall_settle))
-              : P.stall_progress;
-      if (!std::isfinite(a.best_err) || err < a.best_err - needed) {
+      if (!std::isfinite(a.best_err) || err < a.best_err - progressNeeded(a, P)) {
         a.best_err = err;
         a.stall = 0.0;
       } else {
@@ -223,6 +225,34 @@ void NullspaceTaskIntervalController::superviseArms(const StepInput& in, const C
   core_.holdWalking(hold_walk);
 }
 
+double NullspaceTaskIntervalController::closingBound(const StepInput& in, const ControllerParams& P,
+                                                     double x) const noexcept {
+  // d' >= -(d - d_stop) / tau_brake: the distance approaches d_stop no faster
+  // than exponentially.
+  const double linear = -x / P.guard_brake_time;
+  if (in.shaper == nullptr || !(P.guard_brake_share > 0.0) || !(x > 0.0)) return linear;
+  // With bounded acceleration and jerk the pair also needs room to stop: its
+  // closing speed v may not exceed the speed from which it stops within x,
+  //   v t_r / 2 + v^2 / (2 a_c) <= x,
+  // with a_c = guard_brake_share * sum_i |Jn_i| a_max_i the closing
+  // deceleration the joints give together (both links of the pair, through
+  // Jn = n^T Jp) and t_r = a_c / j_c (j_c likewise from the jerk limits) the
+  // time the deceleration takes to build up.
+  double a_c = 0.0, j_c = 0.0;
+  const VecX& A = in.shaper->accelerationLimit();
+  const VecX& J = in.shaper->jerkLimit();
+  for (Eigen::Index i = 0; i < Jn_.size(); ++i) {
+    a_c += std::abs(Jn_[i]) * A[i];
+    j_c += std::abs(Jn_[i]) * J[i];
+  }
+  a_c *= P.guard_brake_share;
+  j_c *= P.guard_brake_share;
+  if (!(a_c > 0.0) || !(j_c > 0.0)) return linear;
+  const double t_r = a_c / j_c;
+  const double v_stop = a_c * (-0.5 * t_r + std::sqrt(0.25 * t_r * t_r + 2.0 * x / a_c));
+  return std::max(linear, -v_stop);
+}
+
 void NullspaceTaskIntervalController::guardApproach(const StepInput& in, const ControllerParams& P,
                                                     VecX& qdot) noexcept {
   // One row per fine-layer pair inside the warning zone (two arms can
@@ -242,12 +272,17 @@ void NullspaceTaskIntervalController::guardApproach(const StepInput& in, const C
     Jb_ -= Ja_;                                         // Jp of this pair (eq. 7)
     Jn_.noalias() = Jb_.transpose() * e.normal_W;       // (n^T Jp)^T: d' = Jn^T qdot
     for (int i : core_.robot().locked_q) Jn_[i] = 0.0;  // locked joints hold
-    guard_.addRow(Jn_, -(e.distance - d_stop) / P.guard_brake_time);  // d' >= -(d - d_stop) / tau_brake
+    guard_.addRow(Jn_, closingBound(in, P, e.distance - d_stop));
   }
   if (guard_.rows() == 0) return;
   const VecX& q = core_.q();
   const KinematicModel& kin = *in.model;
   for (int i = 0; i < core_.nq(); ++i) {
+    if (in.shaper != nullptr) {  // the box of the jerk-limited stage
+      guard_lo_[i] = in.shaper->lower()[i];
+      guard_hi_[i] = in.shaper->upper()[i];
+      continue;
+    }
     double lo = -kin.qdot_max[i], hi = kin.qdot_max[i];
     if (in.dt > 0.0) {
       lo = std::max(lo, (kin.q_lower[i] - q[i]) / in.dt);
@@ -427,6 +462,19 @@ int NullspaceTaskIntervalController::commandSafety(const StepInput& in, const Co
   if (!latched_ && P.prioritized_safety != 0.0)
     bad += applyJointSafetyPrioritized(robot.kin, q, in.dt, core_.nullPart(), qdot);
   holdLockedJoints(robot, qdot);
+  if (in.shaper != nullptr) {
+    // Jerk-limited output stage: the latched upper body is commanded to rest
+    // (a braking stop at the largest allowed deceleration, not a freeze),
+    // the command is shaped, and the guard then solves inside the shaper's
+    // box, so its correction keeps the acceleration and jerk limits and the
+    // braking room to the position limits. A latched stop is not corrected:
+    // the upper body comes to rest and stays there.
+    if (latched_) freezeUpperBody(robot, qdot);
+    bad += finishCommand(in, q, qdot);
+    if (!latched_ && P.approach_guard != 0.0 && pair_.valid && pair_.d < P.warning_zone) guardApproach(in, P, qdot);
+    in.shaper->clip(qdot);
+    return bad;
+  }
   if (P.approach_guard != 0.0 && pair_.valid && pair_.d < P.warning_zone) guardApproach(in, P, qdot);
   // Frozen joints must stay frozen: the prioritised stage would put their
   // nullspace share back, so a latched emergency stop uses the plain one.

@@ -40,6 +40,21 @@ int applyJointSafety(const KinematicModel& model, const VecX& q, double dt, VecX
   return bad;
 }
 
+int finishCommand(const StepInput& in, const VecX& q, VecX& qdot) noexcept {
+  if (in.shaper == nullptr) return applyJointSafety(*in.model, q, in.dt, qdot);
+  int bad = 0;
+  for (Eigen::Index i = 0; i < qdot.size(); ++i) {
+    if (!std::isfinite(qdot[i])) {
+      qdot[i] = 0.0;
+      ++bad;
+    }
+  }
+  const double s = velocityScale(in.model->qdot_max, qdot);
+  if (s < 1.0) qdot *= s;
+  in.shaper->track(qdot);
+  return bad;
+}
+
 int applyJointSafetyPrioritized(const KinematicModel& model, const VecX& q, double dt, const VecX& null_part,
                                 VecX& qdot) noexcept {
   if (velocityScale(model.qdot_max, qdot) < 1.0 && null_part.allFinite() && qdot.allFinite()) {

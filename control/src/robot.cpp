@@ -164,7 +164,8 @@ void checkTopLevelKeys(const Manifest& mf, const YAML::Node& root) {
   static const std::set<std::string> known{"name",      "urdf",           "collision",
                                            "srdf",      "effectors",      "walking_joints",
                                            "upper_body_joints", "rest_posture", "weights",
-                                           "floating_root", "virtual_base", "chains", "movable_joints"};
+                                           "floating_root", "virtual_base", "chains", "movable_joints",
+                                           "limits"};
   std::set<std::string> seen;
   for (const auto& kv : root) {
     const std::string key = kv.first.Scalar();
@@ -301,6 +302,88 @@ VecX readWeights(const Manifest& mf, const YAML::Node& root, const KinematicMode
   return w_diag;
 }
 
+/// The joint velocity caps, then the acceleration and jerk limits of the
+/// `limits` map (defaults: MotionLimitDefaults):
+///   limits: {acceleration: A, jerk: J, base_acceleration: A, base_jerk: J,
+///            velocity_cap: V, velocity_cap_prismatic: V,
+///            joints: {name: {acceleration: A, jerk: J, velocity: V}}}
+/// A velocity given per joint replaces the URDF's (it may not exceed it).
+void readMotionLimits(const Manifest& mf, const YAML::Node& root, RobotDescription& robot) {
+  using D = MotionLimitDefaults;
+  double acc = D::acceleration, jerk = D::jerk, base_acc = D::base_acceleration, base_jerk = D::base_jerk;
+  double cap = D::velocity_cap, cap_prismatic = D::velocity_cap_prismatic;
+  const YAML::Node lim = root["limits"];
+  const auto positive = [&](const YAML::Node& n, const std::string& what) {
+    const double v = mf.number(n, what);
+    if (!(v > 0.0)) mf.fail(n, what + " must be > 0");
+    if (v > 1e9) mf.fail(n, what + " beyond 1e9");
+    return v;
+  };
+  if (lim) {
+    if (!lim.IsMap()) mf.fail(lim, "limits must be a map");
+    std::set<std::string> seen;
+    for (const auto& kv : lim) {
+      const std::string key = kv.first.Scalar();
+      if (!seen.insert(key).second) mf.fail(kv.first, "limits: duplicate key '" + key + "'");
+      if (key == "acceleration") acc = positive(kv.second, "limits.acceleration");
+      else if (key == "jerk") jerk = positive(kv.second, "limits.jerk");
+      else if (key == "base_acceleration") base_acc = positive(kv.second, "limits.base_acceleration");
+      else if (key == "base_jerk") base_jerk = positive(kv.second, "limits.base_jerk");
+      else if (key == "velocity_cap") cap = positive(kv.second, "limits.velocity_cap");
+      else if (key == "velocity_cap_prismatic") cap_prismatic = positive(kv.second, "limits.velocity_cap_prismatic");
+      else if (key != "joints") mf.fail(kv.first, "limits: unknown key '" + key + "'");
+    }
+  }
+  KinematicModel& kin = robot.kin;
+  const int nq = kin.nq;
+  robot.qddot_max = VecX::Constant(nq, acc);
+  robot.qdddot_max = VecX::Constant(nq, jerk);
+  for (int i : robot.walking_q) {
+    robot.qddot_max[i] = base_acc;
+    robot.qdddot_max[i] = base_jerk;
+  }
+  // Velocity caps: URDFs state motor no-load speeds (37 rad/s) or
+  // placeholders (100, 10000) that no arm motion should be commanded.
+  for (int i = 0; i < nq; ++i) {
+    const bool prismatic = kin.joints[static_cast<size_t>(kin.joint_of_q[static_cast<size_t>(i)])].type ==
+                           JointType::Prismatic;
+    const double c = prismatic ? cap_prismatic : cap;
+    if (kin.qdot_max[i] > c) {
+      std::ostringstream os;
+      os << "joint '" << kin.q_names[static_cast<size_t>(i)] << "': velocity limit ";
+      if (std::isfinite(kin.qdot_max[i])) os << kin.qdot_max[i];
+      else os << "(none)";
+      os << " capped to " << c << (prismatic ? " m/s" : " rad/s");
+      robot.notes.push_back(os.str());
+      kin.qdot_max[i] = c;
+    }
+  }
+  if (!lim || !lim["joints"]) return;
+  const YAML::Node joints = lim["joints"];
+  if (!joints.IsMap()) mf.fail(joints, "limits.joints must be a map joint: {acceleration, jerk, velocity}");
+  for (const auto& kv : joints) {
+    const int i = qOf(mf, kin, kv.first, "limits.joints joint");
+    const std::string name = "limits.joints." + kv.first.Scalar();
+    if (!kv.second.IsMap()) mf.fail(kv.second, name + " must be a map {acceleration, jerk, velocity}");
+    for (const auto& e : kv.second) {
+      const std::string key = e.first.Scalar();
+      if (key == "acceleration") robot.qddot_max[i] = positive(e.second, name + ".acceleration");
+      else if (key == "jerk") robot.qdddot_max[i] = positive(e.second, name + ".jerk");
+      else if (key == "velocity") {
+        const double v = positive(e.second, name + ".velocity");
+        if (v > kin.qdot_max[i]) {
+          std::ostringstream os;
+          os << name << ".velocity = " << v << " exceeds the joint's limit " << kin.qdot_max[i];
+          mf.fail(e.second, os.str());
+        }
+        kin.qdot_max[i] = v;
+      } else {
+        mf.fail(e.first, name + ": unknown key '" + key + "'");
+      }
+    }
+  }
+}
+
 // Collision model: sidecar, optional SRDF exclusions, then the pair filter.
 void readCollisionModel(const Manifest& mf, const YAML::Node& root, const std::string& srdf,
                         RobotDescription& robot) {
@@ -336,6 +419,32 @@ void readCollisionModel(const Manifest& mf, const YAML::Node& root, const std::s
 
 }  // namespace
 
+void defaultMotionLimits(const RobotDescription& robot, VecX& a_max, VecX& j_max) {
+  using D = MotionLimitDefaults;
+  a_max = VecX::Constant(robot.kin.nq, D::acceleration);
+  j_max = VecX::Constant(robot.kin.nq, D::jerk);
+  for (int i : robot.walking_q) {
+    a_max[i] = D::base_acceleration;
+    j_max[i] = D::base_jerk;
+  }
+}
+
+void applyDefaultMotionLimits(RobotDescription& robot) {
+  using D = MotionLimitDefaults;
+  KinematicModel& kin = robot.kin;
+  if (robot.qddot_max.size() != kin.nq || robot.qdddot_max.size() != kin.nq)
+    defaultMotionLimits(robot, robot.qddot_max, robot.qdddot_max);
+  for (int i = 0; i < kin.nq; ++i) {
+    const bool prismatic = kin.joints[static_cast<size_t>(kin.joint_of_q[static_cast<size_t>(i)])].type ==
+                           JointType::Prismatic;
+    const double c = prismatic ? D::velocity_cap_prismatic : D::velocity_cap;
+    if (kin.qdot_max[i] > c) {
+      robot.notes.push_back("joint '" + kin.q_names[static_cast<size_t>(i)] + "': velocity limit capped");
+      kin.qdot_max[i] = c;
+    }
+  }
+}
+
 RobotDescription loadRobot(const std::string& path, const std::string& srdf) {
   std::string file = path;
   if (isDirectory(path)) file = path + "/robot.yaml";
@@ -366,6 +475,7 @@ RobotDescription loadRobot(const std::string& path, const std::string& srdf) {
 
   robot.q_rest = readRestPosture(mf, root, kin);
   robot.w_diag = readWeights(mf, root, kin);
+  readMotionLimits(mf, root, robot);
 
   readCollisionModel(mf, root, srdf, robot);
   // Pairs that no movable joint can move relative to each other (both links

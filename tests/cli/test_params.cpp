@@ -170,7 +170,17 @@ TEST(Params, EverySwitchSwitches) {
 
   const YAML::Node hold = batch(s, "nohold", {"--param", "hold_band=0"});
   EXPECT_NE(readText(s / "nohold/episodes.csv"), def_csv);
-  EXPECT_NE(hold["peak_jerk_rad_s3"].as<double>(), def["peak_jerk_rad_s3"].as<double>());
+  EXPECT_NE(hold["mean_time_to_reach_s"].as<double>(), def["mean_time_to_reach_s"].as<double>());
+
+  // The jerk-limited output stage: with it no step exceeds the robot's
+  // acceleration or jerk limit; without it (the default) many do.
+  EXPECT_GT(def["acceleration_limit_violations"].as<long>(), 100);
+  EXPECT_GT(def["jerk_limit_violations"].as<long>(), 100);
+  const YAML::Node shaped = batch(s, "shaping", {"--param", "command_shaping=1"});
+  EXPECT_EQ(shaped["acceleration_limit_violations"].as<long>(), 0);
+  EXPECT_EQ(shaped["jerk_limit_violations"].as<long>(), 0);
+  EXPECT_EQ(shaped["red_zone_violations"].as<long>(), 0);
+  EXPECT_GT(def["peak_acceleration_rad_s2"].as<double>(), 10.0 * shaped["peak_acceleration_rad_s2"].as<double>());
 
   const YAML::Node reconf = batch(s, "noreconf", {"--param", "reconfigure_after=0"});
   EXPECT_LT(reconf["targets_reached"].as<long>(), def["targets_reached"].as<long>());

@@ -49,6 +49,12 @@ Loop::Loop(const control::RobotDescription& robot, const LoopConfig& config, Pla
   in_.report = &report_;
   in_.dt = config.dt;
   in_.posture_check = &check_;
+  shaping_ = config.params.command_shaping != 0.0;
+  if (shaping_) {
+    VecX a = robot.qddot_max, j = robot.qdddot_max;
+    if (a.size() != nq || j.size() != nq) control::defaultMotionLimits(robot, a, j);  // built in code
+    shaper_.configure(robot.kin, a, j, config.dt);
+  }
   reset(q_);
 }
 
@@ -58,6 +64,7 @@ void Loop::reset(const VecX& q0) {
   plant_->reset(q_);
   qdot_.setZero();
   qvel_.setZero();
+  shaper_.reset();
   for (auto& t : targets_) t = control::Target{};
   nan_replaced_ = 0;
   limit_violations_ = 0;
@@ -85,6 +92,9 @@ void Loop::observe() noexcept {
 void Loop::senseAndAct(StepObserver* observer) {
   observe();
   if (observer != nullptr) observer->sensed(*this);
+  // The box of admissible next commands (acceleration, jerk, braking room).
+  if (shaping_) shaper_.prepare(q_);
+  in_.shaper = shaping_ ? &shaper_ : nullptr;
   // Act: the controller's command; a non-finite entry never leaves the loop.
   controller_->step(in_, qdot_, diag_);
   nan_replaced_ = diag_.nan_replaced;
@@ -93,6 +103,12 @@ void Loop::senseAndAct(StepObserver* observer) {
       qdot_[i] = 0.0;
       ++nan_replaced_;
     }
+  // Whatever the controller did, the command that leaves keeps the limits;
+  // it becomes the stage's state.
+  if (shaping_) {
+    shaper_.clip(qdot_);
+    shaper_.commit(qdot_);
+  }
   if (observer != nullptr) observer->commanded(*this);
 }
 

@@ -85,6 +85,9 @@ struct EpisodeResult {
   double peak_qdot_jump = 0.0;      ///< max_i |qdot_k - qdot_{k-1}| over the episode [rad/s]
   double peak_acceleration = 0.0;   ///< [rad/s^2]
   double peak_jerk = 0.0;           ///< [rad/s^3]
+  long acceleration_limit_violations = 0;  ///< steps with some |qdot_k - qdot_{k-1}| / dt above the joint's limit
+  long jerk_limit_violations = 0;          ///< steps with some jerk (second difference) above the joint's limit
+  long chatter_steps = 0;                  ///< steps of period-two acceleration sign changes (motion_metrics.hpp)
   bool walked = false;
   // ---- sim = "mujoco" only (0 otherwise) ----
   long sim_contacts = 0;             ///< MuJoCo self-contact onsets (a geom pair starts to penetrate)

@@ -36,6 +36,7 @@ struct SummaryTotals {
   double min_distance = 0.0, max_final_error = 0.0;  ///< valid when episodes > 0
   double time_to_reach_weighted = 0.0;               ///< sum of mean_time_to_reach * targets_reached
   double peak_qdot_jump = 0.0, peak_acceleration = 0.0, peak_jerk = 0.0;
+  long acceleration_limit_violations = 0, jerk_limit_violations = 0, chatter_steps = 0, chatter_episodes = 0;
   // sim = "mujoco" (zero otherwise)
   long sim_contacts = 0, sim_contact_episodes = 0, sim_distance_unmatched = 0;
   double sim_max_penetration = 0.0, tracking_error_max = 0.0, tracking_error_sq_steps = 0.0;

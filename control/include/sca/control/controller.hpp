@@ -1,6 +1,7 @@
 #pragma once
 // One interface for every controller (paper's method and the baselines).
 #include <sca/collision/report.hpp>
+#include <sca/control/command_shaper.hpp>
 #include <sca/control/kinematics.hpp>
 #include <sca/control/robot.hpp>
 
@@ -42,6 +43,7 @@ struct ControllerParams {
   double approach_guard = 1.0;      ///< [1/0] bound the closing speed of every fine pair in the warning zone
   double guard_stop_factor = 2.0;   ///< [-] the guard's stop distance d_stop = guard_stop_factor * red_zone
   double guard_brake_time = 0.15;   ///< [s] time constant of the guard: d' >= -(d - d_stop) / guard_brake_time
+  double guard_brake_share = 0.5;   ///< [-] share of a pair's full closing deceleration the guard plans its stop with (0: no braking room)
   double guard_sweeps = 100;        ///< [count] sweeps of the guard's constraint solve at most (approach_guard.hpp)
   // Hold band of the joint centre above the yellow zone (nullspace-task-interval).
   double hold_band = 0.2;           ///< [fraction of yellow_zone] band above d_yz where the centre follows q (0: off)
@@ -84,6 +86,9 @@ struct ControllerParams {
   // Task trajectory and eq. (1) of the whole-body core.
   double task_filter_ratio = 0.25;  ///< [-] second low-pass of the task command, tau = ratio * tau_task (0: off)
   double leak_correction = 1.0;     ///< [1/0] correction pass for the damped J#'s nullspace leak (eq. 1)
+  // Jerk-limited output stage (command_shaper.hpp; sca::loop::Loop runs it for
+  // every controller). Opt-in: its measured cost in reach is in docs/results.md.
+  double command_shaping = 0.0;     ///< [1/0] keep robot.yaml's acceleration and jerk limits on every command
 };
 
 /// Every ControllerParams field by the name target files and summary.json use
@@ -135,6 +140,10 @@ struct StepInput {
   const collision::ProximityReport* report = nullptr;
   double dt = 0.005;
   PostureCheck* posture_check = nullptr;  ///< may be null (see PostureCheck)
+  /// The jerk-limited output stage, prepared for this step (its box holds the
+  /// admissible next commands); null: the plain stage (velocity scaling and
+  /// the position clamp within dt). The caller commits the sent command.
+  const CommandShaper* shaper = nullptr;
 };
 
 struct Diagnostics {

@@ -24,6 +24,8 @@ class NullspaceTaskIntervalController final : public Controller {
 
  private:
   void guardApproach(const StepInput& in, const ControllerParams& P, VecX& qdot) noexcept;
+  /// The guard's bound on d' of the pair whose row Jn_ holds, x = d - d_stop above its stop distance.
+  double closingBound(const StepInput& in, const ControllerParams& P, double x) const noexcept;
   /// Eqs. (7)-(9): the joint-centre shift dq, and the centre the criterion pulls to.
   void shiftJointCentre(const StepInput& in, const ControllerParams& P, bool avoid, const Vec3& dx_virtual) noexcept;
   /// Eq. (10): the task intervals and the effector references inside them.
@@ -54,6 +56,8 @@ class NullspaceTaskIntervalController final : public Controller {
     Vec3 target = Vec3::Zero();
   };
   void superviseArms(const StepInput& in, const ControllerParams& P) noexcept;
+  /// The improvement of the best error that counts as progress (stall test).
+  static double progressNeeded(const ArmState& a, const ControllerParams& P) noexcept;
   /// Track -> Search -> Move -> Track for effector e, whose error is err.
   void advancePhase(int e, double err, const StepInput& in, const ControllerParams& P) noexcept;
   /// The joints a found posture of effector e sets: its arm's, or the whole body's.

@@ -29,7 +29,29 @@ struct RobotDescription {
   std::vector<std::string> notes;    ///< loading decisions (floating root treated as fixed, ...)
   VecX q_rest;                       ///< rest posture = default joint centre
   VecX w_diag;                       ///< diagonal of W (eq. 4)
+  /// Acceleration and jerk limits per q index (robot.yaml `limits`; defaults
+  /// below), kept by the jerk-limited output stage (command_shaper.hpp).
+  VecX qddot_max, qdddot_max;
 };
+
+/// Defaults of robot.yaml's `limits` (docs/method.md, "Executable commands").
+struct MotionLimitDefaults {
+  static constexpr double acceleration = 10.0;      ///< [rad/s^2 or m/s^2] body joints
+  static constexpr double jerk = 500.0;             ///< [rad/s^3 or m/s^3] body joints
+  static constexpr double base_acceleration = 1.0;  ///< [m/s^2 or rad/s^2] walking joints
+  static constexpr double base_jerk = 10.0;         ///< [m/s^3 or rad/s^3] walking joints
+  static constexpr double velocity_cap = 10.0;      ///< [rad/s] URDF velocity limits above this are capped
+  static constexpr double velocity_cap_prismatic = 2.0;  ///< [m/s] the same for prismatic joints
+};
+
+/// The default acceleration and jerk limits of `robot` (walking joints: the base defaults).
+void defaultMotionLimits(const RobotDescription& robot, VecX& a_max, VecX& j_max);
+
+/// Fills qddot_max and qdddot_max with the defaults (walking joints: the base
+/// defaults) when they are not sized to the model, and caps velocity limits
+/// above the default caps (a note per capped joint). For descriptions built
+/// in code; loadRobot does the same from robot.yaml.
+void applyDefaultMotionLimits(RobotDescription& robot);
 
 /// An arm joint of the description: it moves exactly one effector and the
 /// controller may move it (not a walking DOF, not in locked_q). Torso joints

@@ -8,6 +8,7 @@
 //     stays within [lower, upper]. This clips single joints (it can bend the
 //     task direction) and only acts when the nullspace joint-limit criterion
 //     (eq. 4) did not keep the joint away from its limit.
+#include <sca/control/controller.hpp>
 #include <sca/control/kinematic_model.hpp>
 
 namespace sca::control {
@@ -23,6 +24,12 @@ int applyJointSafety(const KinematicModel& model, const VecX& q, double dt, VecX
 /// by the avoidance's nullspace push).
 int applyJointSafetyPrioritized(const KinematicModel& model, const VecX& q, double dt, const VecX& null_part,
                                 VecX& qdot) noexcept;
+
+/// The stage with the jerk-limited output stage (in.shaper non-null): stages
+/// 1 and 2 above, then the shaper's tracking inside its box (which keeps the
+/// position limits with room to brake, so stage 3 is not needed); without a
+/// shaper, applyJointSafety. Returns the non-finite entries replaced.
+int finishCommand(const StepInput& in, const VecX& q, VecX& qdot) noexcept;
 
 /// Scale factor s <= 1 such that s * |qdot_i| <= qdot_max_i for all i.
 double velocityScale(const VecX& qdot_max, const VecX& qdot) noexcept;

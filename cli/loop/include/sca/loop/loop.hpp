@@ -97,7 +97,7 @@ class Loop {
   std::vector<control::Target>& targets() { return targets_; }
 
   /// The closed step: sense (kinematics, distances), act (controller,
-  /// non-finite guard), advance the plant.
+  /// non-finite guard, the jerk-limited output stage), advance the plant.
   void step() { step(nullptr); }
   void step(StepObserver* observer);
   /// A robot's tick: the measured posture in, the joint-velocity command out
@@ -126,6 +126,9 @@ class Loop {
   int nanReplaced() const { return nan_replaced_; }
   /// Joints whose q + qdot dt lay outside their limits (beyond 1e-9) in the last advance.
   int limitViolations() const { return limit_violations_; }
+  /// The jerk-limited output stage (command_shaper.hpp); null when
+  /// params.command_shaping = 0.
+  const control::CommandShaper* shaper() const { return shaping_ ? &shaper_ : nullptr; }
 
  private:
   void senseAndAct(StepObserver* observer);
@@ -145,6 +148,8 @@ class Loop {
   std::vector<control::Target> targets_;
   control::Diagnostics diag_;
   control::StepInput in_;
+  control::CommandShaper shaper_;
+  bool shaping_ = false;
   int nan_replaced_ = 0, limit_violations_ = 0;
 };
 
