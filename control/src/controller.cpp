@@ -32,6 +32,7 @@ const std::vector<ControllerParamField>& controllerParamFields() {
   const char* limits = "joint-limit weighting";
   const char* filt = "second task low-pass";
   const char* leak = "leak correction";
+  const char* stepdamp = "step-stable damping";
   static const std::vector<ControllerParamField> fields = {
       {"warning_zone", &P::warning_zone, true},      {"yellow_zone", &P::yellow_zone, true},
       {"red_zone", &P::red_zone, true},              {"k", &P::k, false},
@@ -82,6 +83,7 @@ const std::vector<ControllerParamField>& controllerParamFields() {
       {"limit_passes", &P::limit_passes, false, F::Count, limits, 0.0},
       {"task_filter_ratio", &P::task_filter_ratio, false, F::Real, filt, 0.0},
       {"leak_correction", &P::leak_correction, false, F::Switch, leak, 0.0},
+      {"step_damping_length", &P::step_damping_length, false, F::Real, stepdamp, 0.0},
   };
   return fields;
 }

@@ -13,8 +13,9 @@ namespace {
 // (controller.hpp): the walking stall test (walk_stall_rate, walk_stall_time,
 // walk_give_up_time; the paper gives only the 50 mm walking_threshold), the
 // joint-limit weighting (limit_margin, limit_fade_tau, velocity_weight_ref,
-// limit_passes), the second low-pass of the task command (task_filter_ratio)
-// and the leak correction of eq. (1) (leak_correction).
+// limit_passes), the second low-pass of the task command (task_filter_ratio),
+// the leak correction of eq. (1) (leak_correction) and the step-stable
+// damping of J# (step_damping_length).
 
 void capNorm(Vec3& v, double vmax) noexcept {
   const double n = v.norm();
@@ -131,6 +132,7 @@ void WholeBodyCore::reset(const VecX& q0) {
   walking_ = false;
   walk_blocked_ = false;
   walk_time_ = 0.0;
+  command_norm_ = 0.0;
   std::fill(err_prev_.begin(), err_prev_.end(), 0.0);
   std::fill(stall_time_.begin(), stall_time_.end(), 0.0);
   std::fill(err_prev_valid_.begin(), err_prev_valid_.end(), 0);
@@ -196,8 +198,38 @@ void WholeBodyCore::begin(const StepInput& in) noexcept {
     const double target = w_inv_[i] * g * v * v;
     w_inv_eff_[i] = target < w_inv_eff_[i] ? target : lowPass(w_inv_eff_[i], target, fade_gain_);
   }
-  pinv_.compute(J_, w_inv_eff_, params_.damping);
+  lambda_max_ = stepDamping();
+  pinv_.compute(J_, w_inv_eff_, lambda_max_);
   xi_.setZero();
+}
+
+double WholeBodyCore::stepDamping() const noexcept {
+  // The damping of J# at a singularity also keeps the discrete step
+  // q += qdot dt stable (beyond the paper; step_damping_length = 0: lambda_max
+  // = damping, the variable damping alone). Along the direction v in which
+  // J W^-1/2 loses rank, the damped solution is qdot_v = sigma / (sigma^2 +
+  // lambda^2) c, c the component of the task command J# maps (xdot - J N xi)
+  // along the matching task direction; its slope in q at sigma = 0 is
+  // c (d sigma / dq) / lambda^2. An arm held near a singularity by an error it
+  // cannot remove (joint-limited arms short of their targets) sits at a stiff
+  // equilibrium of that term, and the step q += qdot dt multiplies a deviation
+  // from it by 1 - dt c |d sigma / dq| / lambda^2. Below -1 the deviation flips
+  // sign and grows every step: the command alternates at half the control rate
+  // until the velocity limits bound it (measured on the bundled 100-target
+  // set: factor -2.4 at lambda = damping = 0.01 m, dt = 5 ms, |c| = 0.33 m/s;
+  // the factor scales with 1 / lambda^2). |d sigma / dq| is of the order of
+  // a lever length l of the chains, so
+  //   lambda_max^2 >= l dt |xdot - J N xi|
+  // keeps the factor inside (-1, 1) (measured there: -0.23 at l = 0.5 m). The
+  // command of the previous solve stands for this step's (its low-pass
+  // changes it by a few per cent per step); the bound is capped at half of the
+  // variable damping's epsilon, within which the damping law holds.
+  double lambda_max = params_.damping;
+  if (params_.step_damping_length > 0.0) {
+    const double need = std::sqrt(params_.step_damping_length * dt_ * command_norm_);
+    lambda_max = std::max(lambda_max, std::min(need, 0.5 * DampedPseudoInverse::kEpsilon));
+  }
+  return lambda_max;
 }
 
 void WholeBodyCore::setCentringXi(const VecX& q_centre) noexcept {
@@ -311,6 +343,7 @@ void WholeBodyCore::nullspaceStep(VecX& qdot) noexcept {
   if (params_.leak_correction != 0.0) leak_.noalias() -= J_ * qnull_;
   qdot.noalias() = pinv_.pinv() * leak_;
   qdot += qnull_;
+  command_norm_ = leak_.norm();
   // The part of qdot that comes from the nullspace criterion, qdot - J# xdot
   // = N xi - J# J N xi, so the safety stage can give it up first.
   null_part_ = qdot;
@@ -366,7 +399,7 @@ void WholeBodyCore::solve(VecX& qdot) noexcept {
       }
     }
     if (!locked) break;
-    pinv_.compute(J_, w_inv_eff_, params_.damping);
+    pinv_.compute(J_, w_inv_eff_, lambda_max_);
     if (pass + 1 == limit_passes) nullspaceStep(qdot);
   }
   for (int b = 0; b < nb_; ++b) qdot[robot_.walking_q[static_cast<size_t>(b)]] += qdot_b_filt_[b];

@@ -101,6 +101,7 @@ TEST(Params, PaperPresetSwitchesEveryAdditionOffAndFullRestoresThem) {
   EXPECT_EQ(p.limit_passes, 0.0);
   EXPECT_EQ(p.task_filter_ratio, 0.0);
   EXPECT_EQ(p.leak_correction, 0.0);
+  EXPECT_EQ(p.step_damping_length, 0.0);
   // Every switch of the table is off in the paper preset.
   for (const auto& f : controllerParamFields())
     if (f.kind == ControllerParamField::Switch) {
@@ -176,7 +177,8 @@ TEST(Params, EverySwitchSwitches) {
   EXPECT_LT(reconf["targets_reached"].as<long>(), def["targets_reached"].as<long>());
 
   for (const char* p : {"prioritized_safety=0", "move_task_fade=0", "walk_stall_time=0", "limit_margin=0",
-                        "task_filter_ratio=0", "leak_correction=0"}) {
+                        "task_filter_ratio=0", "leak_correction=0",
+                        "step_damping_length=0"}) {
     const std::string name = std::string("off-") + p;
     batch(s, name, {"--param", p});
     EXPECT_NE(readText(s / name / "episodes.csv"), def_csv) << p << " changed nothing";

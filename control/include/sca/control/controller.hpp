@@ -84,6 +84,8 @@ struct ControllerParams {
   // Task trajectory and eq. (1) of the whole-body core.
   double task_filter_ratio = 0.25;  ///< [-] second low-pass of the task command, tau = ratio * tau_task (0: off)
   double leak_correction = 1.0;     ///< [1/0] correction pass for the damped J#'s nullspace leak (eq. 1)
+  // Damping of J# that keeps the discrete step q += qdot dt stable at a singularity.
+  double step_damping_length = 0.5; ///< [m] lever length l: at a singularity lambda^2 >= l dt |xdot| (0: off)
 };
 
 /// Every ControllerParams field by the name target files and summary.json use

@@ -10,6 +10,10 @@
 // A constant large damping lags the task everywhere (measured on ASIMO: 38%
 // of the random targets reached at lambda = 0.1), a constant small one gives
 // joint-speed spikes near stretched arms; the variable one gives neither.
+// The whole-body core raises lambda_max where the control step needs it
+// (WholeBodyCore::stepDamping, step_damping_length): the slope of the damped
+// solution at a singularity is ~ |xdot| / lambda^2, and q += qdot dt is stable
+// only while dt times that slope stays below 2.
 // All buffers are sized once (resize); compute() never allocates.
 #include <sca/control/kinematic_model.hpp>
 

@@ -107,6 +107,7 @@ class WholeBodyCore {
   void updateWalking(double dt) noexcept;
   void walkingCommand() noexcept;
   void nullspaceStep(VecX& qdot) noexcept;
+  double stepDamping() const noexcept;
 
   const RobotDescription& robot_;
   ControllerParams params_;
@@ -123,6 +124,8 @@ class WholeBodyCore {
   Eigen::LLT<Eigen::MatrixXd> llt_b_;
   // walking state
   double fade_gain_ = 1.0;
+  double lambda_max_ = 0.0;  // damping of J# at a singularity this step (stepDamping)
+  double command_norm_ = 0.0;  // |xdot - J N xi| of the last solve: the task command J# maps
   bool walking_ = false;
   bool walk_blocked_ = false;  // walking stalled for the current targets
   bool hold_walking_ = false;  // see holdWalking
