@@ -155,9 +155,10 @@ TEST(Params, ExplicitDefaultsGiveTheBundledBatchByteForByte) {
 }
 
 /// Each switch really switches (measured on the bundled set: with the guard
-/// the minimum distance is 6.68 mm, above its 6 mm stop; without it 0.85 mm
-/// and 5 red-zone episodes; without the hold band the peak jerk rises from
-/// 2.0e5 to 2.2e5 rad/s^3; without reconfiguration 180 of 200 targets).
+/// the minimum distance is 7.13 mm, above its 6 mm stop; without it 0.85 mm
+/// and 5 red-zone episodes; without the hold band the peak jerk is 45,845
+/// instead of 45,844 rad/s^3; without reconfiguration 180 of 200 targets;
+/// without the step-stable damping three episodes chatter, peak jerk 2.0e5).
 TEST(Params, EverySwitchSwitches) {
   Scratch s;
   const YAML::Node def = batch(s, "default", {});
