@@ -101,6 +101,7 @@ TEST(Params, PaperPresetSwitchesEveryAdditionOffAndFullRestoresThem) {
   EXPECT_EQ(p.limit_passes, 0.0);
   EXPECT_EQ(p.task_filter_ratio, 0.0);
   EXPECT_EQ(p.leak_correction, 0.0);
+  EXPECT_EQ(p.step_damping_length, 0.0);
   // Every switch of the table is off in the paper preset.
   for (const auto& f : controllerParamFields())
     if (f.kind == ControllerParamField::Switch) {
@@ -154,9 +155,10 @@ TEST(Params, ExplicitDefaultsGiveTheBundledBatchByteForByte) {
 }
 
 /// Each switch really switches (measured on the bundled set: with the guard
-/// the minimum distance is 6.68 mm, above its 6 mm stop; without it 0.85 mm
-/// and 5 red-zone episodes; without the hold band the peak jerk rises from
-/// 2.0e5 to 2.2e5 rad/s^3; without reconfiguration 180 of 200 targets).
+/// the minimum distance is 7.13 mm, above its 6 mm stop; without it 0.85 mm
+/// and 5 red-zone episodes; without the hold band the peak jerk is 45,845
+/// instead of 45,844 rad/s^3; without reconfiguration 180 of 200 targets;
+/// without the step-stable damping three episodes chatter, peak jerk 2.0e5).
 TEST(Params, EverySwitchSwitches) {
   Scratch s;
   const YAML::Node def = batch(s, "default", {});
@@ -186,7 +188,8 @@ TEST(Params, EverySwitchSwitches) {
   EXPECT_LT(reconf["targets_reached"].as<long>(), def["targets_reached"].as<long>());
 
   for (const char* p : {"prioritized_safety=0", "move_task_fade=0", "walk_stall_time=0", "limit_margin=0",
-                        "task_filter_ratio=0", "leak_correction=0"}) {
+                        "task_filter_ratio=0", "leak_correction=0",
+                        "step_damping_length=0"}) {
     const std::string name = std::string("off-") + p;
     batch(s, name, {"--param", p});
     EXPECT_NE(readText(s / name / "episodes.csv"), def_csv) << p << " changed nothing";

@@ -89,6 +89,8 @@ struct ControllerParams {
   // Jerk-limited output stage (command_shaper.hpp; sca::loop::Loop runs it for
   // every controller). Opt-in: its measured cost in reach is in docs/results.md.
   double command_shaping = 0.0;     ///< [1/0] keep robot.yaml's acceleration and jerk limits on every command
+  // Damping of J# that keeps the discrete step q += qdot dt stable at a singularity.
+  double step_damping_length = 0.5; ///< [m] lever length l: at a singularity lambda^2 >= l dt |xdot| (0: off)
 };
 
 /// Every ControllerParams field by the name target files and summary.json use
