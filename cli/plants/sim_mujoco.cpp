@@ -1,5 +1,6 @@
 // The MuJoCo simulation behind the episode loop (see sim_mujoco.hpp for the
 // model and the reasons for its choices).
+#include <sca/control/kinematics.hpp>
 #include <sca/runner/sim_mujoco.hpp>
 
 #include <mujoco/mujoco.h>
@@ -109,7 +110,12 @@ std::string mujocoMjcf(const control::RobotDescription& robot, const SimOptions&
         << num(J(0, 0)) << " " << num(J(1, 1)) << " " << num(J(2, 2)) << " " << num(J(0, 1)) << " " << num(J(0, 2)) << " "
         << num(J(1, 2)) << "\"/>\n";
     }
-    if (j.type != control::JointType::Fixed) {
+    if (j.type != control::JointType::Fixed && j.q_index < 0) {
+      // A mimic follower: its own joint, tied to its master by an equality below.
+      x << in2 << "<joint name=\"m" << j.mimic_slot << "\" type=\""
+        << (j.type == control::JointType::Prismatic ? "slide" : "hinge") << "\" axis=\"" << vec3(j.axis_J)
+        << "\" limited=\"false\"/>\n";
+    } else if (j.type != control::JointType::Fixed) {
       const int q = j.q_index;
       const bool limited = std::isfinite(kin.q_lower[q]) && std::isfinite(kin.q_upper[q]);
       x << in2 << "<joint name=\"j" << q << "\" type=\""
@@ -128,7 +134,17 @@ std::string mujocoMjcf(const control::RobotDescription& robot, const SimOptions&
   for (const auto& [a, b] : pairs)
     x << "    <pair geom1=\"g" << a << "\" geom2=\"g" << b << "\" margin=\"" << num(o.contact_margin) << "\" gap=\""
       << num(o.contact_margin) << "\"/>\n";
-  x << "  </contact>\n  <actuator>\n";
+  x << "  </contact>\n";
+  if (!kin.followers.empty()) {
+    x << "  <equality>\n";
+    for (std::size_t k = 0; k < kin.followers.size(); ++k) {
+      const control::Joint& f = kin.joints[static_cast<std::size_t>(kin.followers[k])];
+      x << "    <joint joint1=\"m" << k << "\" joint2=\"j" << f.mimic_q << "\" polycoef=\"" << num(f.mimic_offset) << " "
+        << num(f.mimic_multiplier) << " 0 0 0\"/>\n";
+    }
+    x << "  </equality>\n";
+  }
+  x << "  <actuator>\n";
   for (int q = 0; q < kin.nq; ++q) {
     double e = kInf;
     if (static_cast<int>(effort.size()) == kin.nq) e = effort[static_cast<std::size_t>(q)];
@@ -153,6 +169,7 @@ struct MujocoSim::Impl {
   std::vector<int> pair_of_prims;          // nfine x nfine -> pair index or -1
   std::vector<int> prim_of_geom;           // geom id -> fine primitive
   std::vector<int> qadr, dadr;             // q index -> qpos / dof address
+  std::vector<int> follower_qadr;          // mimic slot -> qpos address
   control::VecX kp, kd, limit, q_cmd, q_from, q_to, qd_ref, q_sim;
   std::vector<double> acc_des, tau;       // nv: servo scratch
   std::vector<char> pen_prev, pen_now;
@@ -210,6 +227,12 @@ struct MujocoSim::Impl {
       if (jid < 0 || aid != i) throw std::runtime_error("mujoco: joint/actuator " + name + " missing from the compiled model");
       qadr[static_cast<std::size_t>(i)] = m->jnt_qposadr[jid];
       dadr[static_cast<std::size_t>(i)] = m->jnt_dofadr[jid];
+    }
+    for (std::size_t k = 0; k < robot.kin.followers.size(); ++k) {
+      const std::string name = "m" + std::to_string(k);
+      const int jid = mj_name2id(m, mjOBJ_JOINT, name.c_str());
+      if (jid < 0) throw std::runtime_error("mujoco: joint " + name + " missing from the compiled model");
+      follower_qadr.push_back(m->jnt_qposadr[jid]);
     }
     mass = m->body_subtreemass[0];
 
@@ -312,6 +335,10 @@ struct MujocoSim::Impl {
   void setState(const control::VecX& q) {
     mj_resetData(m, d);
     for (int i = 0; i < robot.kin.nq; ++i) d->qpos[qadr[static_cast<std::size_t>(i)]] = q[i];
+    for (std::size_t k = 0; k < follower_qadr.size(); ++k) {
+      const control::Joint& f = robot.kin.joints[static_cast<std::size_t>(robot.kin.followers[k])];
+      d->qpos[follower_qadr[k]] = control::jointValue(f, q);
+    }
   }
 
   /// Contacts of the current mjData (after collision detection): penetration

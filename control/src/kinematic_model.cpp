@@ -32,6 +32,12 @@ int KinematicModel::qIndex(const std::string& joint) const {
   return -1;
 }
 
+int KinematicModel::jointIndex(const std::string& joint) const {
+  for (std::size_t i = 0; i < joints.size(); ++i)
+    if (joints[i].name == joint) return static_cast<int>(i);
+  return -1;
+}
+
 bool KinematicModel::moves(int i, int link) const {
   if (link < 0 || link >= static_cast<int>(supports.size()) || i < 0 || i >= nq) return false;
   return supports[static_cast<std::size_t>(link)][static_cast<std::size_t>(i)] != 0;
@@ -53,7 +59,10 @@ int addFixedFrame(KinematicModel& kin, const std::string& name, int parent_link,
   kin.parent_joint.push_back(static_cast<int>(kin.joints.size()));
   kin.joints.push_back(j);  // last: after its parent's joint, the order stays topological
   if (!kin.link_inertial.empty()) kin.link_inertial.emplace_back();
-  kin.supports.push_back(kin.supports[static_cast<std::size_t>(parent_link)]);
+  const auto p = static_cast<std::size_t>(parent_link);
+  kin.supports.push_back(kin.supports[p]);
+  kin.direct_supports.push_back(kin.direct_supports[p]);
+  kin.path_followers.push_back(kin.path_followers[p]);
   return id;
 }
 
@@ -194,6 +203,8 @@ class Builder {
     }
     m.root_link = 0;
     m.nq = static_cast<int>(m.q_names.size());
+    resolveMimics(m);
+    limitMastersByFollowers(m);
     m.q_lower.resize(m.nq);
     m.q_upper.resize(m.nq);
     m.qdot_max.resize(m.nq);
@@ -206,14 +217,25 @@ class Builder {
       m.effort_max[i] = effort_[static_cast<std::size_t>(i)];
       m.damping[i] = damping_[static_cast<std::size_t>(i)];
     }
-    // supports[link][i]: joint i lies on the path root -> link (parents first).
+    // supports[link][i]: joint i, or a follower of it, lies on the path root
+    // -> link (parents first); direct_supports: joint i itself.
     const std::size_t nl = m.link_names.size();
     m.supports.assign(nl, std::vector<char>(static_cast<std::size_t>(m.nq), 0));
+    m.direct_supports = m.supports;
+    m.path_followers.assign(nl, {});
     for (std::size_t l = 1; l < nl; ++l) {
       const auto parent = static_cast<std::size_t>(m.parent_link[l]);
       m.supports[l] = m.supports[parent];
+      m.direct_supports[l] = m.direct_supports[parent];
+      m.path_followers[l] = m.path_followers[parent];
       const Joint& j = m.joints[static_cast<std::size_t>(m.parent_joint[l])];
-      if (j.q_index >= 0) m.supports[l][static_cast<std::size_t>(j.q_index)] = 1;
+      if (j.q_index >= 0) {
+        m.supports[l][static_cast<std::size_t>(j.q_index)] = 1;
+        m.direct_supports[l][static_cast<std::size_t>(j.q_index)] = 1;
+      } else if (j.mimic_slot >= 0) {
+        m.supports[l][static_cast<std::size_t>(j.mimic_q)] = 1;
+        m.path_followers[l].push_back(j.mimic_slot);
+      }
     }
     return m;
   }
@@ -228,9 +250,17 @@ class Builder {
     });
     for (const auto& j : joints) {
       const int line = jointLine(j->name);
-      if (j->mimic)
-        fail(line, "joint '" + j->name + "' mimics '" + j->mimic->joint_name +
-                       "': mimic joints are not supported");
+      if (j->mimic && j->type != urdf::Joint::FIXED) {
+        const urdf::JointMimic& mm = *j->mimic;
+        if (!std::isfinite(mm.multiplier) || !std::isfinite(mm.offset))
+          fail(line, "joint '" + j->name + "': mimic multiplier and offset must be finite numbers");
+        if (mm.joint_name == j->name) fail(line, "joint '" + j->name + "' mimics itself");
+        const auto master = urdf.joints_.find(mm.joint_name);
+        if (master == urdf.joints_.end())
+          fail(line, "joint '" + j->name + "' mimics '" + mm.joint_name + "': no joint of that name");
+        if (master->second->type == urdf::Joint::FIXED)
+          fail(line, "joint '" + j->name + "' mimics '" + mm.joint_name + "': a fixed joint");
+      }
       if (j->type == urdf::Joint::FLOATING)
         fail(line, "joint '" + j->name + "' is floating: not supported (model the base as "
                    "prismatic/revolute joints)");
@@ -320,6 +350,16 @@ class Builder {
     } else if (j.type != JointType::Continuous) {
       fail(line, "joint '" + u.name + "': <limit> missing");  // urdfdom also insists
     }
+    if (u.mimic) {
+      // Not a DOF: resolveMimics ties it to its master once every joint is known.
+      j.mimic_master = u.mimic->joint_name;
+      j.mimic_multiplier = u.mimic->multiplier;
+      j.mimic_offset = u.mimic->offset;
+      j.mimic_slot = static_cast<int>(m.followers.size());
+      m.followers.push_back(static_cast<int>(m.joints.size()));
+      follower_limits_.push_back({lo, hi, vel});
+      return j;
+    }
     j.q_index = static_cast<int>(m.q_names.size());
     m.q_names.push_back(u.name);
     m.joint_of_q.push_back(static_cast<int>(m.joints.size()));
@@ -331,10 +371,79 @@ class Builder {
     return j;
   }
 
+  /// Each follower's independent joint and composed multiplier and offset:
+  /// f = m1 * g + o1 with g = m2 * q + o2 gives f = m1 m2 q + (m1 o2 + o1).
+  /// A cycle of followers has no independent joint: an error.
+  void resolveMimics(KinematicModel& m) const {
+    for (int ji : m.followers) {
+      Joint& f = m.joints[static_cast<std::size_t>(ji)];
+      double mult = f.mimic_multiplier, off = f.mimic_offset;
+      std::string master = f.mimic_master;
+      std::vector<int> seen{ji};
+      for (;;) {
+        const int mi = m.jointIndex(master);
+        if (mi < 0) fail(jointLine(f.name), "joint '" + f.name + "' mimics '" + master + "': no joint of that name");
+        const Joint& g = m.joints[static_cast<std::size_t>(mi)];
+        if (g.q_index >= 0) {
+          f.mimic_q = g.q_index;
+          break;
+        }
+        if (g.mimic_slot < 0) fail(jointLine(f.name), "joint '" + f.name + "' mimics '" + master + "': a fixed joint");
+        if (std::find(seen.begin(), seen.end(), mi) != seen.end())
+          fail(jointLine(f.name), "joint '" + f.name + "': its mimic joints form a cycle through '" + g.name + "'");
+        seen.push_back(mi);
+        off = mult * g.mimic_offset + off;
+        mult = mult * g.mimic_multiplier;
+        master = g.mimic_master;
+      }
+      f.mimic_multiplier = mult;
+      f.mimic_offset = off;
+    }
+  }
+
+  /// A follower f = m q + o stays within its own [lo_f, hi_f] when q lies in
+  /// [(lo_f - o) / m, (hi_f - o) / m] (ends swapped for m < 0): the master's
+  /// range is narrowed to it, and the master's velocity limit to v_f / |m|.
+  /// A follower limit that would leave the master a single point or nothing
+  /// contradicts the mimic (pr2's r_parallel_root joints: multiplier -1, own
+  /// limit [0, 0.548]); it is ignored with a note. Followers themselves are
+  /// never clamped.
+  void limitMastersByFollowers(KinematicModel& m) {
+    for (std::size_t s = 0; s < m.followers.size(); ++s) {
+      const Joint& f = m.joints[static_cast<std::size_t>(m.followers[s])];
+      const FollowerLimits& fl = follower_limits_[s];
+      const auto q = static_cast<std::size_t>(f.mimic_q);
+      const double mult = f.mimic_multiplier, off = f.mimic_offset;
+      if (mult == 0.0) continue;  // constant: the master is free
+      if (std::isfinite(fl.velocity)) velocity_[q] = std::min(velocity_[q], fl.velocity / std::abs(mult));
+      double lo = (fl.lower - off) / mult, hi = (fl.upper - off) / mult;
+      if (mult < 0) std::swap(lo, hi);
+      const double new_lo = std::max(lower_[q], lo), new_hi = std::min(upper_[q], hi);
+      const bool had_motion = upper_[q] > lower_[q];
+      if (new_hi > new_lo || (!had_motion && new_hi >= new_lo)) {
+        lower_[q] = new_lo;
+        upper_[q] = new_hi;
+        continue;
+      }
+      std::ostringstream os;
+      os << source_;
+      if (const int line = jointLine(f.name)) os << ':' << line;
+      os << ": joint '" << f.name << "' follows '" << m.q_names[q] << "' (x " << mult << (off < 0 ? " - " : " + ")
+         << std::abs(off) << "): its limit [" << fl.lower << ", " << fl.upper << "] leaves '" << m.q_names[q]
+         << "' no motion in [" << lower_[q] << ", " << upper_[q] << "]; that limit is ignored";
+      m.notes.push_back(collision::printable(os.str()));
+    }
+  }
+
+  struct FollowerLimits {
+    double lower, upper, velocity;
+  };
+
   std::string source_;
   const std::string& xml_;
   detail::UrdfScan scan_;
   std::vector<double> lower_, upper_, velocity_, effort_, damping_;
+  std::vector<FollowerLimits> follower_limits_;  ///< mimic slot -> the follower's own limits
 };
 
 }  // namespace

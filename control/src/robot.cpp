@@ -113,8 +113,13 @@ int qOf(const Manifest& mf, const KinematicModel& kin, const YAML::Node& n, cons
   const int i = kin.qIndex(name);
   if (i >= 0) return i;
   if (kin.linkIndex(name) >= 0) mf.fail(n, what + " '" + name + "' is a link, not a joint");
-  for (const Joint& j : kin.joints)
-    if (j.name == name) mf.fail(n, what + " '" + name + "' is a fixed joint");
+  for (const Joint& j : kin.joints) {
+    if (j.name != name) continue;
+    if (j.mimic_q >= 0)  // not a DOF: it follows its master (see kinematic_model.hpp)
+      mf.fail(n, what + " '" + name + "' is a mimic joint: it follows '" + kin.q_names[static_cast<std::size_t>(j.mimic_q)] +
+                     "'; name that joint");
+    mf.fail(n, what + " '" + name + "' is a fixed joint");
+  }
   mf.fail(n, what + " '" + name + "' is not a joint of the URDF");
 }
 
@@ -352,6 +357,7 @@ RobotDescription loadRobot(const std::string& path, const std::string& srdf) {
   else
     robot.kin = loadUrdf(resolve(robot.folder, mf.str(root["urdf"], "urdf")));
   robot.name = root["name"] ? mf.str(root["name"], "name") : robot.kin.name;
+  robot.notes.insert(robot.notes.end(), robot.kin.notes.begin(), robot.kin.notes.end());
 
   readEffectors(mf, root, robot);
   const KinematicModel& kin = robot.kin;
@@ -373,6 +379,7 @@ RobotDescription loadRobot(const std::string& path, const std::string& srdf) {
   // locked joints hold) keep a constant distance. Checking them only costs
   // time, and one resting inside the yellow or red zone would hold the
   // avoidance (or the emergency stop) on for ever, so they are dropped.
+  robot.pairs_before_locking = robot.collision.allowed_pairs;
   if (const std::size_t dropped = dropRigidPairs(robot))
     robot.notes.push_back(std::to_string(dropped) + " link pairs dropped: no movable joint moves them relative to each other");
   return robot;

@@ -64,7 +64,7 @@ const BadFile kBadFiles[] = {
     {"urdf_unknown_child", "asimo.urdf", Op::Replace, "<child link=\"base_x_link\"/>", "<child link=\"no_such_link\"/>", "<joint name=\"base_x\"", "child link [no_such_link] of joint [base_x] not found", ""},
     {"urdf_limits_reversed", "asimo.urdf", Op::Replace, "<limit lower=\"-10\" upper=\"10\" effort=\"100\" velocity=\"0.3\"/>", "<limit lower=\"10\" upper=\"-10\" effort=\"100\" velocity=\"0.3\"/>", "<joint name=\"base_x\"", "lower limit 10 above upper limit -10", ""},
     {"urdf_floating_joint", "asimo.urdf", Op::Replace, "<joint name=\"base_x\" type=\"prismatic\">", "<joint name=\"base_x\" type=\"floating\">", "<joint name=\"base_x\"", "joint 'base_x' is floating: not supported", ""},
-    {"urdf_mimic_joint", "asimo.urdf", Op::Replace, "<axis xyz=\"1 0 0\"/>", "<axis xyz=\"1 0 0\"/><mimic joint=\"base_y\"/>", "<joint name=\"base_x\"", "mimic joints are not supported", ""},
+    {"urdf_mimic_joint", "asimo.urdf", Op::Replace, "<axis xyz=\"1 0 0\"/>", "<axis xyz=\"1 0 0\"/><mimic joint=\"no_such_joint\"/>", "<joint name=\"base_x\"", "mimics 'no_such_joint': no joint of that name", ""},
     {"urdf_non_utf8", "asimo.urdf", Op::Replace, "<robot name=\"asimo\">", "<robot name=\"as\xff" "\xfe" "imo\">", "<robot name=\"as", "invalid UTF-8 byte 0xff", ""},
     {"urdf_huge_origin", "asimo.urdf", Op::Replace, "<origin xyz=\"0 0 0.69\" rpy=\"0 0 0\"/>", "<origin xyz=\"0 0 1e400\" rpy=\"0 0 0\"/>", "1e400", "Unable to parse component [1e400]", ""},
     {"urdf_nan_axis", "asimo.urdf", Op::Replace, "<axis xyz=\"1 0 0\"/>", "<axis xyz=\"nan 0 0\"/>", "<joint name=\"base_x\"", "Malformed axis element for joint [base_x]", ""},

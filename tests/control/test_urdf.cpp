@@ -141,13 +141,6 @@ TEST(UrdfBadInput, UnknownJointType) {
   expectError(robot(kTwoLinks + joint("j", "hinge", "a", "b")), "no known type [hinge]", 5);
 }
 
-TEST(UrdfBadInput, MimicJointRejected) {
-  expectError(robot(kTwoLinks + "  <link name=\"c\"/>\n" +
-                    joint("j1", "revolute", "a", "b", limit(-1, 1, 1)) +
-                    joint("j2", "revolute", "b", "c", limit(-1, 1, 1) + "    <mimic joint=\"j1\"/>\n")),
-              "mimic joints are not supported", 11);
-}
-
 TEST(UrdfBadInput, FloatingJointRejected) {
   expectError(robot(kTwoLinks + joint("free", "floating", "a", "b")), "joint 'free' is floating", 5);
 }

@@ -12,12 +12,19 @@ struct KinematicData {
   std::vector<Pose> X_WL;      ///< link poses in world
   std::vector<Vec3> axis_W;    ///< q index -> joint axis in world
   std::vector<Vec3> origin_W;  ///< q index -> joint origin in world
+  std::vector<Vec3> follower_axis_W;    ///< mimic slot -> the follower's axis in world
+  std::vector<Vec3> follower_origin_W;  ///< mimic slot -> the follower's origin in world
 };
+
+/// The value of joint `j` at q: q[q_index], for a mimic follower
+/// multiplier * q[master] + offset, 0 for a fixed joint.
+double jointValue(const Joint& j, const VecX& q);
 
 /// X_WL for every link, and the joint axes/origins in world.
 void forwardKinematics(const KinematicModel& model, const VecX& q, KinematicData& data);
 
-/// 3 x nq Jacobian of a point p_W fixed on `link` (world coordinates).
+/// 3 x nq Jacobian of a point p_W fixed on `link` (world coordinates). A mimic
+/// follower on the path adds multiplier * (its own column) to its master's.
 /// Requires forwardKinematics() for the same q. J must be 3 x nq.
 void pointJacobian(const KinematicModel& model, const KinematicData& data, int link, const Vec3& p_W,
                    Eigen::Ref<Eigen::Matrix<double, 3, Eigen::Dynamic>> J);

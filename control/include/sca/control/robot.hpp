@@ -27,6 +27,9 @@ struct RobotDescription {
   /// Named chains of the manifest (e.g. torso, left_arm): q indices in order.
   std::vector<std::pair<std::string, std::vector<int>>> chains;
   std::vector<std::string> notes;    ///< loading decisions (floating root treated as fixed, ...)
+  /// collision.allowed_pairs before dropRigidPairs: a caller that unlocks
+  /// joints (`sca batch --effectors`) starts again from these.
+  std::vector<std::pair<int, int>> pairs_before_locking;
   VecX q_rest;                       ///< rest posture = default joint centre
   VecX w_diag;                       ///< diagonal of W (eq. 4)
 };
