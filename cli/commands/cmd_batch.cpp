@@ -2,6 +2,7 @@
 // sca merge (shards -> the output of the unsharded run).
 #include <sca/collision/utf8.hpp>
 #include <sca/control/robot.hpp>
+#include <sca/modeling/arm_chains.hpp>
 #include <sca/runner/commands.hpp>
 #include <sca/runner/input_error.hpp>
 #include <sca/runner/parallel_runner.hpp>
@@ -62,6 +63,23 @@ static std::string selectEffectorsAndChains(control::RobotDescription& robot, co
     }
     robot.effector_names = names;
     robot.effector_links = links;
+    if (chains.empty()) {
+      // The chains follow the effectors: the joints from the root to each
+      // effector move (fingers and other branches hold their rest value).
+      const modeling::EffectorChains ec = modeling::chainsToEffectors(kin, links, robot.walking_q);
+      robot.chains.clear();
+      if (!ec.torso_q.empty()) robot.chains.emplace_back("torso", ec.torso_q);
+      for (std::size_t e = 0; e < names.size(); ++e) robot.chains.emplace_back(names[e], ec.effector_q[e]);
+      std::vector<char> movable(static_cast<std::size_t>(kin.nq), 0);
+      for (const auto& c : robot.chains)
+        for (int i : c.second) movable[static_cast<std::size_t>(i)] = 1;
+      for (int i : robot.walking_q) movable[static_cast<std::size_t>(i)] = 1;
+      robot.locked_q.clear();
+      for (int i = 0; i < kin.nq; ++i)
+        if (!movable[static_cast<std::size_t>(i)]) robot.locked_q.push_back(i);
+      robot.collision.allowed_pairs = robot.pairs_before_locking;  // joints the manifest locked may move now
+      control::dropRigidPairs(robot);
+    }
   }
   if (!chains.empty()) {
     const std::vector<std::string> names = splitList(chains);

@@ -25,6 +25,14 @@ int fitCommand(const FitOptions& o, std::ostream& out) {
     throw InputError("-o: folder '" + out_path.parent_path().string() + "' does not exist");
   for (const std::string& p : o.package_paths)
     if (!fs::is_directory(p)) throw InputError("--package-path: '" + p + "' is not a folder");
+  std::vector<std::string> hands;  // --hands LEFT,RIGHT
+  if (!o.hands.empty()) {
+    const std::size_t comma = o.hands.find(',');
+    if (comma != std::string::npos) hands = {o.hands.substr(0, comma), o.hands.substr(comma + 1)};
+    if (hands.size() != 2 || hands[0].empty() || hands[1].empty() || hands[1].find(',') != std::string::npos)
+      throw InputError("--hands: expected LEFT,RIGHT (two link names), got '" + o.hands + "'");
+    if (!o.manifest && !o.pairs) throw InputError("--hands: only with --manifest or --pairs");
+  }
   modeling::FitUrdfOptions fo;
   fo.geometry.package_paths = o.package_paths;
   if (o.up_axis == "auto") fo.geometry.collada_up_axis = modeling::UpAxis::Auto;
@@ -40,6 +48,24 @@ int fitCommand(const FitOptions& o, std::ostream& out) {
     control::UrdfOptions uo;
     uo.floating_root_as_fixed = true;
     kin = control::loadUrdf(o.urdf, uo, &notes);
+  } catch (const std::exception& e) {
+    throw InputError(oneLine(std::string("fit: ") + e.what()));
+  }
+  // The hands first: a bad --hands is an input error before anything is written.
+  modeling::ArmGuess arms;
+  if (o.manifest || o.pairs) {
+    try {
+      if (hands.empty()) {
+        arms = modeling::guessArms(kin);
+        if (!arms.warning.empty()) std::cerr << "warning: fit: " << arms.warning << "\n";
+      } else {
+        arms = modeling::armsFromHands(kin, hands[0], hands[1]);
+      }
+    } catch (const std::exception& e) {
+      throw InputError(oneLine(std::string("fit --manifest: ") + e.what()));
+    }
+  }
+  try {
     fit = modeling::fitUrdf(o.urdf, kin, fo);
   } catch (const std::exception& e) {
     throw InputError(oneLine(std::string("fit: ") + e.what()));
@@ -47,6 +73,7 @@ int fitCommand(const FitOptions& o, std::ostream& out) {
   if (notes.empty())
     notes.push_back("root link '" + kin.link_names[0] + "' has no floating joint: its pose is the world frame (fixed base)");
   for (const std::string& n : notes) out << "note: " << n << "\n";
+  for (const std::string& n : kin.notes) out << "note: " << n << "\n";
   for (const std::string& n : fit.notes) out << "note: " << n << "\n";
   modeling::printFitReport(fit, out);
   out << "fit time: " << fit.seconds << " s\n";
@@ -60,7 +87,6 @@ int fitCommand(const FitOptions& o, std::ostream& out) {
     const fs::path dir = out_path.parent_path();
     const fs::path manifest = dir / "robot.yaml";
     try {
-      modeling::ArmGuess arms = modeling::guessArms(kin);
       modeling::placeHandPoints(arms, kin, fit);
       out << "chains: " << arms.explanation << "\n";
       const std::string urdf_rel = fs::relative(fs::absolute(o.urdf), dir).string();
@@ -99,6 +125,7 @@ void addFitCommand(CLI::App& app, std::function<int()>& action) {
   c->add_flag("--manifest", o->manifest, "Also write robot.yaml beside it (hands and chains found automatically)");
   c->add_flag("--pairs", o->pairs, "Also write robot.yaml and run `sca pairs` on the model (pair exclusions, rest posture)");
   c->add_flag("--virtual-base", o->virtual_base, "Manifest: add virtual x, y, yaw base joints for walking");
+  c->add_option("--hands", o->hands, "Manifest: the left and right hand links, LEFT,RIGHT (default: found automatically)");
   c->add_option("--up-axis", o->up_axis, "COLLADA up axis: auto (checked against the joints), honour, ignore");
   c->callback([o, &action] { action = [o] { return fitCommand(*o, std::cout); }; });
 }

@@ -19,78 +19,166 @@ std::vector<std::vector<int>> childrenOf(const KinematicModel& kin) {
   return ch;
 }
 
+/// q index of the joint above `link` (-1: the root, a fixed joint or a mimic follower).
+int ownQ(const KinematicModel& kin, int link) {
+  const int j = kin.parent_joint[static_cast<std::size_t>(link)];
+  return j < 0 ? -1 : kin.joints[static_cast<std::size_t>(j)].q_index;
+}
+
+/// True when the joint above `link` moves (an independent joint or a mimic follower).
+bool ownMoves(const KinematicModel& kin, int link) {
+  const int j = kin.parent_joint[static_cast<std::size_t>(link)];
+  return j >= 0 && kin.joints[static_cast<std::size_t>(j)].type != JointType::Fixed;
+}
+
+/// True when some joint of the subtree of `link` (its own included) moves.
+bool anyMoving(const KinematicModel& kin, const std::vector<std::vector<int>>& ch, int link) {
+  if (ownMoves(kin, link)) return true;
+  for (int c : ch[static_cast<std::size_t>(link)])
+    if (anyMoving(kin, ch, c)) return true;
+  return false;
+}
+
 int movingJointsBelow(const KinematicModel& kin, const std::vector<std::vector<int>>& ch, int link) {
   int best = 0;
-  for (int c : ch[static_cast<std::size_t>(link)]) {
-    const int own = kin.joints[static_cast<std::size_t>(kin.parent_joint[static_cast<std::size_t>(c)])].q_index >= 0;
-    best = std::max(best, own + movingJointsBelow(kin, ch, c));
-  }
+  for (int c : ch[static_cast<std::size_t>(link)])
+    best = std::max(best, (ownQ(kin, c) >= 0 ? 1 : 0) + movingJointsBelow(kin, ch, c));
   return best;
 }
 
-/// Follows a limb from its first link: down the child with the most moving
-/// joints below; collects the moving joints; stops at the end of the chain.
-int limbEnd(const KinematicModel& kin, const std::vector<std::vector<int>>& ch, int first, std::vector<int>& q) {
-  int link = first;
+/// Largest distance from `from` to a link of the subtree of `link` (itself included), at q = 0.
+double extentBelow(const std::vector<std::vector<int>>& ch, const KinematicData& data, int link, const Vec3& from) {
+  double d = (data.X_WL[static_cast<std::size_t>(link)].translation() - from).norm();
+  for (int c : ch[static_cast<std::size_t>(link)]) d = std::max(d, extentBelow(ch, data, c, from));
+  return d;
+}
+
+/// Follows an arm from its first link: collects the moving joints while the
+/// chain leads to exactly one child with moving joints below; stops where it
+/// ends or branches into two or more moving sub-chains (fingers, the jaws of a
+/// gripper). Then the hand: from the last arm joint's link, down through fixed
+/// joints while the chain does not branch. Sets `branch` to the link where
+/// the chain branched into fingers (-1: none).
+int armEnd(const KinematicModel& kin, const std::vector<std::vector<int>>& ch, int first, std::vector<int>& q,
+           int& branch) {
+  int link = first, last_moving = first;
+  branch = -1;
   for (;;) {
-    const int qi = kin.joints[static_cast<std::size_t>(kin.parent_joint[static_cast<std::size_t>(link)])].q_index;
-    if (qi >= 0) q.push_back(qi);
-    const auto& c = ch[static_cast<std::size_t>(link)];
-    if (c.empty()) return link;
-    int best = -1, best_n = -1;
-    for (int x : c) {
-      const int own = kin.joints[static_cast<std::size_t>(kin.parent_joint[static_cast<std::size_t>(x)])].q_index >= 0;
-      const int n = own + movingJointsBelow(kin, ch, x);
-      if (n > best_n) best_n = n, best = x;
+    if (const int qi = ownQ(kin, link); qi >= 0) q.push_back(qi), last_moving = link;
+    std::vector<int> moving;
+    for (int c : ch[static_cast<std::size_t>(link)])
+      if (anyMoving(kin, ch, c)) moving.push_back(c);
+    if (moving.empty()) break;
+    if (moving.size() >= 2) {
+      branch = link;
+      break;
     }
-    if (best_n == 0 && c.size() != 1) return link;  // only fixed branches left: stop at the wrist
-    link = best;
+    link = moving[0];
   }
+  int hand = last_moving;
+  while (ch[static_cast<std::size_t>(hand)].size() == 1 && !ownMoves(kin, ch[static_cast<std::size_t>(hand)][0]))
+    hand = ch[static_cast<std::size_t>(hand)][0];
+  return hand;
+}
+
+/// +1 when the name says left (left, l_, L_), -1 right, 0 neither.
+int sideOfName(const std::string& name) {
+  std::string n = name;
+  for (char& c : n) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (n.find("left") != std::string::npos || n.rfind("l_", 0) == 0) return 1;
+  if (n.find("right") != std::string::npos || n.rfind("r_", 0) == 0) return -1;
+  return 0;
+}
+
+bool fingerName(const std::string& name) {
+  std::string n = name;
+  for (char& c : n) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  for (const char* w : {"finger", "thumb", "knuckle", "phalan", "tip", "jaw"})
+    if (n.find(w) != std::string::npos) return true;
+  return false;
+}
+
+/// Moving joints on the path from `from` (exclusive; -1: the root) down to `to`, in order.
+std::vector<int> pathQ(const KinematicModel& kin, int from, int to) {
+  std::vector<int> q;
+  for (int l = to; l >= 0 && l != from; l = kin.parent_link[static_cast<std::size_t>(l)])
+    if (const int qi = ownQ(kin, l); qi >= 0) q.insert(q.begin(), qi);
+  return q;
+}
+
+bool isAncestor(const KinematicModel& kin, int a, int link) {
+  for (int l = link; l >= 0; l = kin.parent_link[static_cast<std::size_t>(l)])
+    if (l == a) return true;
+  return false;
+}
+
+std::string describe(const KinematicModel& kin, const ArmGuess& g) {
+  std::ostringstream os;
+  os << "torso '" << kin.link_names[static_cast<std::size_t>(g.torso_link)] << "' (" << g.torso_q.size()
+     << " joints from the root), left hand '" << kin.link_names[static_cast<std::size_t>(g.hand_link[0])] << "' ("
+     << g.arm_q[0].size() << " joints), right hand '" << kin.link_names[static_cast<std::size_t>(g.hand_link[1])]
+     << "' (" << g.arm_q[1].size() << " joints); other joints hold their rest posture";
+  return os.str();
 }
 
 }  // namespace
 
+int commonAncestor(const KinematicModel& kin, const std::vector<int>& links) {
+  if (links.empty()) return kin.root_link;
+  int a = links[0];
+  for (int l : links)
+    while (!isAncestor(kin, a, l)) a = kin.parent_link[static_cast<std::size_t>(a)];
+  return a;
+}
+
 ArmGuess guessArms(const KinematicModel& kin) {
   const auto ch = childrenOf(kin);
   KinematicData data(kin);
-  forwardKinematics(kin, VecX::Zero(kin.nq), data);
+  VecX q0 = VecX::Zero(kin.nq);
+  for (int i = 0; i < kin.nq; ++i) q0[i] = std::clamp(0.0, kin.q_lower[i], kin.q_upper[i]);
+  forwardKinematics(kin, q0, data);
+  // A limb reaches at least 15 % of the robot's size (the diagonal of the box
+  // around every link origin): fingers under a palm, however many joints
+  // they have, do not make the palm a torso.
+  Vec3 lo = data.X_WL[0].translation(), hi = lo;
+  for (const Pose& X : data.X_WL) lo = lo.cwiseMin(X.translation()), hi = hi.cwiseMax(X.translation());
+  const double min_reach = 0.15 * (hi - lo).norm();
   ArmGuess g;
   double best_z = -1e300;
   std::vector<int> limbs_of_best;
   for (std::size_t l = 0; l < kin.link_names.size(); ++l) {
     std::vector<int> limbs;
-    for (int c : ch[l]) {
-      const int own = kin.joints[static_cast<std::size_t>(kin.parent_joint[static_cast<std::size_t>(c)])].q_index >= 0;
-      if (own + movingJointsBelow(kin, ch, c) >= 3) limbs.push_back(c);
-    }
-    const double z = data.X_WL[l].translation().z();
+    const Vec3 origin = data.X_WL[l].translation();
+    for (int c : ch[l])
+      if ((ownQ(kin, c) >= 0 ? 1 : 0) + movingJointsBelow(kin, ch, c) >= 3 && extentBelow(ch, data, c, origin) >= min_reach)
+        limbs.push_back(c);
+    const double z = origin.z();
     // Ties go to the later (deeper) link: a torso often sits at the pelvis origin.
     if (limbs.size() >= 2 && z >= best_z - 1e-9) best_z = z, g.torso_link = static_cast<int>(l), limbs_of_best = limbs;
   }
   if (g.torso_link < 0)
-    throw ModelError(kin.name + ": no link branches into two limbs of >= 3 joints: give the effectors and chains");
-  // The two limbs whose ends are farthest apart sideways.
-  std::vector<std::vector<int>> q(limbs_of_best.size());
-  std::vector<int> end(limbs_of_best.size());
-  for (std::size_t i = 0; i < limbs_of_best.size(); ++i) end[i] = limbEnd(kin, ch, limbs_of_best[i], q[i]);
+    throw ModelError(kin.name + ": no link branches into two limbs of >= 3 joints: give the hands (fit --hands L,R)");
+  // The two limbs whose hands are farthest apart sideways.
+  const std::size_t n = limbs_of_best.size();
+  std::vector<std::vector<int>> q(n);
+  std::vector<int> end(n), branch(n);
+  for (std::size_t i = 0; i < n; ++i) end[i] = armEnd(kin, ch, limbs_of_best[i], q[i], branch[i]);
+  auto sep = [&](std::size_t i, std::size_t j) {
+    return std::abs(data.X_WL[static_cast<std::size_t>(end[i])].translation().y() -
+                    data.X_WL[static_cast<std::size_t>(end[j])].translation().y());
+  };
   std::size_t a = 0, b = 1;
-  double sep = -1;
-  for (std::size_t i = 0; i < end.size(); ++i)
-    for (std::size_t j = i + 1; j < end.size(); ++j) {
-      const double s = std::abs(data.X_WL[static_cast<std::size_t>(end[i])].translation().y() -
-                                data.X_WL[static_cast<std::size_t>(end[j])].translation().y());
-      if (s > sep) sep = s, a = i, b = j;
+  double best = -1, second = -1;
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j) {
+      const double s = sep(i, j);
+      if (s > best) second = best, best = s, a = i, b = j;
+      else if (s > second) second = s;
     }
   // Left and right: from the names when they say (left/l_ vs right/r_), else
   // +y is left (REP 103). iCub's root frame has y to the right, its names win.
-  auto side = [&](int link) {
-    std::string n = kin.link_names[static_cast<std::size_t>(link)];
-    for (char& c : n) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    if (n.find("left") != std::string::npos || n.rfind("l_", 0) == 0) return 1;
-    if (n.find("right") != std::string::npos || n.rfind("r_", 0) == 0) return -1;
-    return 0;
-  };
-  const int sa = side(end[a]), sb = side(end[b]);
+  const int sa = sideOfName(kin.link_names[static_cast<std::size_t>(end[a])]);
+  const int sb = sideOfName(kin.link_names[static_cast<std::size_t>(end[b])]);
   if (sa != 0 && sb == -sa) {
     if (sa < 0) std::swap(a, b);
   } else if (data.X_WL[static_cast<std::size_t>(end[a])].translation().y() <
@@ -101,17 +189,66 @@ ArmGuess guessArms(const KinematicModel& kin) {
   g.arm_q[1] = q[b];
   g.hand_link[0] = end[a];
   g.hand_link[1] = end[b];
-  for (int l = g.torso_link; l >= 0 && kin.parent_joint[static_cast<std::size_t>(l)] >= 0; l = kin.parent_link[static_cast<std::size_t>(l)]) {
-    const int qi = kin.joints[static_cast<std::size_t>(kin.parent_joint[static_cast<std::size_t>(l)])].q_index;
-    if (qi >= 0) g.torso_q.insert(g.torso_q.begin(), qi);
+  g.torso_q = pathQ(kin, -1, g.torso_link);
+  g.explanation = describe(kin, g);
+  // Doubtful guesses: another pair of limbs nearly as far apart, arms of
+  // different lengths, fingers on one side only, a hand named like a finger.
+  std::vector<std::string> doubts;
+  if (n > 2 && second >= 0.8 * best) doubts.push_back("another pair of limbs is nearly as far apart sideways");
+  if (g.arm_q[0].size() != g.arm_q[1].size()) doubts.push_back("the arms have different numbers of joints");
+  if ((branch[a] < 0) != (branch[b] < 0)) doubts.push_back("only one arm ends in fingers");
+  for (int side = 0; side < 2; ++side)
+    if (fingerName(kin.link_names[static_cast<std::size_t>(g.hand_link[side])]))
+      doubts.push_back("hand '" + kin.link_names[static_cast<std::size_t>(g.hand_link[side])] + "' is named like a finger");
+  if (!doubts.empty()) {
+    std::ostringstream os;
+    os << "hands uncertain (";
+    for (std::size_t i = 0; i < doubts.size(); ++i) os << (i ? "; " : "") << doubts[i];
+    os << "): chose '" << kin.link_names[static_cast<std::size_t>(g.hand_link[0])] << "', '"
+       << kin.link_names[static_cast<std::size_t>(g.hand_link[1])] << "' under '"
+       << kin.link_names[static_cast<std::size_t>(g.torso_link)] << "'; candidates:";
+    for (std::size_t i = 0; i < n; ++i) os << (i ? ", " : " ") << kin.link_names[static_cast<std::size_t>(end[i])];
+    os << "; choose with --hands LEFT,RIGHT";
+    g.warning = os.str();
   }
-  std::ostringstream os;
-  os << "torso '" << kin.link_names[static_cast<std::size_t>(g.torso_link)] << "' (" << g.torso_q.size()
-     << " joints from the root), left hand '" << kin.link_names[static_cast<std::size_t>(g.hand_link[0])] << "' ("
-     << g.arm_q[0].size() << " joints), right hand '" << kin.link_names[static_cast<std::size_t>(g.hand_link[1])]
-     << "' (" << g.arm_q[1].size() << " joints); other joints hold their rest posture";
-  g.explanation = os.str();
   return g;
+}
+
+ArmGuess armsFromHands(const KinematicModel& kin, const std::string& left, const std::string& right) {
+  ArmGuess g;
+  const std::string names[2] = {left, right};
+  for (int side = 0; side < 2; ++side) {
+    g.hand_link[side] = kin.linkIndex(names[side]);
+    if (g.hand_link[side] < 0) throw ModelError("--hands: '" + names[side] + "' is not a link of " + kin.name);
+  }
+  if (g.hand_link[0] == g.hand_link[1]) throw ModelError("--hands: '" + left + "' given for both hands");
+  for (int side = 0; side < 2; ++side)
+    if (isAncestor(kin, g.hand_link[side], g.hand_link[1 - side]))
+      throw ModelError("--hands: '" + names[side] + "' lies on the chain of '" + names[1 - side] + "'");
+  g.torso_link = commonAncestor(kin, {g.hand_link[0], g.hand_link[1]});
+  g.torso_q = pathQ(kin, -1, g.torso_link);
+  for (int side = 0; side < 2; ++side) {
+    g.arm_q[side] = pathQ(kin, g.torso_link, g.hand_link[side]);
+    if (g.arm_q[side].empty()) throw ModelError("--hands: no moving joint between '" +
+                                                kin.link_names[static_cast<std::size_t>(g.torso_link)] + "' and '" +
+                                                names[side] + "'");
+  }
+  g.explanation = describe(kin, g) + " (--hands)";
+  return g;
+}
+
+EffectorChains chainsToEffectors(const KinematicModel& kin, const std::vector<int>& effector_links,
+                                 const std::vector<int>& exclude) {
+  EffectorChains out;
+  auto keep = [&](std::vector<int> q) {
+    q.erase(std::remove_if(q.begin(), q.end(), [&](int i) { return std::find(exclude.begin(), exclude.end(), i) != exclude.end(); }),
+            q.end());
+    return q;
+  };
+  const int common = commonAncestor(kin, effector_links);
+  out.torso_q = keep(pathQ(kin, -1, common));
+  for (int l : effector_links) out.effector_q.push_back(keep(pathQ(kin, common, l)));
+  return out;
 }
 
 int jointsMovingHandOrigin(const KinematicModel& kin, const ArmGuess& arms, int side) {

@@ -24,6 +24,7 @@ struct FitOptions {
   bool pairs = false;       ///< then run `sca pairs` on it (implies manifest)
   bool virtual_base = false;
   std::string up_axis = "auto";
+  std::string hands;        ///< "LEFT,RIGHT": the hand links of the manifest (empty: found automatically)
 };
 int fitCommand(const FitOptions& o, std::ostream& out);
 

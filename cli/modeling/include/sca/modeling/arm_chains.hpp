@@ -2,13 +2,23 @@
 // Finding a humanoid's torso and arms in its kinematic tree, for a manifest
 // written without hand-editing (`sca fit --manifest`).
 //
-// Rule: a limb is a branch with >= 3 moving joints leaving a branching link;
-// the torso is the highest (world z at q = 0) branching link with at least two
-// limbs; its two limbs whose ends lie farthest apart sideways (|y|) are the
-// arms (a head, also a >= 3-DOF limb, sits in the middle), left/right from the
-// link names (left/l_, right/r_) or else +y; a hand is the end of
-// the arm's moving joints, followed down through fixed joints while the chain
-// does not branch. The torso chain is the moving joints from the root to the torso.
+// Rule: a limb is a branch with >= 3 independent moving joints leaving a
+// branching link that reaches at least 15 % of the robot's size (the diagonal
+// of the box around every link origin at q = 0), so fingers under a palm are
+// never limbs; the torso is the highest (world z at q = 0) branching link with
+// at least two limbs; its two limbs whose hands lie farthest apart sideways
+// (|y|) are the arms (a head, also a limb, sits in the middle), left/right
+// from the link names (left/l_, right/r_) or else +y. An arm's joints are
+// followed down while the chain leads to exactly one moving sub-chain; where
+// it branches into two or more (fingers, the two jaws of a gripper, mimic
+// followers included) the arm ends, so finger joints never enter the arm
+// chains. The hand is the link of the arm's last joint, followed down through
+// fixed joints while the chain does not branch: the palm or wrist link (PR2's
+// gripper palm, Baxter's hand link, Vega's wrist flange L_arm_l8 above the
+// hand base, G1's rubber hand). The torso chain is the moving joints from the
+// root to the torso. Doubtful guesses (another pair of limbs nearly as far
+// apart, arms of different lengths, fingers on one arm only, a hand named like
+// a finger) set ArmGuess::warning, which names the candidates.
 //
 // The hand point is the hand link's origin, unless fewer than four of the
 // arm's joints move that origin (placeHandPoints): then the URDF has no hand
@@ -37,10 +47,32 @@ struct ArmGuess {
   control::Vec3 hand_point[2] = {control::Vec3::Zero(), control::Vec3::Zero()};  ///< in hand_link's frame
   std::string hand_point_name[2];        ///< name of the effector frame (empty: the link's origin)
   std::string explanation;               ///< one line: what was chosen and why
+  std::string warning;                   ///< one line when the guess is doubtful (names the candidates), else empty
 };
 
 /// Throws ModelError when no torso with two arms is found.
 ArmGuess guessArms(const control::KinematicModel& kin);
+
+/// The arms of two given hand links (`sca fit --hands L,R`): the torso is
+/// their deepest common ancestor, each arm the moving joints from it to the
+/// hand. Throws ModelError (unknown link, the same link twice, one hand on
+/// the other's chain, an arm without a moving joint).
+ArmGuess armsFromHands(const control::KinematicModel& kin, const std::string& left, const std::string& right);
+
+/// The deepest link that is an ancestor of (or equal to) every one of `links`.
+int commonAncestor(const control::KinematicModel& kin, const std::vector<int>& links);
+
+struct EffectorChains {
+  std::vector<int> torso_q;                  ///< root -> common ancestor of the effectors
+  std::vector<std::vector<int>> effector_q;  ///< per effector: common ancestor -> effector
+};
+
+/// The chains that move a set of effectors (`sca batch --effectors`): the
+/// moving joints from the root to the effectors' common ancestor, and from
+/// there to each effector; the joints in `exclude` (the walking joints) are
+/// left out. Mimic followers are not DOFs and never appear.
+EffectorChains chainsToEffectors(const control::KinematicModel& kin, const std::vector<int>& effector_links,
+                                 const std::vector<int>& exclude);
 
 /// Arm joints (of arms.arm_q[side]) that move the origin of the hand link at
 /// q = 0 (clamped into the limits) or at the middle of every range: the
