@@ -68,8 +68,14 @@ static std::string selectEffectorsAndChains(control::RobotDescription& robot, co
       // effector move (fingers and other branches hold their rest value).
       const modeling::EffectorChains ec = modeling::chainsToEffectors(kin, links, robot.walking_q);
       robot.chains.clear();
-      if (!ec.torso_q.empty()) robot.chains.emplace_back("torso", ec.torso_q);
-      for (std::size_t e = 0; e < names.size(); ++e) robot.chains.emplace_back(names[e], ec.effector_q[e]);
+      if (names.size() == 1) {
+        std::vector<int> all = ec.torso_q;  // one effector: one chain, root -> effector
+        all.insert(all.end(), ec.effector_q[0].begin(), ec.effector_q[0].end());
+        robot.chains.emplace_back(names[0], all);
+      } else {
+        if (!ec.torso_q.empty()) robot.chains.emplace_back("torso", ec.torso_q);
+        for (std::size_t e = 0; e < names.size(); ++e) robot.chains.emplace_back(names[e], ec.effector_q[e]);
+      }
       std::vector<char> movable(static_cast<std::size_t>(kin.nq), 0);
       for (const auto& c : robot.chains)
         for (int i : c.second) movable[static_cast<std::size_t>(i)] = 1;

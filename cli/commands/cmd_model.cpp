@@ -37,6 +37,15 @@ int modelCommand(const ModelOptions& o, std::ostream& out) {
                   walking ? "walking" : (upper ? "upper-body" : ""));
     out << buf;
   }
+  if (!kin.followers.empty()) {
+    out << "mimic joints (not DOFs; value = multiplier * q + offset):\n";
+    for (int f : kin.followers) {
+      const control::Joint& j = kin.joints[static_cast<std::size_t>(f)];
+      std::snprintf(buf, sizeof buf, "  %-28s = %.6g * %s %+.6g\n", j.name.c_str(), j.mimic_multiplier,
+                    kin.q_names[static_cast<std::size_t>(j.mimic_q)].c_str(), j.mimic_offset);
+      out << buf;
+    }
+  }
   out << "effectors:";
   for (const auto& e : robot.effector_names) out << " " << e;
   out << "\n";

@@ -10,6 +10,7 @@
 #include <sca/modeling/arm_chains.hpp>
 #include <sca/runner/episode.hpp>
 
+#include "../cli/cli_test_util.hpp"
 #include "../control/urdf_fixtures.hpp"
 
 #include <gtest/gtest.h>
@@ -17,6 +18,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <regex>
 #include <sstream>
 
 using namespace sca::control;
@@ -25,6 +27,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
+using sca::testing::Scratch;
 using sca::test::joint;
 using sca::test::robot;
 
@@ -170,8 +173,8 @@ struct LockedJointWatch : sca::runner::TraceSink {
   }
 };
 
-TEST(Hands, FingerJointsAreOutsideTheChainsAndHoldTheirRestValue) {
-  const std::string dir = sca::test::tempPath("fingerbot");
+/// The finger bot as a model folder: URDF, capsules, the automatic manifest.
+std::string writeFingerBotModel(const std::string& dir) {
   fs::create_directories(dir);
   sca::test::writeFile(dir + "/f.urdf", fingerBot());
   // Capsules on the arms and palms, spheres on the finger links.
@@ -183,15 +186,18 @@ TEST(Hands, FingerJointsAreOutsideTheChainsAndHoldTheirRestValue) {
       os << "  " << link << ": {coarse: {type: capsule, p0: [0, 0, 0], p1: [0, " << y * len << ", 0], radius: " << r << "}}\n";
       return os.str();
     };
-    side += seg(s + "_upper_arm", 0.28, 0.04) + seg(s + "_forearm", 0.23, 0.035) + seg(s + "_palm", 0.05, 0.03);
+    side += seg(s + "_upper_arm", 0.28, 0.04) + seg(s + "_forearm", 0.2, 0.035) + seg(s + "_palm", 0.05, 0.03);
     for (const std::string f : {"index1", "index2", "index3", "middle1", "middle2", "thumb1", "thumb2", "thumb3"})
-      side += "  " + s + "_" + f + ": {coarse: {type: sphere, center: [0.015, 0, 0], radius: 0.01}}\n";
+      side += "  " + s + "_" + f + ": {coarse: {type: sphere, center: [0.015, 0, 0], radius: 0.005}}\n";
   }
   sca::test::writeFile(dir + "/f.collision.yaml", side);
   const KinematicModel kin = parseUrdf(fingerBot(), "f.urdf");
-  const ArmGuess g = guessArms(kin);
-  writeManifest(dir + "/robot.yaml", "fingerbot", "f.urdf", "f.collision.yaml", kin, g, false);
-  const RobotDescription robot = loadRobot(dir);
+  writeManifest(dir + "/robot.yaml", "fingerbot", "f.urdf", "f.collision.yaml", kin, guessArms(kin), false);
+  return dir;
+}
+
+TEST(Hands, FingerJointsAreOutsideTheChainsAndHoldTheirRestValue) {
+  const RobotDescription robot = loadRobot(writeFingerBotModel(sca::test::tempPath("fingerbot")));
   // Every finger joint is locked (outside the chains), no arm joint is.
   int fingers = 0;
   for (int i = 0; i < robot.kin.nq; ++i) {
@@ -214,6 +220,45 @@ TEST(Hands, FingerJointsAreOutsideTheChainsAndHoldTheirRestValue) {
     EXPECT_EQ(watch.locked_moved, 0.0) << name;
     EXPECT_GT(watch.free_moved, 0.05) << name << ": the arms move";
   }
+}
+
+TEST(Hands, BatchEffectorsRederiveTheChains) {
+  Scratch s;
+  const std::string model = writeFingerBotModel((s / "model").string());
+  auto r = s.sca({"batch", "--robot", model, "--random", "2", "--duration", "0.2", "--out", (s / "a").string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("movable joints: 9 of 25, chains: torso left_arm right_arm"), std::string::npos) << r.out;
+  r = s.sca({"batch", "--robot", model, "--random", "2", "--duration", "0.2", "--effectors", "l_palm,r_index3",
+             "--clearance", "0", "--out", (s / "b").string()});  // the fingers are always close to each other
+  ASSERT_EQ(r.code, 0) << r.err;
+  // waist, 4 + 4 arm joints and the index finger's 3 joints under r_index3.
+  EXPECT_NE(r.out.find("movable joints: 12 of 25, chains: torso l_palm r_index3"), std::string::npos) << r.out;
+  r = s.sca({"batch", "--robot", model, "--random", "2", "--duration", "0.2", "--effectors", "r_palm", "--out",
+             (s / "c").string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("movable joints: 5 of 25, chains: r_palm"), std::string::npos) << r.out;
+}
+
+TEST(Hands, FitHandsOptionChoosesTheHands) {
+  Scratch s;
+  const std::string model = (s / "model").string();
+  fs::create_directories(model);
+  // A small sphere on every link: the manifest is what is checked here.
+  sca::test::writeFile(model + "/f.urdf",
+                       std::regex_replace(fingerBot(), std::regex("<link name=\"([^\"]*)\"/>"),
+                                          "<link name=\"$1\"><collision><geometry><sphere radius=\"0.02\"/></geometry></collision></link>"));
+  auto r = s.sca({"fit", model + "/f.urdf", "-o", model + "/f.collision.yaml", "--manifest", "--hands", "l_wrist,r_wrist"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string yaml = sca::testing::readText(fs::path(model) / "robot.yaml");
+  EXPECT_NE(yaml.find("  - l_wrist\n  - r_wrist\n"), std::string::npos) << yaml;
+  EXPECT_NE(yaml.find("left_arm: [l_shoulder_pitch, l_shoulder_roll, l_elbow, l_wrist_roll]"), std::string::npos) << yaml;
+  r = s.sca({"fit", model + "/f.urdf", "-o", (s / "x.collision.yaml").string(), "--manifest", "--hands", "l_wrist,nope"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("'nope' is not a link"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(s / "x.collision.yaml")) << "nothing written on bad input";
+  r = s.sca({"fit", model + "/f.urdf", "-o", (s / "x.collision.yaml").string(), "--manifest", "--hands", "l_wrist"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--hands: expected LEFT,RIGHT"), std::string::npos) << r.err;
 }
 
 struct HandCase {

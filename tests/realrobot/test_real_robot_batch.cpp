@@ -74,3 +74,46 @@ INSTANTIATE_TEST_SUITE_P(
                                 "example-robot-data/robots", 0.99},
                       BatchCase{"unitree_g1", "g1_description/g1_29dof_rev_1_0.urdf", ".", 0.99}),
     [](const auto& info) { return std::string(info.param.folder); });
+
+// The robots with mimic joints, grippers and five-finger hands (pr2, baxter,
+// dexmate_vega): the same two commands, 200 targets. The floors are the rates
+// measured with the rest posture `sca pairs` writes (the URDF's zero moved
+// until the checked pairs clear the yellow zone): PR2 26.5 %, Baxter 57.8 %,
+// Vega 82.3 % (seed 1). What holds them down is that posture: straight arms
+// with the elbows at or next to a limit (PR2's elbow and wrist flex joints at
+// their upper limit 0); with bent elbows the same models reach 84.5 % (PR2)
+// and 96 % (Baxter).
+class MimicRobotBatch : public ::testing::TestWithParam<BatchCase> {};
+
+TEST_P(MimicRobotBatch, FitPairsThenTwoHundredTargetsWithoutRedZone) {
+  const fs::path folder = fs::path(SCA_SHARED_DIR) / "robots" / GetParam().folder;
+  const fs::path urdf = folder / GetParam().urdf;
+  if (!fs::exists(urdf)) GTEST_SKIP() << "robot not available: " << urdf << " is absent (../shared/robots)";
+  Scratch s;
+  const std::string model = (s / "model").string();
+  fs::create_directories(model);
+  auto r = s.sca({"fit", urdf.string(), "--package-path", (folder / GetParam().package_root).string(), "-o",
+                  model + "/m.collision.yaml", "--pairs"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err.find("warning"), std::string::npos) << r.err;  // the hands are not in doubt
+  r = s.sca({"batch", "--robot", model, "--random", "200", "--seed", "1", "--quiet", "--out", (s / "b").string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string json = sca::testing::readText(s / "b" / "summary.json");
+  const double reached = number(json, "targets_reached"), total = number(json, "targets_total");
+  std::printf("[%s] 200 episodes: %g/%g reached within 1 mm, red-zone episodes %g, min distance %g m\n", GetParam().folder,
+              reached, total, number(json, "red_zone_violations"), number(json, "min_distance_m"));
+  EXPECT_EQ(total, 400);
+  EXPECT_EQ(number(json, "red_zone_violations"), 0);
+  EXPECT_EQ(number(json, "emergency_stops"), 0);
+  EXPECT_EQ(number(json, "nan_count"), 0);
+  EXPECT_EQ(number(json, "joint_limit_violations"), 0);
+  EXPECT_GE(reached / total, GetParam().reach_guard);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    SharedRobots, MimicRobotBatch,
+    ::testing::Values(BatchCase{"pr2", "example-robot-data/robots/pr2_description/urdf/pr2.urdf", "example-robot-data", 0.24},
+                      BatchCase{"baxter", "example-robot-data/robots/baxter_description/urdf/baxter.urdf",
+                                "example-robot-data", 0.55},
+                      BatchCase{"dexmate_vega", "dexmate-urdf/robots/humanoid/vega_1/vega.urdf", "dexmate-urdf", 0.8}),
+    [](const auto& info) { return std::string(info.param.folder); });
