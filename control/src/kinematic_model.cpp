@@ -375,6 +375,10 @@ class Builder {
   /// f = m1 * g + o1 with g = m2 * q + o2 gives f = m1 m2 q + (m1 o2 + o1).
   /// A cycle of followers has no independent joint: an error.
   void resolveMimics(KinematicModel& m) const {
+    // The URDF's own multipliers and offsets: the loop below overwrites them
+    // with the composed ones, which a later follower must not compose again.
+    std::vector<std::pair<double, double>> own(m.joints.size());
+    for (std::size_t k = 0; k < m.joints.size(); ++k) own[k] = {m.joints[k].mimic_multiplier, m.joints[k].mimic_offset};
     for (int ji : m.followers) {
       Joint& f = m.joints[static_cast<std::size_t>(ji)];
       double mult = f.mimic_multiplier, off = f.mimic_offset;
@@ -392,8 +396,8 @@ class Builder {
         if (std::find(seen.begin(), seen.end(), mi) != seen.end())
           fail(jointLine(f.name), "joint '" + f.name + "': its mimic joints form a cycle through '" + g.name + "'");
         seen.push_back(mi);
-        off = mult * g.mimic_offset + off;
-        mult = mult * g.mimic_multiplier;
+        off = mult * own[static_cast<std::size_t>(mi)].second + off;
+        mult = mult * own[static_cast<std::size_t>(mi)].first;
         master = g.mimic_master;
       }
       f.mimic_multiplier = mult;

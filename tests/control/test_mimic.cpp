@@ -37,16 +37,18 @@ std::string origin(const std::string& xyz, const std::string& rpy) {
 }
 
 // root -j1(revolute z)-> a -f1(prismatic x, -0.5 j1 + 0.1)-> b -f2(revolute y,
-// 2 f1 - 0.3, a follower of a follower)-> c -fixed-> tip; a branch from root:
+// 2 f1 - 0.3, a follower of a follower)-> c -fixed-> tip, and c -f4(revolute
+// about (1 1 0), 0.5 f2 + 0.05: a chain of three)-> g; a branch from root:
 // f3 (revolute x, 1.5 j1 + 0.2, listed BEFORE its master) -> d -j2(revolute
-// z)-> e. Expected: q = (j1, j2); f2 = 2 (-0.5 j1 + 0.1) - 0.3 = -j1 - 0.1.
+// z)-> e. Expected: q = (j1, j2); f2 = 2 (-0.5 j1 + 0.1) - 0.3 = -j1 - 0.1,
+// f4 = 0.5 (-j1 - 0.1) + 0.05 = -0.5 j1.
 std::string handUrdf(bool with_mimic = true) {
   auto m = [&](const std::string& master, double mult, double off) {
     return with_mimic ? mimic(master, mult, off) : std::string();
   };
   return robot(
       "  <link name=\"root\"/>\n  <link name=\"a\"/>\n  <link name=\"b\"/>\n  <link name=\"c\"/>\n"
-      "  <link name=\"tip\"/>\n  <link name=\"d\"/>\n  <link name=\"e\"/>\n" +
+      "  <link name=\"tip\"/>\n  <link name=\"d\"/>\n  <link name=\"e\"/>\n  <link name=\"g\"/>\n" +
       joint("f3", "revolute", "root", "d",
             origin("0 0.2 0.1", "0.1 0 0") + "    <axis xyz=\"1 0 0\"/>\n" + limit(-3, 3, 4.5) + m("j1", 1.5, 0.2)) +
       joint("j1", "revolute", "root", "a", origin("0.1 0 0.3", "0 0.2 0") + "    <axis xyz=\"0 0 1\"/>\n" + limit(-1, 1, 2)) +
@@ -55,6 +57,8 @@ std::string handUrdf(bool with_mimic = true) {
       joint("f2", "revolute", "b", "c",
             origin("0 0 0.25", "0.2 0 0") + "    <axis xyz=\"0 1 0\"/>\n" + limit(-4, 4, 10) + m("f1", 2.0, -0.3)) +
       joint("tipj", "fixed", "c", "tip", origin("0.15 0.02 -0.05", "0 0 0")) +
+      joint("f4", "revolute", "c", "g",
+            origin("0.1 0 0.1", "0 0.3 0") + "    <axis xyz=\"1 1 0\"/>\n" + limit(-4, 4, 10) + m("f2", 0.5, 0.05)) +
       joint("j2", "revolute", "d", "e", origin("0 0.3 0", "0 0 0") + "    <axis xyz=\"0 0 1\"/>\n" + limit(-2, 2, 1)));
 }
 
@@ -119,7 +123,7 @@ TEST(Mimic, FollowersAreNotDofsAndChainsCompose) {
   // Depth first in document order: the f3 branch (d, e) comes first.
   EXPECT_EQ(kin.q_names, (std::vector<std::string>{"j2", "j1"}));
   const int j1 = kin.qIndex("j1"), j2 = kin.qIndex("j2");
-  ASSERT_EQ(kin.followers.size(), 3u);
+  ASSERT_EQ(kin.followers.size(), 4u);
   EXPECT_EQ(kin.qIndex("f1"), -1);
   const Joint& f1 = kin.joints[static_cast<std::size_t>(kin.jointIndex("f1"))];
   const Joint& f2 = kin.joints[static_cast<std::size_t>(kin.jointIndex("f2"))];
@@ -133,6 +137,10 @@ TEST(Mimic, FollowersAreNotDofsAndChainsCompose) {
   EXPECT_NEAR(f2.mimic_offset, -0.1, 1e-15);
   EXPECT_EQ(f3.mimic_q, j1) << "a follower listed before its master";
   EXPECT_DOUBLE_EQ(f3.mimic_multiplier, 1.5);
+  const Joint& f4 = kin.joints[static_cast<std::size_t>(kin.jointIndex("f4"))];
+  EXPECT_EQ(f4.mimic_q, j1) << "a chain of three followers";
+  EXPECT_DOUBLE_EQ(f4.mimic_multiplier, -0.5);
+  EXPECT_NEAR(f4.mimic_offset, 0.0, 1e-15);
   VecX q(2);
   q[j1] = 0.4;
   q[j2] = -0.7;
@@ -149,7 +157,7 @@ TEST(Mimic, FollowersAreNotDofsAndChainsCompose) {
 TEST(Mimic, PosesEqualTheModelWithEveryJointIndependent) {
   const KinematicModel kin = parseUrdf(handUrdf(), "hand.urdf");
   const KinematicModel full = parseUrdf(handUrdf(false), "hand_full.urdf");
-  ASSERT_EQ(full.nq, 5);
+  ASSERT_EQ(full.nq, 6);
   std::mt19937_64 rng(5);
   KinematicData d(kin), df(full);
   for (int trial = 0; trial < 50; ++trial) {
