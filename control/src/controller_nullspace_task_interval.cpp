@@ -53,7 +53,10 @@ NullspaceTaskIntervalController::NullspaceTaskIntervalController(const RobotDesc
     const auto& rb = cm.fine_range_of_link[static_cast<size_t>(lb)];
     max_rows += (ra.second - ra.first) * (rb.second - rb.first);
   }
-  guard_.reserve(nq, max_rows);
+  // With the jerk-limited stage every pair also gets a braking row.
+  guard_.reserve(nq, 2 * max_rows);
+  brake_s_.setZero(nq);
+  brake_g_.setZero(nq);
   guard_lo_.setZero(nq);
   guard_hi_.setZero(nq);
 }
@@ -225,32 +228,22 @@ void NullspaceTaskIntervalController::superviseArms(const StepInput& in, const C
   core_.holdWalking(hold_walk);
 }
 
-double NullspaceTaskIntervalController::closingBound(const StepInput& in, const ControllerParams& P,
-                                                     double x) const noexcept {
-  // d' >= -(d - d_stop) / tau_brake: the distance approaches d_stop no faster
-  // than exponentially.
-  const double linear = -x / P.guard_brake_time;
-  if (in.shaper == nullptr || !(P.guard_brake_share > 0.0) || !(x > 0.0)) return linear;
-  // With bounded acceleration and jerk the pair also needs room to stop: its
-  // closing speed v may not exceed the speed from which it stops within x,
-  //   v t_r / 2 + v^2 / (2 a_c) <= x,
-  // with a_c = guard_brake_share * sum_i |Jn_i| a_max_i the closing
-  // deceleration the joints give together (both links of the pair, through
-  // Jn = n^T Jp) and t_r = a_c / j_c (j_c likewise from the jerk limits) the
-  // time the deceleration takes to build up.
-  double a_c = 0.0, j_c = 0.0;
-  const VecX& A = in.shaper->accelerationLimit();
-  const VecX& J = in.shaper->jerkLimit();
-  for (Eigen::Index i = 0; i < Jn_.size(); ++i) {
-    a_c += std::abs(Jn_[i]) * A[i];
-    j_c += std::abs(Jn_[i]) * J[i];
+void NullspaceTaskIntervalController::prepareBraking(const StepInput& in, const VecX& qdot) noexcept {
+  // Per joint, the signed displacement s_i if it were braked to rest from the
+  // command qdot_i (the shaper's braking plan, command_shaper.hpp), and its
+  // slope g_i = ds_i/dqdot_i (the acceleration (qdot_i - v_i)/dt moves with it).
+  const CommandShaper& sh = *in.shaper;
+  const double h = sh.dt();
+  const auto disp = [&](int i, double v) {
+    const double a = (v - sh.velocity()[i]) / h;
+    const double A = sh.brakingShare() * sh.accelerationLimit()[i], J = sh.brakingShare() * sh.jerkLimit()[i];
+    return v >= 0.0 ? CommandShaper::brakingDistance(v, a, A, J) : -CommandShaper::brakingDistance(-v, -a, A, J);
+  };
+  constexpr double dv = 1e-4;  // [rad/s] central difference
+  for (int i = 0; i < core_.nq(); ++i) {
+    brake_s_[i] = disp(i, qdot[i]);
+    brake_g_[i] = (disp(i, qdot[i] + dv) - disp(i, qdot[i] - dv)) / (2.0 * dv);
   }
-  a_c *= P.guard_brake_share;
-  j_c *= P.guard_brake_share;
-  if (!(a_c > 0.0) || !(j_c > 0.0)) return linear;
-  const double t_r = a_c / j_c;
-  const double v_stop = a_c * (-0.5 * t_r + std::sqrt(0.25 * t_r * t_r + 2.0 * x / a_c));
-  return std::max(linear, -v_stop);
 }
 
 void NullspaceTaskIntervalController::guardApproach(const StepInput& in, const ControllerParams& P,
@@ -263,7 +256,21 @@ void NullspaceTaskIntervalController::guardApproach(const StepInput& in, const C
   // stage enforces (velocity limits, and the position limits within dt), so
   // that stage cannot clip a guard correction away: a joint pinned at its
   // limit simply takes no share of the correction.
+  //
+  // With the jerk-limited stage (command_shaper.hpp) a joint cannot stop
+  // within one step, so every guarded pair also gets a braking row (on
+  // `guard_braking`): were every joint braked to rest after this command, the
+  // pair would still end above d_stop,
+  //   d + Jn^T qdot dt + sum_i Jn_i s_i(qdot_i) >= d_stop,
+  // linearised about the shaped command (s_i, g_i of prepareBraking); both
+  // links' joints enter through Jn, so the pair's relative closing must be
+  // stoppable. Coarse pairs beyond the warning zone get no row: their
+  // distance underestimates the fine one by the layers' difference, and rows
+  // on it kept the arms centimetres away from the body (measured: 179 of 200
+  // targets on the bundled set instead of 200).
   const double d_stop = P.guard_stop_factor * P.red_zone;
+  const bool braking = in.shaper != nullptr && P.guard_braking != 0.0;
+  if (braking) prepareBraking(in, qdot);
   guard_.clear();
   for (const collision::PairDistance& e : in.report->entries) {
     if (e.layer != collision::Layer::Fine || !(e.distance < P.warning_zone)) continue;
@@ -272,7 +279,15 @@ void NullspaceTaskIntervalController::guardApproach(const StepInput& in, const C
     Jb_ -= Ja_;                                         // Jp of this pair (eq. 7)
     Jn_.noalias() = Jb_.transpose() * e.normal_W;       // (n^T Jp)^T: d' = Jn^T qdot
     for (int i : core_.robot().locked_q) Jn_[i] = 0.0;  // locked joints hold
-    guard_.addRow(Jn_, closingBound(in, P, e.distance - d_stop));
+    guard_.addRow(Jn_, -(e.distance - d_stop) / P.guard_brake_time);  // d' >= -(d - d_stop) / tau_brake
+    if (braking) {
+      double rhs = d_stop - e.distance;
+      for (int i = 0; i < core_.nq(); ++i) {
+        rhs -= Jn_[i] * (brake_s_[i] - brake_g_[i] * qdot[i]);
+        Jn_[i] *= in.dt + brake_g_[i];
+      }
+      guard_.addRow(Jn_, rhs);
+    }
   }
   if (guard_.rows() == 0) return;
   const VecX& q = core_.q();

@@ -63,6 +63,7 @@ class CommandShaper {
   const VecX& accelerationLimit() const { return a_max_; }
   const VecX& jerkLimit() const { return j_max_; }
   double dt() const { return dt_; }
+  double brakingShare() const { return share_; }
 
   /// Largest displacement towards +q of a joint at velocity v, acceleration
   /// a, braked with jerk j (to an acceleration of at most -amax) until it

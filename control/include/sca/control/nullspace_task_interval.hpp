@@ -24,8 +24,8 @@ class NullspaceTaskIntervalController final : public Controller {
 
  private:
   void guardApproach(const StepInput& in, const ControllerParams& P, VecX& qdot) noexcept;
-  /// The guard's bound on d' of the pair whose row Jn_ holds, x = d - d_stop above its stop distance.
-  double closingBound(const StepInput& in, const ControllerParams& P, double x) const noexcept;
+  /// Braking displacement and its slope per joint from the command qdot (guard_braking).
+  void prepareBraking(const StepInput& in, const VecX& qdot) noexcept;
   /// Eqs. (7)-(9): the joint-centre shift dq, and the centre the criterion pulls to.
   void shiftJointCentre(const StepInput& in, const ControllerParams& P, bool avoid, const Vec3& dx_virtual) noexcept;
   /// Eq. (10): the task intervals and the effector references inside them.
@@ -40,6 +40,7 @@ class NullspaceTaskIntervalController final : public Controller {
   Eigen::Matrix<double, 3, Eigen::Dynamic> Ja_, Jb_;  // point Jacobians of a guarded pair
   ApproachGuardQp guard_;                            // one row per guarded pair
   VecX guard_lo_, guard_hi_;                         // its joint box
+  VecX brake_s_, brake_g_;                           // braking displacement per joint and its slope
   bool latched_ = false;
 
   // Reconfiguration of a stalled arm (beyond the paper; see step()).
