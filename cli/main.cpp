@@ -6,6 +6,7 @@
 #include <sca/runner/cmd_realrobot.hpp>
 #include <sca/runner/commands.hpp>
 #include <sca/runner/input_error.hpp>
+#include <sca/runner/sweep.hpp>
 #include <sca/runner/view.hpp>
 
 #include <CLI/CLI.hpp>
@@ -113,6 +114,23 @@ void addMergeCommand(CLI::App& app, Action& action) {
   c_merge->callback([merge, &action] { action = [merge] { return mergeCommand(*merge, std::cout); }; });
 }
 
+void addSweepCommand(CLI::App& app, Action& action) {
+  auto sweep = std::make_shared<SweepOptions>();
+  auto* c = app.add_subcommand("sweep", "A parameter study: many batches from a study file, locally or on Slurm; "
+                                        "writes DIR/study.csv and DIR/plots/");
+  c->add_option("SPEC", sweep->spec, "Study file (YAML)")->required();
+  c->add_option("--out", sweep->out, "Output folder")->required();
+  c->add_option("--threads", sweep->threads, "Cores to use (default: all); with --slurm: CPUs per array task (default 1)");
+  c->add_flag("--quiet,-q", sweep->quiet, "No progress lines");
+  c->add_flag("--collect", sweep->collect, "Only merge finished shards and write the study table and plots");
+  c->add_flag("--slurm", sweep->slurm, "Submit the runs as a Slurm job array and a dependent collect job (sbatch)");
+  c->add_option("--partition", sweep->partition, "Slurm partition (with --slurm)");
+  c->add_option("--time", sweep->time, "Slurm time limit per task, e.g. 00:30:00 (with --slurm)");
+  c->add_option("--shards-per-run", sweep->shards_per_run, "Array tasks per run, merged by the collect job (with --slurm)");
+  c->add_flag("--dry-run", sweep->dry_run, "Print the job scripts and the sbatch commands; submit and write nothing (with --slurm)");
+  c->callback([sweep, &action] { action = [sweep] { return sweepCommand(*sweep, std::cout); }; });
+}
+
 void addCompareCommand(CLI::App& app, Action& action) {
   auto cmp = std::make_shared<CompareOptions>();
   auto* c_cmp = app.add_subcommand("compare-distance", "The same postures through the ssl and fcl backends");
@@ -166,6 +184,7 @@ int main(int argc, char** argv) {
   addViewCommand(app, action);
   addBatchCommand(app, action, backend_help);
   addMergeCommand(app, action);
+  addSweepCommand(app, action);
   addCompareCommand(app, action);
   addPlotCommand(app, action);
   addModelCommand(app, action);

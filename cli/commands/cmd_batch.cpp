@@ -2,6 +2,7 @@
 // sca merge (shards -> the output of the unsharded run).
 #include <sca/collision/utf8.hpp>
 #include <sca/control/robot.hpp>
+#include <sca/runner/batch_plan.hpp>
 #include <sca/runner/commands.hpp>
 #include <sca/runner/input_error.hpp>
 #include <sca/runner/parallel_runner.hpp>
@@ -98,15 +99,13 @@ static std::string selectEffectorsAndChains(control::RobotDescription& robot, co
   return out.str();
 }
 
-int batchCommand(const BatchOptions& o, std::ostream& out) {
+BatchPlan planBatch(const BatchOptions& o, BatchCache* cache) {
   if (o.file.empty() == o.robot.empty())
     throw InputError("batch: give either a target FILE or --robot MODEL --random N (not both)");
-  RunInfo info;
+  BatchPlan plan;
+  RunInfo& info = plan.info;
   info.command = "batch";
-  RunConfig config;
-  control::RobotDescription robot;
-  std::vector<Episode> episodes;
-  std::string chosen;  // with --robot: the effectors and chains in use (printed unless --quiet)
+  RunConfig& config = plan.config;
   if (!o.file.empty()) {
     if (o.random > 0 || o.seed_given)
       throw InputError("--random/--seed: only with --robot (a target file has its own 'random' key)");
@@ -114,18 +113,43 @@ int batchCommand(const BatchOptions& o, std::ostream& out) {
       throw InputError("--duration/--clearance: only with --robot (set them in the target file)");
     if (!o.effectors.empty() || !o.chains.empty())
       throw InputError("--effectors/--chains: only with --robot (the target file's robot.yaml names them)");
-    TargetFile tf = readTargetFile(o.file);
-    config = tf.config;
-    robot = std::move(tf.robot);
-    episodes = std::move(tf.episodes);
-    recordTargetFile(info, tf, o.file);
+    const BatchCache::File* cached = nullptr;
+    BatchCache::File read;
+    if (cache) {
+      auto it = cache->target_files.find(o.file);
+      if (it != cache->target_files.end()) cached = &it->second;
+    }
+    if (!cached) {
+      TargetFile tf = readTargetFile(o.file);
+      read.config = tf.config;
+      read.info.command = "batch";
+      recordTargetFile(read.info, tf, o.file);
+      read.robot = std::make_shared<const control::RobotDescription>(std::move(tf.robot));
+      read.episodes = std::make_shared<const std::vector<Episode>>(std::move(tf.episodes));
+      cached = cache ? &(cache->target_files[o.file] = std::move(read)) : &read;
+    }
+    config = cached->config;
+    info = cached->info;
+    plan.robot = cached->robot;
+    plan.episodes = cached->episodes;
   } else {
     if (o.random < 1 || o.random > 10'000'000) throw InputError("--random: must be in [1, 10000000]");
     if (!std::isfinite(o.clearance) || o.clearance > 1.0) throw InputError("--clearance: must be in [0, 1] m");
     if (!std::isfinite(o.duration) || o.duration < 0.0 || o.duration > 3600.0)
       throw InputError("--duration: must be in (0, 3600] s");
-    robot = loadRobotOrThrow(o.robot, "--robot");
-    chosen = selectEffectorsAndChains(robot, o.effectors, o.chains);
+    const std::string robot_key = o.robot + "\n" + o.effectors + "\n" + o.chains;
+    std::shared_ptr<const control::RobotDescription> robot;
+    if (cache) {
+      auto it = cache->robots.find(robot_key);
+      if (it != cache->robots.end()) robot = it->second;
+    }
+    if (!robot) {
+      control::RobotDescription loaded = loadRobotOrThrow(o.robot, "--robot");
+      plan.chosen = selectEffectorsAndChains(loaded, o.effectors, o.chains);
+      robot = std::make_shared<const control::RobotDescription>(std::move(loaded));
+      if (cache) cache->robots[robot_key] = robot;
+    }
+    plan.robot = robot;
     if (o.duration > 0.0) config.duration = o.duration;
     info.robot = o.robot;
     info.random_n = o.random;
@@ -150,18 +174,36 @@ int batchCommand(const BatchOptions& o, std::ostream& out) {
   if (o.threads < 0 || o.threads > 4096) throw InputError("--threads: must be in [0, 4096] (0: all cores)");
   checkOutputDir(o.out);
   if (o.file.empty()) {
-    try {
-      episodes = randomEpisodes(robot, static_cast<int>(o.random), o.seed, info.clearance, info.random_duration);
-    } catch (const std::exception& e) {
-      throw InputError(oneLine(std::string("--random: ") + e.what()));
+    const std::string set_key = o.robot + "\n" + o.effectors + "\n" + o.chains + "\n" + std::to_string(o.random) +
+                                "\n" + std::to_string(info.seed) + "\n" + numberText(info.clearance) + "\n" +
+                                numberText(info.random_duration);
+    if (cache) {
+      auto it = cache->episode_sets.find(set_key);
+      if (it != cache->episode_sets.end()) plan.episodes = it->second;
+    }
+    if (!plan.episodes) {
+      try {
+        plan.episodes = std::make_shared<const std::vector<Episode>>(randomEpisodes(
+            *plan.robot, static_cast<int>(o.random), o.seed, info.clearance, info.random_duration));
+      } catch (const std::exception& e) {
+        throw InputError(oneLine(std::string("--random: ") + e.what()));
+      }
+      if (cache) cache->episode_sets[set_key] = plan.episodes;
     }
   }
-  { EpisodeRunner probe(robot, config); }  // constructor errors surface before DIR exists
-  if (!o.quiet) out << chosen;
+  { EpisodeRunner probe(*plan.robot, config); }  // constructor errors surface before DIR exists
 
-  info.sweep_episodes = static_cast<long>(episodes.size());
-  std::vector<long> indices;
-  for (long i = info.shard_k; i < info.sweep_episodes; i += info.shard_n) indices.push_back(i);
+  info.sweep_episodes = static_cast<long>(plan.episodes->size());
+  for (long i = info.shard_k; i < info.sweep_episodes; i += info.shard_n) plan.indices.push_back(i);
+  return plan;
+}
+
+int runBatchPlan(const BatchPlan& plan, const BatchOptions& o, std::ostream& out, const BatchRunControl& control) {
+  const control::RobotDescription& robot = *plan.robot;
+  const RunConfig& config = plan.config;
+  const std::vector<Episode>& episodes = *plan.episodes;
+  const std::vector<long>& indices = plan.indices;
+  RunInfo info = plan.info;
   int threads = o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency());
   if (threads < 1) threads = 1;
 
@@ -173,8 +215,11 @@ int batchCommand(const BatchOptions& o, std::ostream& out) {
   ProgressBar bar(static_cast<long>(indices.size()), !o.quiet);
   {
     // SIGINT: finish the episodes under way, keep their rows, say so in the summary.
-    clearStopRequest();
-    StopOnSigint on_sigint;
+    std::unique_ptr<StopOnSigint> on_sigint;
+    if (control.handle_sigint) {
+      clearStopRequest();
+      on_sigint = std::make_unique<StopOnSigint>();
+    }
     info.interrupted = runEpisodesOrdered(robot, config, episodes, indices, threads, [&](long k, const EpisodeResult& r) {
       csv.stream() << episodeCsvRow(indices[static_cast<std::size_t>(k)], r);
       totals.add(r);
@@ -195,6 +240,12 @@ int batchCommand(const BatchOptions& o, std::ostream& out) {
   }
   if (info.interrupted) return 130;  // 128 + SIGINT, the shell's convention
   return totals.safetyFailure() ? 1 : 0;
+}
+
+int batchCommand(const BatchOptions& o, std::ostream& out) {
+  const BatchPlan plan = planBatch(o);
+  if (!o.quiet) out << plan.chosen;
+  return runBatchPlan(plan, o, out);
 }
 
 namespace {
@@ -229,7 +280,9 @@ bool sameParams(const control::ControllerParams& x, const control::ControllerPar
   return true;
 }
 
-bool sameRun(const SummaryHeader& a, const SummaryHeader& b) {
+}  // namespace
+
+bool sameBatchInputs(const SummaryHeader& a, const SummaryHeader& b) {
   const RunConfig &x = a.config, &y = b.config;
   const RunInfo &p = a.info, &q = b.info;
   return x.controller == y.controller && x.backend == y.backend && x.sim == y.sim && x.dt == y.dt && x.duration == y.duration &&
@@ -239,8 +292,6 @@ bool sameRun(const SummaryHeader& a, const SummaryHeader& b) {
          p.seed == q.seed && p.clearance == q.clearance && p.random_duration == q.random_duration &&
          p.shard_n == q.shard_n && p.sweep_episodes == q.sweep_episodes;
 }
-
-}  // namespace
 
 int mergeCommand(const MergeOptions& o, std::ostream& out) {
   if (o.dirs.empty()) throw InputError("merge: give the shard folders");
@@ -252,7 +303,7 @@ int mergeCommand(const MergeOptions& o, std::ostream& out) {
       throw InputError(d + ": not a batch output folder (needs summary.json and episodes.csv)");
     heads.push_back(readSummaryHeader(s));
     if (heads.back().info.command != "batch") throw InputError(s + ":1:1: not a batch summary");
-    if (!sameRun(heads.front(), heads.back()))
+    if (!sameBatchInputs(heads.front(), heads.back()))
       throw InputError(s + ":1:1: shard of a different sweep than " + o.dirs.front());
   }
   const long n = heads.front().info.shard_n;

@@ -328,6 +328,7 @@ SummaryHeader readSummaryHeader(const std::string& path) {
       i.shard_k >= i.shard_n)
     throw InputError(at(root) + "summary: bad shard '" + shard + "'");
   i.sweep_episodes = integer(root, "sweep_episodes");
+  if (root["interrupted"]) i.interrupted = str(root, "interrupted") == "true";
   return h;
 }
 
