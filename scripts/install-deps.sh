@@ -16,6 +16,8 @@ pkgs=(
   cppcheck
   # the Python module (cli/python, tests/python): Debian's /usr/bin/python3
   pybind11-dev python3-pybind11 python3-numpy python3-dev python3-pytest
+  # `sca sweep --slurm` and its test on a single-node cluster (tests/slurm)
+  slurm-wlm munge
 )
 missing=()
 for p in "${pkgs[@]}" "$@"; do

@@ -94,7 +94,9 @@ Study planStudy(const SweepOptions& o) {
   st.plans.reserve(st.spec.runs.size());
   for (SweepRun& run : st.spec.runs) {
     try {
-      st.plans.push_back(planBatch(run.batch, &cache));
+      BatchOptions b = run.batch;
+      b.out = o.out;  // checked here as the parent of the run folders
+      st.plans.push_back(planBatch(b, &cache));
     } catch (const InputError& e) {
       throw InputError(oneLine(run.where + ": " + e.what()));
     }

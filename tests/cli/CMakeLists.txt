@@ -14,3 +14,7 @@ add_dependencies(test_cli_readme sca)
 sca_add_test(test_cli_params test_params.cpp)
 target_link_libraries(test_cli_params PRIVATE yaml-cpp)
 add_dependencies(test_cli_params sca)
+# sca sweep: study files, local studies, resuming, the Slurm scripts (dry run).
+sca_add_test(test_cli_sweep test_sweep.cpp PREFIX cli.)
+target_link_libraries(test_cli_sweep PRIVATE yaml-cpp)
+add_dependencies(test_cli_sweep sca)

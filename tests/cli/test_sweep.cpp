@@ -1,0 +1,195 @@
+// sca sweep through the real binary: study files (bad ones: one line
+// file:line:col, exit 2, nothing written), a local study and its table, plots
+// and run folders (each the folder `sca batch` writes for the same options),
+// resuming, the table of an incomplete study, and the Slurm scripts (dry run).
+#include "cli_test_util.hpp"
+
+#include <sca/runner/text_io.hpp>
+
+#include <gtest/gtest.h>
+
+#include <regex>
+
+using sca::testing::readText;
+using sca::testing::Scratch;
+using sca::testing::writeText;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kAsimo = std::string(SCA_SOURCE_DIR) + "/models/asimo";
+
+/// 2 controllers x 2 values of k on ASIMO, 3 short random episodes: 4 runs.
+std::string smallStudy() {
+  return "description: a small study\n"
+         "robots:\n"
+         "  - {name: asimo, model: " + kAsimo + "}\n"
+         "controllers: [nullspace-task-interval, none]\n"
+         "grid:\n"
+         "  k: [10, 20]\n"
+         "sets:\n"
+         "  - {random: 3, seeds: [5], duration: 1.5}\n";
+}
+
+std::vector<std::string> lines(const std::string& text) {
+  std::vector<std::string> v;
+  std::istringstream in(text);
+  std::string l;
+  while (std::getline(in, l)) v.push_back(l);
+  return v;
+}
+
+fs::file_time_type mtime(const fs::path& p) { return fs::last_write_time(p); }
+
+}  // namespace
+
+TEST(Sweep, BadStudyFilesAreOneLineErrorsWithPositionAndWriteNothing) {
+  Scratch s;
+  struct Case {
+    std::string text, where, says;
+  };
+  const std::string robot = "robots: [" + kAsimo + "]\n";
+  const std::vector<Case> cases = {
+      {robot + "sets: [{random: 2}]\nbogus: 1\n", ":3:1:", "unknown key 'bogus'"},
+      {robot + "grid:\n  kk: [1, 2]\nsets: [{random: 2}]\n", ":3:3:", "unknown parameter 'kk'"},
+      {robot + "grid:\n  k: [1, 1]\nsets: [{random: 2}]\n", ":3:10:", "duplicate value 1"},
+      {robot + "grid:\n  k: {from: 3, to: 1, step: 1}\nsets: [{random: 2}]\n", ":3:21:", "smaller than 'from'"},
+      {robot + "grid:\n  yellow_zone: [0.04, 0.2]\nsets: [{random: 2}]\n", ":3:3:", "yellow_zone must not exceed warning_zone"},
+      {robot + "controllers: [nullspace, none]\nsets: [{random: 2}]\n", ":2:15:", "unknown controller 'nullspace'"},
+      {robot + "sets: [{random: 0}]\n", ":2:17:", "must be in [1, 10000000]"},
+      {robot + "sets: [{random: 2, file: x.yaml}]\n", ":2:8:", "either 'random: N' or 'file: PATH'"},
+      {"robots: [no/such/robot]\nsets: [{random: 2}]\n", ":1:10:", "does not exist"},
+      {robot + "sets: [{random: 2, seeds: [1, 1]}]\n", ":2:31:", "duplicate seed 1"},
+      {robot + "params: {k: -1}\nsets: [{random: 2}]\n", ":2:13:", "must be >= 0"},
+      {robot + "sets: [{random: 2}\n", ":", "YAML syntax error"},
+  };
+  for (const Case& c : cases) {
+    writeText(s / "study.yaml", c.text);
+    const auto r = s.sca({"sweep", (s / "study.yaml").string(), "--out", (s / "out").string()});
+    EXPECT_EQ(r.code, 2) << c.text << r.err;
+    EXPECT_NE(r.err.find("study.yaml" + c.where), std::string::npos) << c.text << r.err;
+    EXPECT_NE(r.err.find(c.says), std::string::npos) << c.text << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(fs::exists(s / "out")) << c.text;
+  }
+  // Options that belong to --slurm.
+  writeText(s / "study.yaml", smallStudy());
+  const auto r = s.sca({"sweep", (s / "study.yaml").string(), "--out", (s / "out").string(), "--shards-per-run", "2"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("only with --slurm"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(s / "out"));
+}
+
+TEST(Sweep, LocalStudyWritesTheTableThePlotsAndTheBatchFolders) {
+  Scratch s;
+  writeText(s / "study.yaml", smallStudy());
+  const fs::path out = s / "out";
+  auto r = s.sca({"sweep", (s / "study.yaml").string(), "--out", out.string(), "--threads", "2"});
+  ASSERT_EQ(r.code, 0) << r.err << r.out;
+  EXPECT_NE(r.out.find("4 to run"), std::string::npos) << r.out;
+  const std::string table = readText(out / "study.csv");
+  const auto rows = lines(table);
+  ASSERT_EQ(rows.size(), 5u) << table;
+  EXPECT_EQ(rows[0].rfind("run,status,robot,controller,set,seed,k,reach_rate,episodes,", 0), 0u) << rows[0];
+  EXPECT_EQ(rows[1].rfind("asimo-nullspace-task-interval-random3-s5-k=10,complete,asimo,nullspace-task-interval,random3,5,10,", 0), 0u)
+      << rows[1];
+  EXPECT_EQ(rows[4].rfind("asimo-none-random3-s5-k=20,complete,asimo,none,random3,5,20,", 0), 0u) << rows[4];
+  EXPECT_EQ(table.find("wall"), std::string::npos) << "timings belong in timings.csv";
+  EXPECT_EQ(table.find(s.dir().string()), std::string::npos) << "no paths in the table";
+  EXPECT_EQ(lines(readText(out / "timings.csv")).size(), 5u);
+  const std::string plot = readText(out / "plots" / "k.svg");
+  EXPECT_NE(plot.find("<svg"), std::string::npos);
+  for (const char* title : {"Reach rate", "Red-zone episodes", "Minimum distance", "Peak jerk"})
+    EXPECT_NE(plot.find(title), std::string::npos) << title;
+
+  // A run folder is what `sca batch` writes for the same options.
+  r = s.sca({"batch", "--robot", kAsimo, "--random", "3", "--seed", "5", "--duration", "1.5", "--controller", "none",
+             "--param", "k=20", "--quiet", "--out", (s / "direct").string()});
+  ASSERT_LE(r.code, 1) << r.err;
+  EXPECT_EQ(readText(out / "runs" / "asimo-none-random3-s5-k=20" / "episodes.csv"), readText(s / "direct" / "episodes.csv"));
+  const std::string summary = readText(s / "direct" / "summary.json");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(summary, m, std::regex("\"targets_reached\": ([0-9]+)")));
+  const auto f = sca::runner::splitCsvLine(rows[4]);
+  EXPECT_EQ(f[11], m[1].str()) << rows[4];  // targets_reached
+}
+
+TEST(Sweep, RerunSkipsFinishedRunsAndRedoesOnlyTheBrokenOnes) {
+  Scratch s;
+  writeText(s / "study.yaml", smallStudy());
+  const fs::path out = s / "out";
+  ASSERT_EQ(s.sca({"sweep", (s / "study.yaml").string(), "--out", out.string(), "-q"}).code, 0);
+  const std::string table = readText(out / "study.csv");
+  const fs::path a = out / "runs" / "asimo-none-random3-s5-k=10" / "summary.json";
+  const fs::path b = out / "runs" / "asimo-nullspace-task-interval-random3-s5-k=20" / "summary.json";
+  const auto a_time = mtime(a);
+
+  auto r = s.sca({"sweep", (s / "study.yaml").string(), "--out", out.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("4 finished before, 0 to run"), std::string::npos) << r.out;
+  EXPECT_EQ(mtime(a), a_time);
+
+  // A summary of an interrupted batch, and one of other inputs: both redone, nothing else.
+  std::string text = readText(b);
+  text.replace(text.find("\"interrupted\": false"), 20, "\"interrupted\": true");
+  writeText(b, text);
+  const fs::path c = out / "runs" / "asimo-none-random3-s5-k=20" / "summary.json";
+  text = readText(c);
+  text.replace(text.find("\"k\": 20"), 7, "\"k\": 21");
+  writeText(c, text);
+  r = s.sca({"sweep", (s / "study.yaml").string(), "--out", out.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("2 finished before, 2 to run"), std::string::npos) << r.out;
+  EXPECT_EQ(mtime(a), a_time);
+  EXPECT_EQ(readText(out / "study.csv"), table);
+
+  // --collect over a study with a run gone: a `missing` row naming it, exit 1.
+  fs::remove(a);
+  r = s.sca({"sweep", (s / "study.yaml").string(), "--out", out.string(), "--collect"});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("run asimo-none-random3-s5-k=10 missing"), std::string::npos) << r.err;
+  const auto rows = lines(readText(out / "study.csv"));
+  ASSERT_EQ(rows.size(), 5u);
+  EXPECT_EQ(rows[3], "asimo-none-random3-s5-k=10,missing,asimo,none,random3,5,10,,,,,,,,,,,,,,,,,,");
+  r = s.sca({"sweep", (s / "study.yaml").string(), "--out", out.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("3 finished before, 1 to run"), std::string::npos) << r.out;
+  EXPECT_EQ(readText(out / "study.csv"), table);
+}
+
+TEST(Sweep, TargetFileSetsAndRangesExpandAsWritten) {
+  Scratch s;
+  writeText(s / "study.yaml", "robots: [{name: asimo, model: " + kAsimo + "}]\n"
+                              "grid:\n  yellow_zone: {from: 0.04, to: 0.06, count: 3}\n"
+                              "sets:\n  - {file: " + kAsimo + "/fig6.yaml}\n");
+  const auto r = s.sca({"sweep", (s / "study.yaml").string(), "--out", (s / "out").string(), "-q"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto rows = lines(readText(s / "out" / "study.csv"));
+  ASSERT_EQ(rows.size(), 4u);
+  EXPECT_EQ(rows[1].rfind("asimo-nullspace-task-interval-fig6-yellow_zone=0.04,complete,asimo,nullspace-task-interval,fig6,,0.04,", 0), 0u) << rows[1];
+  EXPECT_EQ(rows[2].rfind("asimo-nullspace-task-interval-fig6-yellow_zone=0.05,complete", 0), 0u) << rows[2];
+  EXPECT_EQ(rows[3].rfind("asimo-nullspace-task-interval-fig6-yellow_zone=0.06,complete", 0), 0u) << rows[3];
+  EXPECT_TRUE(fs::exists(s / "out" / "plots" / "yellow_zone.svg"));
+}
+
+TEST(Sweep, SlurmDryRunPrintsTheArrayAndTheDependentCollectJobAndWritesNothing) {
+  Scratch s;
+  writeText(s / "study.yaml", smallStudy());
+  const auto r = s.sca({"sweep", (s / "study.yaml").string(), "--out", (s / "out").string(), "--slurm",
+                        "--shards-per-run", "2", "--partition", "batch", "--time", "00:10:00", "--dry-run"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_FALSE(fs::exists(s / "out"));
+  EXPECT_NE(r.out.find("# 8 of 8 array tasks to run"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("#SBATCH --array=0-7\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("#SBATCH --partition=batch\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("#SBATCH --time=00:10:00\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("  7)  # asimo-none-random3-s5-k=20 shard 1/2\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("--shard 1/2 --threads 1 --quiet --out '" + (s / "out").string() +
+                       "/shards/asimo-none-random3-s5-k=20/1'"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("--dependency=afterok:JOBID"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("sweep '" + (s / "study.yaml").string() + "' --out '" + (s / "out").string() + "' --collect"),
+            std::string::npos)
+      << r.out;
+}
