@@ -108,7 +108,8 @@ Study planStudy(const SweepOptions& o) {
       }
       if (run.robot.empty()) {
         fs::path p(model);
-        if (p.filename() == "robot.yaml") p = p.parent_path();
+        if (p.filename().empty()) p = p.parent_path();  // "models/asimo/"
+    if (p.filename() == "robot.yaml") p = p.parent_path();
         run.robot = p.filename().string();
       }
     }
@@ -165,7 +166,7 @@ bool mergeShards(const std::string& out, const SweepRun& run, const BatchPlan& p
 struct Task {
   long id;
   std::size_t run;
-  long shard, shards;
+  long shard;
 };
 
 std::string readFile(const fs::path& p) {
@@ -379,6 +380,33 @@ std::string jobId(const std::string& sbatch_output) {
   return id;
 }
 
+/// The `sca batch` command line of one task.
+std::string taskCommand(const SweepRun& run, const Task& t, long n, int cpus, const std::string& out_abs) {
+  const BatchOptions& b = run.batch;
+  std::string cmd = "batch";
+  if (!b.file.empty()) cmd += " " + shellQuote(b.file);
+  if (!b.robot.empty()) {
+    cmd += " --robot " + shellQuote(b.robot) + " --random " + std::to_string(b.random) + " --seed " + std::to_string(b.seed);
+    if (b.duration > 0.0) cmd += " --duration " + numberText(b.duration);
+    if (b.clearance >= 0.0) cmd += " --clearance " + numberText(b.clearance);
+    if (!b.effectors.empty()) cmd += " --effectors " + shellQuote(b.effectors);
+    if (!b.chains.empty()) cmd += " --chains " + shellQuote(b.chains);
+  }
+  cmd += " --controller " + shellQuote(b.controller);
+  if (!b.backend.empty()) cmd += " --backend " + shellQuote(b.backend);
+  if (!b.sim.empty()) cmd += " --sim " + shellQuote(b.sim);
+  if (!b.preset.empty()) cmd += " --preset " + shellQuote(b.preset);
+  for (const std::string& p : b.params) cmd += " --param " + shellQuote(p);
+  if (n > 1) cmd += " --shard " + std::to_string(t.shard) + "/" + std::to_string(n);
+  cmd += " --threads " + std::to_string(cpus) + " --quiet --out " +
+         shellQuote(n > 1 ? shardDir(out_abs, run, t.shard).string() : runDir(out_abs, run).string());
+  return cmd;
+}
+
+// Slurm's default MaxArraySize is 1001: array indices 0..1000. Larger studies
+// go out as several array jobs of at most this many tasks, all before the collect job.
+constexpr std::size_t kArrayChunk = 1000;
+
 int runSlurm(const Study& st, const SweepOptions& o, std::ostream& out) {
   const SweepSpec& spec = st.spec;
   const long n = o.shards_per_run;
@@ -391,7 +419,7 @@ int runSlurm(const Study& st, const SweepOptions& o, std::ostream& out) {
     const bool run_done =
         batchFolderState(runDir(out_abs, run).string(), st.plans[i], 0, 1, nullptr) == FolderState::Complete;
     for (long k = 0; k < n; ++k) {
-      const Task t{static_cast<long>(i) * n + k, i, k, n};
+      const Task t{static_cast<long>(i) * n + k, i, k};
       all.push_back(t);
       if (run_done) continue;
       if (n > 1 && batchFolderState(shardDir(out_abs, run, k).string(), st.plans[i], k, n, nullptr) == FolderState::Complete)
@@ -400,59 +428,58 @@ int runSlurm(const Study& st, const SweepOptions& o, std::ostream& out) {
     }
   }
   const fs::path slurm = fs::path(out_abs) / "slurm";
+  const std::string logs = (slurm / "logs").string();
   std::string tasks_tsv;
   for (const Task& t : all)
     tasks_tsv += std::to_string(t.id) + "\t" + spec.runs[t.run].id + "\t" + std::to_string(t.shard) + "/" + std::to_string(n) + "\n";
 
-  std::string array = sbatchHeader(o, "sca-sweep", (slurm / "logs" / "task-%a.out").string(), cpus);
-  array += "#SBATCH --array=" + arrayList(pending) + "\n";
-  array += "# sca sweep " + spec.path + ": one array task per run";
-  array += n > 1 ? " shard (`sca batch --shard K/N`; the collect job merges them).\n" : ".\n";
-  array += "set -euo pipefail\n";
-  array += "task=${SLURM_ARRAY_TASK_ID}\n";
-  array += "echo \"task $task of job ${SLURM_ARRAY_JOB_ID:-?} restart ${SLURM_RESTART_COUNT:-0} on $(hostname)\" >> " +
-           shellQuote((slurm / "logs").string()) + "/task-$task.starts\n";
-  array += "# exit code 1 of sca batch: the batch finished with safety failures, a result of the study\n";
-  array += "run() { \"$@\" || { rc=$?; [ \"$rc\" -eq 1 ] || exit \"$rc\"; }; }\n";
-  array += "case \"$task\" in\n";
-  for (const Task& t : pending) {
-    const SweepRun& run = spec.runs[t.run];
-    std::string cmd = shellQuote(sca) + " batch";
-    const BatchOptions& b = run.batch;
-    if (!b.file.empty()) cmd += " " + shellQuote(b.file);
-    if (!b.robot.empty()) {
-      cmd += " --robot " + shellQuote(b.robot) + " --random " + std::to_string(b.random) + " --seed " + std::to_string(b.seed);
-      if (b.duration > 0.0) cmd += " --duration " + numberText(b.duration);
-      if (b.clearance >= 0.0) cmd += " --clearance " + numberText(b.clearance);
-      if (!b.effectors.empty()) cmd += " --effectors " + shellQuote(b.effectors);
-      if (!b.chains.empty()) cmd += " --chains " + shellQuote(b.chains);
+  // The array scripts: array index -> task (id, command); each task logs to logs/task-ID.out.
+  std::vector<std::pair<std::string, std::string>> arrays;  // (path, script)
+  for (std::size_t c0 = 0; c0 < pending.size(); c0 += kArrayChunk) {
+    const std::size_t c1 = std::min(pending.size(), c0 + kArrayChunk);
+    std::string a = sbatchHeader(o, "sca-sweep", logs + "/array-%A_%a.out", cpus);
+    a += "#SBATCH --array=0-" + std::to_string(c1 - c0 - 1) + "\n";
+    a += "# sca sweep " + spec.path + ": one array task per run";
+    a += n > 1 ? " shard (`sca batch --shard K/N`; the collect job merges them).\n" : ".\n";
+    a += "set -euo pipefail\n";
+    a += "case \"${SLURM_ARRAY_TASK_ID}\" in\n";
+    for (std::size_t k = c0; k < c1; ++k) {
+      const Task& t = pending[k];
+      const SweepRun& run = spec.runs[t.run];
+      a += "  " + std::to_string(k - c0) + ") task=" + std::to_string(t.id) + "  # " + run.id +
+           (n > 1 ? " shard " + std::to_string(t.shard) + "/" + std::to_string(n) : "") + "\n";
+      a += "    set -- " + taskCommand(run, t, n, cpus, out_abs) + " ;;\n";
     }
-    cmd += " --controller " + shellQuote(b.controller);
-    if (!b.backend.empty()) cmd += " --backend " + shellQuote(b.backend);
-    if (!b.sim.empty()) cmd += " --sim " + shellQuote(b.sim);
-    if (!b.preset.empty()) cmd += " --preset " + shellQuote(b.preset);
-    for (const std::string& p : b.params) cmd += " --param " + shellQuote(p);
-    if (n > 1) cmd += " --shard " + std::to_string(t.shard) + "/" + std::to_string(n);
-    cmd += " --threads " + std::to_string(cpus) + " --quiet --out " +
-           shellQuote(n > 1 ? shardDir(out_abs, run, t.shard).string() : runDir(out_abs, run).string());
-    array += "  " + std::to_string(t.id) + ")  # " + run.id + (n > 1 ? " shard " + std::to_string(t.shard) + "/" + std::to_string(n) : "") + "\n";
-    array += "    run " + cmd + " ;;\n";
+    a += "  *) echo \"sca sweep: no array task ${SLURM_ARRAY_TASK_ID} in this script\" >&2; exit 2 ;;\nesac\n";
+    a += "logs=" + shellQuote(logs) + "\n";
+    a += "echo \"task $task: array task ${SLURM_ARRAY_JOB_ID:-?}_${SLURM_ARRAY_TASK_ID}, restart ${SLURM_RESTART_COUNT:-0}, "
+         "on $(hostname)\" >> \"$logs/task-$task.starts\"\n";
+    a += "exec >> \"$logs/task-$task.out\" 2>&1\n";
+    a += "# exit code 1 of sca batch: the batch finished with safety failures, a result of the study\n";
+    a += shellQuote(sca) + " \"$@\" || { rc=$?; [ \"$rc\" -eq 1 ] || exit \"$rc\"; }\n";
+    arrays.emplace_back((slurm / ("array-" + std::to_string(arrays.size()) + ".sh")).string(), a);
   }
-  array += "  *) echo \"sca sweep: no array task $task in this script\" >&2; exit 2 ;;\nesac\n";
 
-  std::string collect_sh = sbatchHeader(o, "sca-sweep-collect", (slurm / "logs" / "collect.out").string(), 1);
+  std::string collect_sh = sbatchHeader(o, "sca-sweep-collect", logs + "/collect.out", 1);
   collect_sh += "# sca sweep: merges the shards and writes the study table once every array task succeeded.\n";
   collect_sh += "exec " + shellQuote(sca) + " sweep " + shellQuote(spec.path) + " --out " + shellQuote(out_abs) + " --collect\n";
 
-  const std::string submit_array = o.sbatch + " --parsable " + shellQuote((slurm / "array.sh").string());
-  const std::string submit_collect = o.sbatch + " --parsable --dependency=afterok:JOBID --kill-on-invalid-dep=yes " +
-                                     shellQuote((slurm / "collect.sh").string());
+  auto submitArray = [&](const std::string& path) { return o.sbatch + " --parsable " + shellQuote(path); };
+  auto submitCollect = [&](const std::string& after) {
+    return o.sbatch + " --parsable --dependency=afterok:" + after + " --kill-on-invalid-dep=yes " +
+           shellQuote((slurm / "collect.sh").string());
+  };
   if (o.dry_run) {
     out << "# " << pending.size() << " of " << all.size() << " array tasks to run\n";
-    out << "# ---- " << (slurm / "array.sh").string() << "\n" << (pending.empty() ? std::string("# (none)\n") : array);
+    for (const auto& [path, text] : arrays) out << "# ---- " << path << "\n" << text;
     out << "# ---- " << (slurm / "collect.sh").string() << "\n" << collect_sh;
     out << "# ---- submit\n";
-    if (!pending.empty()) out << submit_array << "\n" << submit_collect << "\n";
+    std::string after;
+    for (std::size_t i = 0; i < arrays.size(); ++i) {
+      out << submitArray(arrays[i].first) << "\n";
+      after += (after.empty() ? "" : ":") + std::string("JOBID") + (arrays.size() > 1 ? std::to_string(i) : "");
+    }
+    if (!arrays.empty()) out << submitCollect(after) << "\n";
     return 0;
   }
   if (pending.empty()) {
@@ -462,21 +489,22 @@ int runSlurm(const Study& st, const SweepOptions& o, std::ostream& out) {
     std::fputs(err.str().c_str(), stderr);
     return code;
   }
-  createOutputDir((slurm / "logs").string());
+  createOutputDir(logs);
   writeFileAtomic((slurm / "tasks.tsv").string(), tasks_tsv);
-  writeFileAtomic((slurm / "array.sh").string(), array);
+  for (const auto& [path, text] : arrays) writeFileAtomic(path, text);
   writeFileAtomic((slurm / "collect.sh").string(), collect_sh);
-  std::string array_id, collect_id;
+  std::string array_ids, collect_id;
   try {
-    array_id = jobId(runProgram(submit_array));
-    std::string c = submit_collect;
-    c.replace(c.find("JOBID"), 5, array_id);
-    collect_id = jobId(runProgram(c));
+    for (const auto& a : arrays) array_ids += (array_ids.empty() ? "" : ":") + jobId(runProgram(submitArray(a.first)));
+    collect_id = jobId(runProgram(submitCollect(array_ids)));
   } catch (const std::runtime_error& e) {
     throw InputError(oneLine(std::string("--slurm: ") + e.what()));
   }
-  out << "submitted array job " << array_id << " (" << pending.size() << " tasks: " << arrayList(pending) << ") and collect job "
-      << collect_id << " (after it); study table: " << (fs::path(out_abs) / "study.csv").string() << "\n";
+  std::string shown = array_ids;
+  std::replace(shown.begin(), shown.end(), ':', ' ');
+  out << "submitted array job" << (arrays.size() > 1 ? "s " : " ") << shown << " (" << pending.size()
+      << " tasks: " << arrayList(pending) << ") and collect job " << collect_id
+      << " (after it); study table: " << (fs::path(out_abs) / "study.csv").string() << "\n";
   out << "if a task fails the collect job does not start: `sca sweep " << spec.path << " --out " << out_abs
       << " --collect` writes the table of the finished runs, the same --slurm command resubmits the rest\n";
   return 0;

@@ -53,6 +53,7 @@ const char* kind(const YAML::Node& n) {
 /// A map with known keys only, each at most once; keeps the key order.
 struct Map {
   std::vector<std::pair<std::string, YAML::Node>> fields;
+  std::vector<YAML::Node> keys;  ///< the key nodes, as fields
   YAML::Mark mark;
   Map(const Ctx& c, const YAML::Node& node, const std::string& what, const std::vector<std::string>& allowed) {
     if (!node.IsMap()) c.fail(node, what + ": expected a map, got a " + kind(node));
@@ -69,6 +70,7 @@ struct Map {
       for (const auto& f : fields)
         if (f.first == k) c.fail(key, what + ": duplicate key '" + collision::printable(k) + "'");
       fields.emplace_back(k, it->second);
+      keys.push_back(key);
     }
   }
   const YAML::Node* get(const std::string& key) const {
@@ -298,6 +300,7 @@ Robot readRobot(const Ctx& c, const YAML::Node& n, std::size_t index) {
     checkName(c, *name_node, r.name, what + ".name");
   } else {
     fs::path p(r.model);
+    if (p.filename().empty()) p = p.parent_path();  // "models/asimo/"
     if (p.filename() == "robot.yaml") p = p.parent_path();
     r.name = p.filename().string();
     std::string safe;
@@ -397,11 +400,12 @@ SweepSpec parseSweepSpec(const std::string& yaml, const std::string& source, con
   std::vector<YAML::Mark> axis_marks;
   if (const YAML::Node* g = top.get("grid")) {
     if (!g->IsMap()) c.fail(*g, "grid: expected a map parameter -> values, got a " + std::string(kind(*g)));
-    const Map m(c, *g, "grid", {});
-    for (auto it = g->begin(); it != g->end(); ++it) {
-      axes.push_back(readAxis(c, it->first.Scalar(), it->first, it->second));
-      axis_marks.push_back(it->first.Mark());
-      spec.grid.push_back(axes.back().name);
+    const Map m(c, *g, "grid", {});  // names, each once
+    for (std::size_t i = 0; i < m.fields.size(); ++i) {
+      const auto& [name, values] = m.fields[i];
+      axes.push_back(readAxis(c, name, m.keys[i], values));
+      axis_marks.push_back(m.keys[i].Mark());
+      spec.grid.push_back(name);
     }
   }
 

@@ -28,7 +28,7 @@ std::string smallStudy() {
          "grid:\n"
          "  k: [10, 20]\n"
          "sets:\n"
-         "  - {random: 3, seeds: [5], duration: 1.5}\n";
+         "  - {random: 3, seeds: [5], duration: 3}\n";
 }
 
 std::vector<std::string> lines(const std::string& text) {
@@ -53,7 +53,7 @@ TEST(Sweep, BadStudyFilesAreOneLineErrorsWithPositionAndWriteNothing) {
       {robot + "sets: [{random: 2}]\nbogus: 1\n", ":3:1:", "unknown key 'bogus'"},
       {robot + "grid:\n  kk: [1, 2]\nsets: [{random: 2}]\n", ":3:3:", "unknown parameter 'kk'"},
       {robot + "grid:\n  k: [1, 1]\nsets: [{random: 2}]\n", ":3:10:", "duplicate value 1"},
-      {robot + "grid:\n  k: {from: 3, to: 1, step: 1}\nsets: [{random: 2}]\n", ":3:21:", "smaller than 'from'"},
+      {robot + "grid:\n  k: {from: 3, to: 1, step: 1}\nsets: [{random: 2}]\n", ":3:20:", "smaller than 'from'"},
       {robot + "grid:\n  yellow_zone: [0.04, 0.2]\nsets: [{random: 2}]\n", ":3:3:", "yellow_zone must not exceed warning_zone"},
       {robot + "controllers: [nullspace, none]\nsets: [{random: 2}]\n", ":2:15:", "unknown controller 'nullspace'"},
       {robot + "sets: [{random: 0}]\n", ":2:17:", "must be in [1, 10000000]"},
@@ -103,7 +103,7 @@ TEST(Sweep, LocalStudyWritesTheTableThePlotsAndTheBatchFolders) {
     EXPECT_NE(plot.find(title), std::string::npos) << title;
 
   // A run folder is what `sca batch` writes for the same options.
-  r = s.sca({"batch", "--robot", kAsimo, "--random", "3", "--seed", "5", "--duration", "1.5", "--controller", "none",
+  r = s.sca({"batch", "--robot", kAsimo, "--random", "3", "--seed", "5", "--duration", "3", "--controller", "none",
              "--param", "k=20", "--quiet", "--out", (s / "direct").string()});
   ASSERT_LE(r.code, 1) << r.err;
   EXPECT_EQ(readText(out / "runs" / "asimo-none-random3-s5-k=20" / "episodes.csv"), readText(s / "direct" / "episodes.csv"));
@@ -183,13 +183,47 @@ TEST(Sweep, SlurmDryRunPrintsTheArrayAndTheDependentCollectJobAndWritesNothing) 
   EXPECT_NE(r.out.find("#SBATCH --array=0-7\n"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("#SBATCH --partition=batch\n"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("#SBATCH --time=00:10:00\n"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("  7)  # asimo-none-random3-s5-k=20 shard 1/2\n"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("--shard 1/2 --threads 1 --quiet --out '" + (s / "out").string() +
+  EXPECT_NE(r.out.find("  7) task=7  # asimo-none-random3-s5-k=20 shard 1/2\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("    set -- batch --robot '" + kAsimo + "' --random 3 --seed 5 --duration 3 --controller 'none' --param 'k=20' "
+                       "--shard 1/2 --threads 1 --quiet --out '" + (s / "out").string() +
                        "/shards/asimo-none-random3-s5-k=20/1'"),
             std::string::npos)
       << r.out;
-  EXPECT_NE(r.out.find("--dependency=afterok:JOBID"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("--dependency=afterok:JOBID --kill-on-invalid-dep=yes"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("exec >> \"$logs/task-$task.out\" 2>&1\n"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("sweep '" + (s / "study.yaml").string() + "' --out '" + (s / "out").string() + "' --collect"),
             std::string::npos)
       << r.out;
+}
+
+TEST(Sweep, CollectNamesTheTasksOfMissingRunsFromTheSlurmLogs) {
+  Scratch s;
+  writeText(s / "study.yaml", smallStudy());
+  const fs::path out = s / "out";
+  ASSERT_EQ(s.sca({"sweep", (s / "study.yaml").string(), "--out", out.string(), "-q"}).code, 0);
+  // As `--slurm` leaves it (tasks.tsv, a start line per task start): task 1
+  // started twice (requeued) and died, task 2 never started.
+  fs::create_directories(out / "slurm" / "logs");
+  writeText(out / "slurm" / "tasks.tsv",
+            "0\tasimo-nullspace-task-interval-random3-s5-k=10\t0/1\n1\tasimo-nullspace-task-interval-random3-s5-k=20\t0/1\n"
+            "2\tasimo-none-random3-s5-k=10\t0/1\n3\tasimo-none-random3-s5-k=20\t0/1\n");
+  writeText(out / "slurm" / "logs" / "task-1.starts", "task 1: array task 7_1, restart 0, on n1\n"
+                                                       "task 1: array task 7_1, restart 1, on n2\n");
+  fs::remove(out / "runs" / "asimo-nullspace-task-interval-random3-s5-k=20" / "summary.json");
+  fs::remove_all(out / "runs" / "asimo-none-random3-s5-k=10");
+  const auto r = s.sca({"sweep", (s / "study.yaml").string(), "--out", out.string(), "--collect"});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("run asimo-nullspace-task-interval-random3-s5-k=20 missing: started, no summary.json\n"
+                       "  shard 0/1: array task 1 started 2 times (requeued), did not finish; log "),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("run asimo-none-random3-s5-k=10 missing: not started\n  shard 0/1: array task 2 never started\n"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("2 of 4 runs missing"), std::string::npos) << r.err;
+  const auto rows = lines(readText(out / "study.csv"));
+  ASSERT_EQ(rows.size(), 5u);
+  EXPECT_EQ(rows[2].rfind("asimo-nullspace-task-interval-random3-s5-k=20,missing,", 0), 0u);
+  EXPECT_EQ(rows[3].rfind("asimo-none-random3-s5-k=10,missing,", 0), 0u);
+  EXPECT_EQ(rows[4].rfind("asimo-none-random3-s5-k=20,complete,", 0), 0u);
 }
