@@ -5,12 +5,15 @@
 # record (DIR/timings.csv). With THREADS = 1 the runs go one after another and
 # the overhead is elapsed / sum - 1; with more threads each run takes one core
 # and the sum is spread over THREADS lanes: elapsed * THREADS / sum - 1.
-#   bash scripts/bench-sweep.sh [RUNS=1000] [EPISODES=100] [THREADS=1]   # needs build/cli/sca
+# DURATION (seconds, default the batch default of 6) shortens the episodes:
+# shorter batches make the fixed cost per run a larger share.
+#   bash scripts/bench-sweep.sh [RUNS=1000] [EPISODES=100] [THREADS=1] [DURATION]   # needs build/cli/sca
 set -euo pipefail
 cd "$(dirname "$0")/.."
 runs=${1:-1000}
 episodes=${2:-100}
 threads=${3:-1}
+duration=${4:-}
 sca=${SCA:-build/cli/sca}
 dir=$(mktemp -d /tmp/sca-bench-sweep.XXXXXX)
 trap 'rm -rf "$dir"' EXIT
@@ -19,7 +22,7 @@ cat > "$dir"/study.yaml <<YAML
 description: overhead of sca sweep, $runs runs of $episodes episodes
 robots: [$PWD/models/asimo]
 sets:
-  - {random: $episodes, seeds: [$seeds]}
+  - {random: $episodes, seeds: [$seeds]${duration:+, duration: $duration}}
 YAML
 t0=$(date +%s.%N)
 "$sca" sweep "$dir"/study.yaml --out "$dir"/out --threads "$threads" -q

@@ -162,12 +162,16 @@ std::vector<std::pair<std::string, std::string>> studyPlots(const SweepSpec& spe
       distinct = xs.size();
     }
     if (distinct < 2) continue;
+    // Labels name only the inputs that differ between rows.
+    std::vector<bool> varies(key_cols.size(), false);
+    for (std::size_t k = 0; k < key_cols.size(); ++k)
+      for (const auto& r : rows) varies[k] = varies[k] || r[key_cols[k]] != rows.front()[key_cols[k]];
     for (std::size_t i = 0; i < rows.size(); ++i) {
       std::string key, label;
       for (std::size_t k = 0; k < key_cols.size(); ++k) {
         const std::string& v = rows[i][key_cols[k]];
         key += v + '\x1f';
-        if (v.empty()) continue;
+        if (v.empty() || !varies[k]) continue;
         const bool named = k >= 4 || k == 3;  // seed and parameters: "name=value"
         label += (label.empty() ? "" : " / ") + (named ? header[key_cols[k]] + "=" + v : v);
       }
@@ -196,8 +200,8 @@ std::vector<std::pair<std::string, std::string>> studyPlots(const SweepSpec& spe
         }
         s.color = palette[grp % (sizeof(palette) / sizeof(palette[0]))];
         s.dashed = (grp / (sizeof(palette) / sizeof(palette[0]))) % 2 == 1;
-        if (grp < kLegendMax) s.label = labels[grp];
-        if (grp == kLegendMax) s.label = "... (" + std::to_string(members.size() - kLegendMax) + " more)";
+        if (panels.empty() && grp < kLegendMax) s.label = labels[grp];  // the legend once, above the first panel
+        if (panels.empty() && grp == kLegendMax) s.label = "... (" + std::to_string(members.size() - kLegendMax) + " more)";
         p.series.push_back(std::move(s));
         svg::Series m = p.series.back();
         m.markers = true;
@@ -206,8 +210,13 @@ std::vector<std::pair<std::string, std::string>> studyPlots(const SweepSpec& spe
       }
       panels.push_back(std::move(p));
     }
-    plots.emplace_back(param + ".svg", svg::render(panels, "sca sweep: " + param + " (" +
-                                                              std::to_string(rows.size()) + " runs)"));
+    // Wide enough for the legend row (svg.cpp: 46 px per entry plus 5.6 px per character).
+    double legend = 0.0;
+    for (const svg::Series& se : panels.front().series)
+      if (!se.label.empty()) legend += 46.0 + 5.6 * static_cast<double>(se.label.size());
+    const double width = std::max(720.0, legend + 78.0 + 24.0 + 8.0);
+    plots.emplace_back(param + ".svg", svg::render(panels, "sca sweep: " + param + " (" + std::to_string(rows.size()) +
+                                                               " runs)", width));
   }
   return plots;
 }
