@@ -8,7 +8,13 @@
 
 #include <gtest/gtest.h>
 
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
 #include <regex>
+#include <thread>
 
 using sca::testing::readText;
 using sca::testing::Scratch;
@@ -226,4 +232,57 @@ TEST(Sweep, CollectNamesTheTasksOfMissingRunsFromTheSlurmLogs) {
   EXPECT_EQ(rows[2].rfind("asimo-nullspace-task-interval-random3-s5-k=20,missing,", 0), 0u);
   EXPECT_EQ(rows[3].rfind("asimo-none-random3-s5-k=10,missing,", 0), 0u);
   EXPECT_EQ(rows[4].rfind("asimo-none-random3-s5-k=20,complete,", 0), 0u);
+}
+
+TEST(Sweep, SigintKeepsTheFinishedRunsAndTheRerunDoesTheRest) {
+  Scratch s;
+  std::string seeds;
+  for (int i = 1; i <= 60; ++i) seeds += (i > 1 ? ", " : "") + std::to_string(i);
+  writeText(s / "study.yaml", "robots: [" + kAsimo + "]\nsets:\n  - {random: 30, duration: 2, seeds: [" + seeds + "]}\n");
+  const fs::path out = s / "out";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string log = (s / "stderr").string();
+    freopen(log.c_str(), "w", stderr);
+    freopen("/dev/null", "w", stdout);
+    const std::string spec = (s / "study.yaml").string();
+    execl(SCA_BINARY, SCA_BINARY, "sweep", spec.c_str(), "--out", out.c_str(), "--threads", "1",
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Interrupt once two runs have finished.
+  auto finished = [&] {
+    long n = 0;
+    std::error_code ec;
+    if (fs::is_directory(out / "runs", ec))
+      for (const auto& e : fs::directory_iterator(out / "runs", ec)) n += fs::exists(e.path() / "summary.json") ? 1 : 0;
+    return n;
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  while (finished() < 2 && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(120))
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_EQ(kill(pid, SIGINT), 0);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status);
+  EXPECT_EQ(WEXITSTATUS(status), 130) << readText(s / "stderr");
+  EXPECT_NE(readText(s / "stderr").find("interrupted"), std::string::npos);
+  const std::string table = readText(out / "study.csv");
+  long done = 0, missing = 0;
+  for (const std::string& row : lines(table)) {
+    done += row.find(",complete,") != std::string::npos ? 1 : 0;
+    missing += row.find(",missing,") != std::string::npos ? 1 : 0;
+  }
+  EXPECT_EQ(lines(table).size(), 61u);
+  EXPECT_GE(done, 2);
+  EXPECT_GE(missing, 1) << "the study finished before the interrupt";
+  EXPECT_EQ(done + missing, 60);
+  const auto r = s.sca({"sweep", (s / "study.yaml").string(), "--out", out.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find(std::to_string(done) + " finished before, " + std::to_string(missing) + " to run"), std::string::npos)
+      << r.out;
+  const std::string after = readText(out / "study.csv");
+  EXPECT_EQ(after.find(",missing,"), std::string::npos);
+  EXPECT_EQ(lines(after).size(), 61u);
 }
