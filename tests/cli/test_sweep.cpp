@@ -244,8 +244,7 @@ TEST(Sweep, SigintKeepsTheFinishedRunsAndTheRerunDoesTheRest) {
   ASSERT_GE(pid, 0);
   if (pid == 0) {
     const std::string log = (s / "stderr").string();
-    freopen(log.c_str(), "w", stderr);
-    freopen("/dev/null", "w", stdout);
+    if (!freopen(log.c_str(), "w", stderr) || !freopen("/dev/null", "w", stdout)) _exit(126);
     const std::string spec = (s / "study.yaml").string();
     execl(SCA_BINARY, SCA_BINARY, "sweep", spec.c_str(), "--out", out.c_str(), "--threads", "1",
           static_cast<char*>(nullptr));
