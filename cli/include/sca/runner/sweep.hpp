@@ -4,6 +4,7 @@
 // it expands to runs, each one `sca batch` with its own folder
 // (DIR/runs/RUN), run on this machine or as a Slurm job array, and ends in a
 // study table (DIR/study.csv) and plots (DIR/plots/PARAM.svg).
+#include <sca/runner/batch_plan.hpp>
 #include <sca/runner/commands.hpp>
 
 #include <cstdint>
@@ -67,13 +68,43 @@ int sweepCommand(const SweepOptions& o, std::ostream& out);
 
 }  // namespace sca::runner
 
-// ---- The pieces of sweepCommand (cli/commands/cmd_sweep.cpp, cli/formats/study_table.cpp) ----
+// ---- The pieces of sweepCommand: cli/runner/sweep_runs.cpp (this machine),
+// cli/runner/sweep_slurm.cpp (Slurm), cli/formats/study_table.cpp (table, plots).
 
 namespace sca::runner {
 
+/// A study ready to run: the expanded spec (run ids set) and each run's
+/// batch (unsharded), checked as `sca batch` checks its options.
+struct SweepStudy {
+  SweepSpec spec;
+  std::vector<BatchPlan> plans;  ///< plans[i]: spec.runs[i]
+};
+/// Reads the spec, plans every run (robots loaded and random sets made once),
+/// names the robots of target-file sets and sets the run ids. Creates nothing;
+/// throws InputError "file:line:col: ..." naming the spec entry of a bad run.
+SweepStudy planSweep(const SweepOptions& o);
+
+/// DIR/runs/RUN and DIR/shards/RUN/K.
+std::string sweepRunDir(const std::string& out, const SweepRun& run);
+std::string sweepShardDir(const std::string& out, const SweepRun& run, long k);
+/// When every shard of some shard count is complete, merges them (`sca merge`)
+/// into the run folder and returns true; `why` (may be null) gets a failed merge.
+bool mergeSweepShards(const std::string& out, const SweepRun& run, const BatchPlan& plan, std::string* why);
+
+/// Writes DIR/study.csv, DIR/timings.csv and the plots (merging finished
+/// shards first when `merge`); names each missing run, and its Slurm tasks
+/// from DIR/slurm, on `err`. `ran` >= 0: the runs just run, in `wall_s`.
+/// Returns 0 when the table is complete, else 1.
+int writeStudy(const SweepStudy& st, const SweepOptions& o, std::ostream& out, std::ostream& err, bool merge,
+               double wall_s, long ran);
+/// The runs whose folder is not complete, in this process; then writeStudy.
+int runSweepLocal(const SweepStudy& st, const SweepOptions& o, std::ostream& out);
+/// Job arrays of the tasks not complete, and the dependent collect job (or
+/// their scripts, with o.dry_run); writeStudy when nothing is left to run.
+int runSweepSlurm(const SweepStudy& st, const SweepOptions& o, std::ostream& out);
+
 /// What a run or shard folder holds, checked against the batch it should hold.
 enum class FolderState { Complete, Absent, Incomplete };
-struct BatchPlan;
 /// Complete: summary.json and episodes.csv present, not interrupted, the
 /// summary's inputs those of `plan` as shard k/n and every episode of the shard
 /// in it. `why` (may be null) gets the reason otherwise.
