@@ -98,7 +98,10 @@ SweepStudy planSweep(const SweepOptions& o) {
       const std::string& model = st.plans.back().info.robot;
       for (const SweepRobot& r : st.spec.robots) {
         std::error_code ec;
-        if (fs::equivalent(r.model, model, ec)) run.robot = r.name;
+        if (fs::equivalent(r.model, model, ec)) {
+          run.robot = r.name;  // the first robot of the study in that folder
+          break;
+        }
       }
       if (run.robot.empty()) {
         fs::path p(model);

@@ -285,3 +285,28 @@ TEST(Sweep, SigintKeepsTheFinishedRunsAndTheRerunDoesTheRest) {
   EXPECT_EQ(after.find(",missing,"), std::string::npos);
   EXPECT_EQ(lines(after).size(), 61u);
 }
+
+TEST(Sweep, TheReadmeStudyFileIsAValidStudy) {
+  // The YAML block of the README's "Parameter studies" section, with its
+  // relative paths made real: ../models/asimo, and g1 a robot folder.
+  const std::string readme = readText(fs::path(SCA_SOURCE_DIR) / "README.md");
+  const auto section = readme.find("## Parameter studies (`sca sweep`)");
+  ASSERT_NE(section, std::string::npos);
+  const auto begin = readme.find("```yaml\n", section);
+  ASSERT_NE(begin, std::string::npos);
+  const auto end = readme.find("```\n", begin + 8);
+  const std::string spec = readme.substr(begin + 8, end - begin - 8);
+  Scratch s;
+  fs::create_directories(s / "models");
+  fs::create_directories(s / "study");
+  fs::create_directory_symlink(kAsimo, s / "models" / "asimo");
+  fs::create_directory_symlink(kAsimo, s / "study" / "g1");
+  writeText(s / "study" / "study.yaml", spec);
+  const auto r = s.sca({"sweep", (s / "study" / "study.yaml").string(), "--out", (s / "out").string(), "--slurm", "--dry-run"});
+  ASSERT_EQ(r.code, 0) << r.err << spec;
+  // random set: 2 robots x 2 seeds x 2 controllers x 3 x 3 grid values; the file: 2 controllers x 9.
+  EXPECT_NE(r.out.find("# 90 of 90 array tasks to run"), std::string::npos) << r.out.substr(0, 200);
+  EXPECT_NE(r.out.find("# g1-gradient-nullspace-random100-s2-yellow_zone=0.06-k=30\n"), std::string::npos);
+  EXPECT_NE(r.out.find("# asimo-nullspace-task-interval-fig6-yellow_zone=0.04-k=10\n"), std::string::npos);
+  EXPECT_FALSE(fs::exists(s / "out"));
+}
