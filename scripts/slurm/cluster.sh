@@ -61,9 +61,12 @@ case "$cmd" in
     user=$(id -un)
     dd if=/dev/urandom of="$dir"/munge/munge.key bs=1024 count=1 status=none
     chmod 400 "$dir"/munge/munge.key
+    ctld_port=$(free_port)
+    slurmd_port=$(free_port)
+    while [ "$slurmd_port" = "$ctld_port" ]; do slurmd_port=$(free_port); done
     sed -e "s|@DIR@|$dir|g" -e "s|@HOST@|$host|g" -e "s|@NODE@|$host|g" -e "s|@CPUS@|$cpus|g" \
         -e "s|@USER@|$user|g" -e "s|@PARTITION@|sca|g" \
-        -e "s|@CTLD_PORT@|$(free_port)|g" -e "s|@SLURMD_PORT@|$(free_port)|g" \
+        -e "s|@CTLD_PORT@|$ctld_port|g" -e "s|@SLURMD_PORT@|$slurmd_port|g" \
         "$here"/slurm.conf.in > "$dir"/slurm.conf
     printf 'export SLURM_CONF=%s/slurm.conf\n' "$dir" > "$dir"/env
     export SLURM_CONF="$dir"/slurm.conf
