@@ -310,3 +310,26 @@ TEST(Sweep, TheReadmeStudyFileIsAValidStudy) {
   EXPECT_NE(r.out.find("# asimo-nullspace-task-interval-fig6-yellow_zone=0.04-k=10\n"), std::string::npos);
   EXPECT_FALSE(fs::exists(s / "out"));
 }
+
+TEST(Sweep, FinishedShardsAreMergedNotRerun) {
+  Scratch s;
+  writeText(s / "study.yaml", smallStudy());
+  const fs::path out = s / "out";
+  const std::string id = "asimo-none-random3-s5-k=20";
+  for (const char* shard : {"0/2", "1/2"}) {
+    const auto r = s.sca({"batch", "--robot", kAsimo, "--random", "3", "--seed", "5", "--duration", "3", "--controller",
+                          "none", "--param", "k=20", "--shard", shard, "--quiet", "--out",
+                          (out / "shards" / id / std::string(1, shard[0])).string()});
+    ASSERT_LE(r.code, 1) << r.err;
+  }
+  // The same batch unsharded, for comparison.
+  ASSERT_LE(s.sca({"batch", "--robot", kAsimo, "--random", "3", "--seed", "5", "--duration", "3", "--controller", "none",
+                   "--param", "k=20", "--quiet", "--out", (s / "whole").string()})
+                .code,
+            1);
+  const auto r = s.sca({"sweep", (s / "study.yaml").string(), "--out", out.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("1 finished before, 3 to run"), std::string::npos) << r.out;
+  EXPECT_EQ(readText(out / "runs" / id / "episodes.csv"), readText(s / "whole" / "episodes.csv"));
+  EXPECT_NE(readText(out / "study.csv").find(id + ",complete,"), std::string::npos);
+}
