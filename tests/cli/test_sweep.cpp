@@ -237,8 +237,8 @@ TEST(Sweep, CollectNamesTheTasksOfMissingRunsFromTheSlurmLogs) {
 TEST(Sweep, SigintKeepsTheFinishedRunsAndTheRerunDoesTheRest) {
   Scratch s;
   std::string seeds;
-  for (int i = 1; i <= 60; ++i) seeds += (i > 1 ? ", " : "") + std::to_string(i);
-  writeText(s / "study.yaml", "robots: [" + kAsimo + "]\nsets:\n  - {random: 30, duration: 2, seeds: [" + seeds + "]}\n");
+  for (int i = 1; i <= 40; ++i) seeds += (i > 1 ? ", " : "") + std::to_string(i);
+  writeText(s / "study.yaml", "robots: [" + kAsimo + "]\nsets:\n  - {random: 10, duration: 1, seeds: [" + seeds + "]}\n");
   const fs::path out = s / "out";
   const pid_t pid = fork();
   ASSERT_GE(pid, 0);
@@ -273,17 +273,17 @@ TEST(Sweep, SigintKeepsTheFinishedRunsAndTheRerunDoesTheRest) {
     done += row.find(",complete,") != std::string::npos ? 1 : 0;
     missing += row.find(",missing,") != std::string::npos ? 1 : 0;
   }
-  EXPECT_EQ(lines(table).size(), 61u);
+  EXPECT_EQ(lines(table).size(), 41u);
   EXPECT_GE(done, 2);
   EXPECT_GE(missing, 1) << "the study finished before the interrupt";
-  EXPECT_EQ(done + missing, 60);
+  EXPECT_EQ(done + missing, 40);
   const auto r = s.sca({"sweep", (s / "study.yaml").string(), "--out", out.string()});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find(std::to_string(done) + " finished before, " + std::to_string(missing) + " to run"), std::string::npos)
       << r.out;
   const std::string after = readText(out / "study.csv");
   EXPECT_EQ(after.find(",missing,"), std::string::npos);
-  EXPECT_EQ(lines(after).size(), 61u);
+  EXPECT_EQ(lines(after).size(), 41u);
 }
 
 TEST(Sweep, TheReadmeStudyFileIsAValidStudy) {
