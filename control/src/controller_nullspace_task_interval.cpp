@@ -76,12 +76,6 @@ void NullspaceTaskIntervalController::reset(const VecX& q0) {
   reconfigurations_ = 0;
 }
 
-double NullspaceTaskIntervalController::progressNeeded(const ArmState& a, const ControllerParams& P) noexcept {
-  return a.best_err < P.stall_creep_band
-             ? std::max(P.stall_progress, P.stall_progress_ratio * (a.best_err - P.stall_settle))
-             : P.stall_progress;
-}
-
 void NullspaceTaskIntervalController::advancePhase(int e, double err, const StepInput& in,
                                                    const ControllerParams& P) noexcept {
   // One step of an arm's reconfiguration state machine (see superviseArms).
@@ -100,7 +94,11 @@ void NullspaceTaskIntervalController::advancePhase(int e, double err, const Step
       // their search too late to finish within the episode. Farther out
       // the ratio is not applied: a hand being deflected around the body
       // (Fig. 6) makes slow progress for a while and needs no search.
-      if (!std::isfinite(a.best_err) || err < a.best_err - progressNeeded(a, P)) {
+      const double needed =
+          a.best_err < P.stall_creep_band
+              ? std::max(P.stall_progress, P.stall_progress_ratio * (a.best_err - P.stall_settle))
+              : P.stall_progress;
+      if (!std::isfinite(a.best_err) || err < a.best_err - needed) {
         a.best_err = err;
         a.stall = 0.0;
       } else {

@@ -434,22 +434,6 @@ void defaultMotionLimits(const RobotDescription& robot, VecX& a_max, VecX& j_max
   }
 }
 
-void applyDefaultMotionLimits(RobotDescription& robot) {
-  using D = MotionLimitDefaults;
-  KinematicModel& kin = robot.kin;
-  if (robot.qddot_max.size() != kin.nq || robot.qdddot_max.size() != kin.nq)
-    defaultMotionLimits(robot, robot.qddot_max, robot.qdddot_max);
-  for (int i = 0; i < kin.nq; ++i) {
-    const bool prismatic = kin.joints[static_cast<size_t>(kin.joint_of_q[static_cast<size_t>(i)])].type ==
-                           JointType::Prismatic;
-    const double c = prismatic ? D::velocity_cap_prismatic : D::velocity_cap;
-    if (kin.qdot_max[i] > c) {
-      robot.notes.push_back("joint '" + kin.q_names[static_cast<size_t>(i)] + "': velocity limit capped");
-      kin.qdot_max[i] = c;
-    }
-  }
-}
-
 RobotDescription loadRobot(const std::string& path, const std::string& srdf) {
   std::string file = path;
   if (isDirectory(path)) file = path + "/robot.yaml";

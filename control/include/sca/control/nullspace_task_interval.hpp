@@ -57,8 +57,6 @@ class NullspaceTaskIntervalController final : public Controller {
     Vec3 target = Vec3::Zero();
   };
   void superviseArms(const StepInput& in, const ControllerParams& P) noexcept;
-  /// The improvement of the best error that counts as progress (stall test).
-  static double progressNeeded(const ArmState& a, const ControllerParams& P) noexcept;
   /// Track -> Search -> Move -> Track for effector e, whose error is err.
   void advancePhase(int e, double err, const StepInput& in, const ControllerParams& P) noexcept;
   /// The joints a found posture of effector e sets: its arm's, or the whole body's.

@@ -50,12 +50,6 @@ struct MotionLimitDefaults {
 /// The default acceleration and jerk limits of `robot` (walking joints: the base defaults).
 void defaultMotionLimits(const RobotDescription& robot, VecX& a_max, VecX& j_max);
 
-/// Fills qddot_max and qdddot_max with the defaults (walking joints: the base
-/// defaults) when they are not sized to the model, and caps velocity limits
-/// above the default caps (a note per capped joint). For descriptions built
-/// in code; loadRobot does the same from robot.yaml.
-void applyDefaultMotionLimits(RobotDescription& robot);
-
 /// An arm joint of the description: it moves exactly one effector and the
 /// controller may move it (not a walking DOF, not in locked_q). Torso joints
 /// move several effectors; legs and head none.
