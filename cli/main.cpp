@@ -88,6 +88,8 @@ void addBatchCommand(CLI::App& app, Action& action, const std::string& backend_h
       ->check(CLI::NonNegativeNumber);  // CLI11 would wrap -1 to 2^64-1
   c_batch->add_option("--clearance", batch.clearance, "Minimum distance of random target postures [m] (default: yellow zone)");
   c_batch->add_option("--duration", batch.duration, "Episode duration [s] (with --robot)");
+  c_batch->add_option("--retarget-every", batch.retarget_every,
+                      "MIN,MAX: a new random target for every effector every MIN..MAX s while moving (with --robot)");
   c_batch->add_option("--controller", batch.controller, "Override the controller");
   c_batch->add_option("--backend", batch.backend, "Override the " + backend_help);
   c_batch->add_option("--sim", batch.sim, "kinematic (default: q += qdot dt) or mujoco (servos in a MuJoCo physics simulation)");

@@ -32,6 +32,15 @@ void parseShard(const std::string& text, long& k, long& n) {
     throw InputError("--shard: expected K/N with 0 <= K < N, got '" + text + "'");
 }
 
+void parseRetargetEvery(const std::string& text, double& min, double& max) {
+  const auto comma = text.find(',');
+  const std::string a = text.substr(0, comma), b = comma == std::string::npos ? a : text.substr(comma + 1);
+  if (!parseDouble(a, min) || !parseDouble(b, max) || !std::isfinite(min) || !std::isfinite(max) || !(min > 0.0) ||
+      max < min || max > 3600.0)
+    throw InputError("--retarget-every: expected MIN,MAX (or S) in seconds with 0 < MIN <= MAX <= 3600, got '" +
+                     collision::printable(text) + "'");
+}
+
 static std::vector<std::string> splitList(const std::string& text) {
   std::vector<std::string> v;
   std::string cur;
@@ -133,8 +142,8 @@ BatchPlan planBatch(const BatchOptions& o, BatchCache* cache) {
   if (!o.file.empty()) {
     if (o.random > 0 || o.seed_given)
       throw InputError("--random/--seed: only with --robot (a target file has its own 'random' key)");
-    if (o.duration > 0.0 || o.clearance >= 0.0)
-      throw InputError("--duration/--clearance: only with --robot (set them in the target file)");
+    if (o.duration > 0.0 || o.clearance >= 0.0 || !o.retarget_every.empty())
+      throw InputError("--duration/--clearance/--retarget-every: only with --robot (set them in the target file)");
     if (!o.effectors.empty() || !o.chains.empty())
       throw InputError("--effectors/--chains: only with --robot (the target file's robot.yaml names them)");
     const BatchCache::File* cached = nullptr;
@@ -180,6 +189,11 @@ BatchPlan planBatch(const BatchOptions& o, BatchCache* cache) {
     info.seed = o.seed;
     info.clearance = o.clearance >= 0.0 ? o.clearance : config.params.yellow_zone;
     info.random_duration = o.duration > 0.0 ? o.duration : 0.0;
+    if (!o.retarget_every.empty()) {
+      parseRetargetEvery(o.retarget_every, info.retarget_min, info.retarget_max);
+      checkRetarget(o.random, static_cast<int>(robot->effector_links.size()), info.retarget_min, config.duration,
+                    config.dt);
+    }
   }
   if (!o.controller.empty()) {
     checkControllerName(o.controller, "--controller");
@@ -200,15 +214,17 @@ BatchPlan planBatch(const BatchOptions& o, BatchCache* cache) {
   if (o.file.empty()) {
     const std::string set_key = o.robot + "\n" + o.effectors + "\n" + o.chains + "\n" + std::to_string(o.random) +
                                 "\n" + std::to_string(info.seed) + "\n" + numberText(info.clearance) + "\n" +
-                                numberText(info.random_duration);
+                                numberText(info.random_duration) + "\n" + numberText(info.retarget_min) + "\n" +
+                                numberText(info.retarget_max);
     if (cache) {
       auto it = cache->episode_sets.find(set_key);
       if (it != cache->episode_sets.end()) plan.episodes = it->second;
     }
     if (!plan.episodes) {
       try {
+        const Retarget rt{info.retarget_min, info.retarget_max, config.duration};
         plan.episodes = std::make_shared<const std::vector<Episode>>(randomEpisodes(
-            *plan.robot, static_cast<int>(o.random), o.seed, info.clearance, info.random_duration));
+            *plan.robot, static_cast<int>(o.random), o.seed, info.clearance, info.random_duration, rt));
       } catch (const std::exception& e) {
         throw InputError(oneLine(std::string("--random: ") + e.what()));
       }
@@ -314,6 +330,7 @@ bool sameBatchInputs(const SummaryHeader& a, const SummaryHeader& b) {
          sameParams(x.params, y.params) && p.command == q.command &&
          p.target_file == q.target_file && p.robot == q.robot && p.srdf == q.srdf && p.random_n == q.random_n &&
          p.seed == q.seed && p.clearance == q.clearance && p.random_duration == q.random_duration &&
+         p.retarget_min == q.retarget_min && p.retarget_max == q.retarget_max &&
          p.shard_n == q.shard_n && p.sweep_episodes == q.sweep_episodes;
 }
 

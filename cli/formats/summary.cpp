@@ -222,6 +222,8 @@ std::string summaryJson(const SummaryTotals& t, const RunConfig& config, const R
   j.value("seed", std::to_string(info.seed));  // a string: JSON readers lose integers above 2^53
   j.value("clearance_m", info.clearance);
   j.value("random_duration_s", info.random_duration);
+  j.value("retarget_min_s", info.retarget_min);
+  j.value("retarget_max_s", info.retarget_max);
   j.endObject();
   j.value("shard", std::to_string(info.shard_k) + "/" + std::to_string(info.shard_n));
   j.value("sweep_episodes", info.sweep_episodes);
@@ -343,6 +345,9 @@ SummaryHeader readSummaryHeader(const std::string& path) {
   if (sr.ec != std::errc() || sr.ptr != seed.data() + seed.size()) throw InputError(at(in) + "summary: bad seed");
   i.clearance = num(in, "clearance_m");
   i.random_duration = num(in, "random_duration_s");
+  // Absent in summaries of sets without re-targeting written before the key.
+  if (in["retarget_min_s"]) i.retarget_min = num(in, "retarget_min_s");
+  if (in["retarget_max_s"]) i.retarget_max = num(in, "retarget_max_s");
   const std::string shard = str(root, "shard");
   if (std::sscanf(shard.c_str(), "%ld/%ld", &i.shard_k, &i.shard_n) != 2 || i.shard_n < 1 || i.shard_k < 0 ||
       i.shard_k >= i.shard_n)

@@ -29,6 +29,7 @@ constexpr double kMaxDt = 0.1;            // [s]
 constexpr double kMaxDuration = 3600.0;   // [s] one episode
 constexpr double kMaxSteps = 1e8;         // duration / dt
 constexpr long kMaxRandom = 10'000'000;
+constexpr double kMaxRandomTargets = 1e7;  // a random set's targets in all with re-targeting (~1 GB)
 
 struct Ctx {
   std::string source;
@@ -169,6 +170,49 @@ void readParams(const Ctx& c, const YAML::Node& node, control::ControllerParams&
     fail(c, map.mark(), "params: yellow_zone must not exceed warning_zone");
 }
 
+bool toBool(const Ctx& c, const YAML::Node& n, const std::string& what) {
+  if (n.IsScalar() && n.Tag() != "!") {
+    if (n.Scalar() == "true") return true;
+    if (n.Scalar() == "false") return false;
+  }
+  fail(c, n.Mark(), what + ": expected true or false" + (n.IsScalar() ? ", got '" + n.Scalar() + "'" : std::string()));
+}
+
+Vec3 readPosition(const Ctx& c, const YAML::Node& n, const std::string& what) {
+  if (!n.IsSequence() || n.size() != 3) fail(c, n.Mark(), what + ": expected [x, y, z] in metres");
+  Vec3 x;
+  for (int d = 0; d < 3; ++d) {
+    const double v = toDouble(c, n[d], what + "[" + std::to_string(d) + "]");
+    if (std::abs(v) > 100.0) fail(c, n[d].Mark(), what + ": " + n[d].Scalar() + " m is absurd");
+    x[d] = v;
+  }
+  return x;
+}
+
+// A moving target's path: [{t, position}, ...], t from 0 (the target's own
+// start), strictly increasing, at most kMaxPathPoints points.
+constexpr std::size_t kMaxPathPoints = 100'000;
+void readPath(const Ctx& c, const YAML::Node& n, const std::string& what, TimedTarget& target) {
+  if (!n.IsSequence()) fail(c, n.Mark(), what + ": expected a list of {t, position}, got a " + kind(n));
+  if (n.size() < 2) fail(c, n.Mark(), what + ": needs at least 2 points");
+  if (n.size() > kMaxPathPoints)
+    fail(c, n.Mark(), what + ": " + std::to_string(n.size()) + " points (at most " + std::to_string(kMaxPathPoints) + ")");
+  for (std::size_t k = 0; k < n.size(); ++k) {
+    const std::string pw = what + "[" + std::to_string(k) + "]";
+    const MapView pm(c, n[k], pw, {"t", "position"});
+    PathPoint p;
+    const Field& tf = pm.require("t");
+    p.t = toDouble(c, tf.value, pw + ".t");
+    if (k == 0 && p.t != 0.0) fail(c, tf.value.Mark(), pw + ".t: a path starts at t = 0 (the target's own time)");
+    if (k > 0 && !(p.t > target.path.back().t))
+      fail(c, tf.value.Mark(), pw + ".t: path times must increase (t = " + tf.value.Scalar() + " after t = " +
+                                   numberText(target.path.back().t) + ")");
+    if (p.t > kMaxDuration) fail(c, tf.value.Mark(), pw + ".t: " + tf.value.Scalar() + " s is absurd");
+    p.x_W = readPosition(c, pm.require("position").value, pw + ".position");
+    target.path.push_back(p);
+  }
+}
+
 Episode readEpisode(const Ctx& c, const YAML::Node& node, int index, const control::RobotDescription& robot,
                     double default_duration, double dt) {
   const std::string what = "episodes[" + std::to_string(index) + "]";
@@ -206,7 +250,7 @@ Episode readEpisode(const Ctx& c, const YAML::Node& node, int index, const contr
     for (std::size_t k = 0; k < f->value.size(); ++k) {
       const YAML::Node tn = f->value[k];
       const std::string tw = what + ".targets[" + std::to_string(k) + "]";
-      const MapView tm(c, tn, tw, {"t", "effector", "position"});
+      const MapView tm(c, tn, tw, {"t", "effector", "position", "path", "repeat"});
       TimedTarget target;
       const Field& tf = tm.require("t");
       target.t = toDouble(c, tf.value, tw + ".t");
@@ -227,13 +271,18 @@ Episode readEpisode(const Ctx& c, const YAML::Node& node, int index, const contr
         fail(c, ef.value.Mark(), tw + ".effector: unknown effector '" + eff + "' (known: " + known + ")");
       }
       target.effector = static_cast<int>(it - robot.effector_names.begin());
-      const Field& pf = tm.require("position");
-      if (!pf.value.IsSequence() || pf.value.size() != 3)
-        fail(c, pf.value.Mark(), tw + ".position: expected [x, y, z] in metres");
-      for (int d = 0; d < 3; ++d) {
-        const double v = toDouble(c, pf.value[d], tw + ".position[" + std::to_string(d) + "]");
-        if (std::abs(v) > 100.0) fail(c, pf.value[d].Mark(), tw + ".position: " + pf.value[d].Scalar() + " m is absurd");
-        target.x_W[d] = v;
+      const Field* path = tm.get("path");
+      if (path && tm.get("position"))
+        fail(c, path->key_mark, tw + ": give either 'position' or 'path', not both");
+      if (!path) {
+        target.x_W = readPosition(c, tm.require("position").value, tw + ".position");
+      } else {
+        readPath(c, path->value, tw + ".path", target);
+        target.x_W = target.path.front().x_W;
+      }
+      if (const Field* rf = tm.get("repeat")) {
+        if (!path) fail(c, rf->key_mark, tw + ".repeat: only with 'path'");
+        target.repeat = toBool(c, rf->value, tw + ".repeat");
       }
       ep.targets.push_back(target);
     }
@@ -280,6 +329,16 @@ void checkRunConfig(const RunConfig& config, const std::string& what) {
   if (!(config.reach_tolerance > 0.0) || config.reach_tolerance > 1.0) bad("reach_tolerance must be in (0, 1] m");
   if (!(config.query_radius >= config.params.warning_zone))
     bad("query_radius must be at least params.warning_zone");
+}
+
+void checkRetarget(long n, int effectors, double min_interval, double horizon, double dt) {
+  if (min_interval < dt) throw InputError("the interval must be at least dt (" + numberText(dt) + " s)");
+  // Targets the set holds: every effector at t = 0 and at most once per
+  // min_interval after it.
+  const double targets = static_cast<double>(n) * effectors * (1.0 + std::floor(horizon / min_interval));
+  if (targets > kMaxRandomTargets)
+    throw InputError(numberText(targets) + " targets in all is too many (at most " + numberText(kMaxRandomTargets) +
+                     "; fewer episodes or a longer interval)");
 }
 
 void applyPreset(const std::string& name, control::ControllerParams& params, const std::string& what) {
@@ -431,7 +490,7 @@ TargetFile parseTargetFile(const std::string& yaml, const std::string& source, c
   }
   tf.listed_episodes = static_cast<int>(tf.episodes.size());
   if (random) {
-    const MapView rm(c, random->value, "random", {"n", "seed", "clearance", "duration"});
+    const MapView rm(c, random->value, "random", {"n", "seed", "clearance", "duration", "retarget_every"});
     RandomSpec& rs = tf.random;
     rs.enabled = true;
     const Field& nf = rm.require("n");
@@ -453,8 +512,30 @@ TargetFile parseTargetFile(const std::string& yaml, const std::string& source, c
       rs.duration = positive(c, f->value, "random.duration", kMaxDuration);
       if (rs.duration < cfg.dt) fail(c, f->value.Mark(), "random.duration: shorter than dt");
     }
+    if (const Field* f = rm.get("retarget_every")) {
+      // A number (a fixed interval) or [min, max].
+      const std::string w = "random.retarget_every";
+      if (f->value.IsSequence()) {
+        if (f->value.size() != 2) fail(c, f->value.Mark(), w + ": expected [min, max] in seconds");
+        rs.retarget_min = positive(c, f->value[0], w + "[0]", kMaxDuration);
+        rs.retarget_max = positive(c, f->value[1], w + "[1]", kMaxDuration);
+        if (rs.retarget_max < rs.retarget_min) fail(c, f->value[1].Mark(), w + ": max is below min");
+      } else {
+        rs.retarget_min = rs.retarget_max = positive(c, f->value, w, kMaxDuration);
+      }
+      try {
+        checkRetarget(rs.n, static_cast<int>(tf.robot.effector_links.size()), rs.retarget_min,
+                      rs.duration > 0.0 ? rs.duration : cfg.duration, cfg.dt);
+      } catch (const InputError& e) {
+        fail(c, f->value.Mark(), w + ": " + e.what());
+      }
+    }
     try {
-      auto more = randomEpisodes(tf.robot, rs.n, rs.seed, rs.clearance, rs.duration);
+      Retarget rt;
+      rt.min = rs.retarget_min;
+      rt.max = rs.retarget_max;
+      rt.horizon = rs.duration > 0.0 ? rs.duration : cfg.duration;
+      auto more = randomEpisodes(tf.robot, rs.n, rs.seed, rs.clearance, rs.duration, rt);
       for (auto& e : more) tf.episodes.push_back(std::move(e));
     } catch (const std::exception& e) {
       fail(c, random->value.Mark(), std::string("random: ") + e.what());
@@ -482,6 +563,8 @@ void recordTargetFile(RunInfo& info, const TargetFile& tf, const std::string& fi
   info.seed = tf.random.seed;
   info.clearance = tf.random.clearance;
   info.random_duration = tf.random.duration;
+  info.retarget_min = tf.random.retarget_min;
+  info.retarget_max = tf.random.retarget_max;
 }
 
 }  // namespace sca::runner

@@ -13,6 +13,22 @@
 
 namespace sca::runner {
 
+Vec3 TimedTarget::positionAt(double t_episode) const noexcept {
+  if (path.size() < 2) return x_W;
+  const double length = path.back().t;
+  double s = t_episode - t;
+  if (!(s > 0.0)) return path.front().x_W;
+  if (repeat && length > 0.0) s = std::fmod(s, length);
+  if (s >= length) return path.back().x_W;
+  // The segment [k-1, k] with path[k-1].t <= s < path[k].t.
+  const auto it = std::upper_bound(path.begin(), path.end(), s, [](double v, const PathPoint& p) { return v < p.t; });
+  const PathPoint& b = *it;
+  const PathPoint& a = *(it - 1);
+  const double span = b.t - a.t;
+  const double u = span > 0.0 ? (s - a.t) / span : 1.0;
+  return a.x_W + u * (b.x_W - a.x_W);
+}
+
 namespace {
 // Early stop: all final targets within tolerance (or the emergency stop
 // latched) and every |qdot_i| below kRestSpeed for kRestTime. Deterministic:
@@ -85,6 +101,11 @@ void checkEpisode(const Episode& episode, int nq, int ne) {
         (k > 0 && tt.t < episode.targets[k - 1].t))
       throw std::invalid_argument("episode '" + episode.name + "': target " + std::to_string(k) +
                                   " has a bad effector, time or position (or targets not sorted by t)");
+    for (size_t p = 0; p < tt.path.size(); ++p)
+      if (!tt.path[p].x_W.allFinite() || !std::isfinite(tt.path[p].t) || (p == 0 && tt.path[p].t != 0.0) ||
+          (p > 0 && !(tt.path[p].t > tt.path[p - 1].t)))
+        throw std::invalid_argument("episode '" + episode.name + "': target " + std::to_string(k) +
+                                    " has a bad path (times from 0, increasing; finite positions)");
   }
 }
 }  // namespace
@@ -128,9 +149,10 @@ class EpisodeObserver final : public loop::StepObserver {
   // (error measured before the next target acts).
   void track(const loop::Loop& loop, Schedule& sch) {
     for (size_t e = 0; e < x_eff_.size(); ++e) x_eff_[e] = loop.effectorPosition(static_cast<int>(e));
+    const double t = static_cast<double>(k) * cfg_.dt;
     for (size_t j = 0; j < episode_.targets.size(); ++j) {
       const int e = episode_.targets[j].effector;
-      const double err = (x_eff_[static_cast<size_t>(e)] - episode_.targets[j].x_W).norm();
+      const double err = (x_eff_[static_cast<size_t>(e)] - episode_.targets[j].positionAt(t)).norm();
       if (k >= sch.start_step[j] && k <= sch.end_step[j] && sch.first_step[j] < 0 && err < cfg_.reach_tolerance)
         sch.first_step[j] = k;
       if (k == sch.end_step[j]) sch.reached[j] = err < cfg_.reach_tolerance ? 1 : 0;
@@ -151,7 +173,7 @@ class EpisodeObserver final : public loop::StepObserver {
     for (size_t e = 0; e < current_.size(); ++e) {
       const int j = current_[e];
       targets[e].active = j >= 0;
-      if (j >= 0) targets[e].x_W = episode_.targets[static_cast<size_t>(j)].x_W;
+      if (j >= 0) targets[e].x_W = episode_.targets[static_cast<size_t>(j)].positionAt(static_cast<double>(k) * cfg_.dt);
     }
   }
 
@@ -225,7 +247,11 @@ EpisodeResult EpisodeRunner::run(const Episode& episode, TraceSink* sink) {
         continue;
       }
       const int e = episode.targets[j].effector;
-      if ((s.x_eff[static_cast<size_t>(e)] - episode.targets[j].x_W).norm() >= cfg.reach_tolerance) finals_ok = false;
+      const TimedTarget& tt = episode.targets[j];
+      // A repeating path never settles: the episode runs to its end.
+      if (tt.repeat && tt.path.size() >= 2) finals_ok = false;
+      if ((s.x_eff[static_cast<size_t>(e)] - tt.positionAt(static_cast<double>(k) * cfg.dt)).norm() >= cfg.reach_tolerance)
+        finals_ok = false;
     }
     const bool still = loop.qdot().cwiseAbs().maxCoeff() < kRestSpeed &&
                        (!s.sim || loop.qvel().cwiseAbs().maxCoeff() < kSimRestSpeed);
@@ -269,7 +295,10 @@ EpisodeResult EpisodeRunner::run(const Episode& episode, TraceSink* sink) {
   }
   for (size_t e = 0; e < s.x_eff.size(); ++e) {
     const int j = obs.current()[e];
-    if (j >= 0) res.final_error = std::max(res.final_error, (s.x_eff[e] - episode.targets[static_cast<size_t>(j)].x_W).norm());
+    if (j >= 0)
+      res.final_error = std::max(
+          res.final_error,
+          (s.x_eff[e] - episode.targets[static_cast<size_t>(j)].positionAt(static_cast<double>(k) * cfg.dt)).norm());
   }
   res.mean_time_to_reach = res.targets_reached > 0 ? sum_t / res.targets_reached : 0.0;
   if (s.sim) {
@@ -295,6 +324,14 @@ EpisodeResult EpisodeRunner::run(const Episode& episode, TraceSink* sink) {
 
 std::vector<Episode> randomEpisodes(const control::RobotDescription& robot, int n, std::uint64_t seed,
                                     double clearance, double duration) {
+  return randomEpisodes(robot, n, seed, clearance, duration, Retarget{});
+}
+
+std::vector<Episode> randomEpisodes(const control::RobotDescription& robot, int n, std::uint64_t seed,
+                                    double clearance, double duration, const Retarget& retarget) {
+  if (retarget.enabled() && !(retarget.max >= retarget.min && retarget.horizon > 0.0 && std::isfinite(retarget.max) &&
+                              std::isfinite(retarget.horizon)))
+    throw std::invalid_argument("randomEpisodes: retarget interval must satisfy 0 < min <= max, horizon > 0");
   const control::KinematicModel& kin = robot.kin;
   const int nq = kin.nq;
   const size_t ne = robot.effector_links.size();
@@ -322,37 +359,54 @@ std::vector<Episode> randomEpisodes(const control::RobotDescription& robot, int 
   // after 10^4 draws whatever n is (a total bound of 10^4 n ran for hours on
   // `--random 1000000 --clearance 0.9`). Does not change the accepted sequence.
   const long max_tries = 10000L;
-  long tries = 0;
   VecX q = robot.q_rest;
-  while (static_cast<int>(out.size()) < n) {
-    if (++tries > max_tries)
-      throw std::runtime_error("randomEpisodes: no collision-free configuration found for clearance " +
-                               std::to_string(clearance));
-    q = robot.q_rest;
-    for (int i : arm) {
-      double lo = kin.q_lower[i], hi = kin.q_upper[i];
-      if (!std::isfinite(lo) || !std::isfinite(hi)) {
-        lo = -3.141592653589793;
-        hi = 3.141592653589793;
+  // The next accepted posture into data (its forward kinematics).
+  auto drawPosture = [&]() {
+    for (long tries = 1;; ++tries) {
+      if (tries > max_tries)
+        throw std::runtime_error("randomEpisodes: no collision-free configuration found for clearance " +
+                                 std::to_string(clearance));
+      q = robot.q_rest;
+      for (int i : arm) {
+        double lo = kin.q_lower[i], hi = kin.q_upper[i];
+        if (!std::isfinite(lo) || !std::isfinite(hi)) {
+          lo = -3.141592653589793;
+          hi = 3.141592653589793;
+        }
+        q[i] = lo + (hi - lo) * uniform();
       }
-      q[i] = lo + (hi - lo) * uniform();
+      control::forwardKinematics(kin, q, data);
+      backend->update(data.X_WL);
+      backend->query(opt, report);
+      if (!report.has_min || report.min.distance > clearance) return;
     }
-    control::forwardKinematics(kin, q, data);
-    backend->update(data.X_WL);
-    backend->query(opt, report);
-    if (report.has_min && !(report.min.distance > clearance)) continue;
-    Episode ep;
-    ep.name = "random-" + std::to_string(out.size());
-    ep.duration = duration;
+  };
+  auto addTargets = [&](Episode& ep, double t) {
     for (size_t e = 0; e < ne; ++e) {
       TimedTarget tt;
-      tt.t = 0.0;
+      tt.t = t;
       tt.effector = static_cast<int>(e);
       tt.x_W = data.X_WL[static_cast<size_t>(robot.effector_links[e])].translation();
       ep.targets.push_back(tt);
     }
+  };
+  while (static_cast<int>(out.size()) < n) {
+    drawPosture();
+    Episode ep;
+    ep.name = "random-" + std::to_string(out.size());
+    ep.duration = duration;
+    addTargets(ep, 0.0);
+    if (retarget.enabled()) {
+      // A target stream: the next change after an interval drawn from
+      // [min, max], the new targets a further accepted posture.
+      for (double t = 0.0;;) {
+        t += retarget.min + (retarget.max - retarget.min) * uniform();
+        if (t >= retarget.horizon) break;
+        drawPosture();
+        addTargets(ep, t);
+      }
+    }
     out.push_back(std::move(ep));
-    tries = 0;
   }
   return out;
 }

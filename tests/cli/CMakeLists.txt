@@ -19,3 +19,6 @@ sca_add_test(test_command_limits test_command_limits.cpp)
 sca_add_test(test_cli_sweep test_sweep.cpp PREFIX cli.)
 target_link_libraries(test_cli_sweep PRIVATE yaml-cpp)
 add_dependencies(test_cli_sweep sca)
+# Interactive targets: moving targets along a path, re-targeting streams.
+sca_add_test(test_cli_interactive test_interactive_targets.cpp)
+add_dependencies(test_cli_interactive sca)

@@ -28,6 +28,7 @@ struct BatchOptions {
   bool seed_given = false;          ///< --seed was on the command line
   double clearance = -1.0;          ///< < 0: the yellow zone
   double duration = 0.0;            ///< <= 0: the default
+  std::string retarget_every;       ///< "MIN,MAX" or "S" [s]: re-targeting of the random set (empty: off)
   std::string controller, backend;
   std::string sim;                  ///< empty: kinematic; "mujoco": physics simulation
   std::string effectors;            ///< "A,B": effector links (with --robot); empty: the manifest's
@@ -73,5 +74,7 @@ int modelCommand(const ModelOptions& o, std::ostream& out);
 
 /// "K/N" -> (K, N); throws InputError.
 void parseShard(const std::string& text, long& k, long& n);
+/// --retarget-every "MIN,MAX" or "S" (seconds, 0 < MIN <= MAX <= 3600); throws InputError.
+void parseRetargetEvery(const std::string& text, double& min, double& max);
 
 }  // namespace sca::runner

@@ -20,10 +20,25 @@ namespace sca::runner {
 using control::Vec3;
 using control::VecX;
 
+/// A point of a moving target's path: time since the target became active.
+struct PathPoint {
+  double t = 0.0;  ///< [s] >= 0, increasing along the path, the first 0
+  Vec3 x_W = Vec3::Zero();
+};
+
 struct TimedTarget {
   double t = 0.0;      ///< [s] time the target becomes active
   int effector = 0;    ///< index into RobotDescription::effector_names
-  Vec3 x_W = Vec3::Zero();
+  Vec3 x_W = Vec3::Zero();  ///< the position (with a path: its first point)
+  /// Interactive targets: with two or more points the target moves along the
+  /// path (linear between points, a hand following a moving object) and
+  /// holds its last point, or with `repeat` starts over (a closed path ends
+  /// where it starts). Empty: the target stands at x_W.
+  std::vector<PathPoint> path{};
+  bool repeat = false;
+
+  /// The target's position at episode time t_episode (>= t); no allocation.
+  Vec3 positionAt(double t_episode) const noexcept;
 };
 
 struct Episode {
@@ -117,5 +132,19 @@ class EpisodeRunner {
 /// Deterministic for a seed (std::mt19937_64, own uniform mapping).
 std::vector<Episode> randomEpisodes(const control::RobotDescription& robot, int n, std::uint64_t seed,
                                     double clearance, double duration);
+
+/// Interactive re-targeting of a random set: after the targets at t = 0,
+/// every effector gets a new random target (a further collision-free random
+/// posture, drawn from the same generator) at intervals drawn uniformly from
+/// [min, max] while the robot is moving, until `horizon` (the episode's
+/// length). min = 0: off (the paper's set, unchanged draw for draw).
+struct Retarget {
+  double min = 0.0;      ///< [s]
+  double max = 0.0;      ///< [s] >= min
+  double horizon = 0.0;  ///< [s] episode length the stream fills
+  bool enabled() const { return min > 0.0; }
+};
+std::vector<Episode> randomEpisodes(const control::RobotDescription& robot, int n, std::uint64_t seed,
+                                    double clearance, double duration, const Retarget& retarget);
 
 }  // namespace sca::runner

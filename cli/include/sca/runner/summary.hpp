@@ -23,6 +23,7 @@ struct RunInfo {
   std::uint64_t seed = 0;
   double clearance = 0.0;
   double random_duration = 0.0;
+  double retarget_min = 0.0, retarget_max = 0.0;  ///< [s] the random set's re-targeting interval (0: off)
   long shard_k = 0, shard_n = 1;
   long sweep_episodes = 0;    ///< episodes over all shards
   bool interrupted = false;   ///< `batch` stopped by SIGINT: the rows are the episodes that finished

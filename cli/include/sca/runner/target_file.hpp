@@ -18,6 +18,8 @@ struct RandomSpec {
   std::uint64_t seed = 1;
   double clearance = 0.05;  ///< [m] minimum distance of the target postures (default: yellow zone)
   double duration = 0.0;    ///< [s] 0: RunConfig::duration
+  double retarget_min = 0.0;  ///< [s] interactive re-targeting interval (0: off; Retarget in episode.hpp)
+  double retarget_max = 0.0;  ///< [s]
 };
 
 struct TargetFile {
@@ -44,6 +46,9 @@ void checkBackendName(const std::string& name, const std::string& what);
 /// Known simulations ("kinematic", "mujoco") and the same check.
 const std::vector<std::string>& simNames();
 void checkSimName(const std::string& name, const std::string& what);
+/// A random set's re-targeting stream: the interval at least dt, and the
+/// targets in all bounded (memory). Throws InputError with the problem.
+void checkRetarget(long n, int effectors, double min_interval, double horizon, double dt);
 /// Validates the timing and parameters of a config (after command-line overrides).
 void checkRunConfig(const RunConfig& config, const std::string& what);
 
