@@ -10,3 +10,4 @@ endfunction()
 
 sca_add_bench(bench_collision)
 sca_add_bench(bench_control)
+sca_add_bench(bench_environment)

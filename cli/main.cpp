@@ -168,7 +168,15 @@ void addBenchCommand(CLI::App& app, Action& action) {
   c_bench->add_option("--json", bench->json, "Write the results as JSON");
   c_bench->add_option("--samples", bench->samples, "Timed calls per row (default 20000)");
   c_bench->add_option("--seed", bench->seed, "Seed of the postures and targets");
-  c_bench->callback([bench, &action] { action = [bench] { return benchCommand(*bench, std::cout); }; });
+  c_bench->add_option("--obstacles", bench->obstacles,
+                      "Time the robot against a table top of N spheres instead (ssl, fcl, brute; default samples 2000)");
+  c_bench->add_option("--obstacle-radius", bench->obstacle_radius, "Radius of those spheres [m] (default 0.015)");
+  c_bench->add_option("--moving", bench->moving, "Moving spheres and capsules beside the table (default 100, 0: none)");
+  c_bench->add_flag("--no-scaling", bench->no_scaling, "Skip the rows for 100 .. 100,000 spheres and the exponent");
+  c_bench->callback([bench, c_bench, &action] {
+    bench->samples_given = c_bench->count("--samples") > 0;
+    action = [bench] { return benchCommand(*bench, std::cout); };
+  });
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 // one robot (see bench_command.hpp). The Google Benchmark programs in bench/
 // give the averages; this command gives the tail a real-time loop sees.
 #include <sca/collision/backend.hpp>
+#include <sca/collision/environment.hpp>
 #include <sca/control/controller.hpp>
 #include <sca/control/kinematics.hpp>
 #include <sca/runner/bench_command.hpp>
@@ -9,6 +10,7 @@
 #include <sca/runner/episode.hpp>
 #include <sca/runner/input_error.hpp>
 #include <sca/runner/json_writer.hpp>
+#include <sca/runner/obstacle_scenes.hpp>
 #include <sca/runner/target_file.hpp>
 
 #include <algorithm>
@@ -115,15 +117,164 @@ void writeStats(JsonWriter& j, const std::string& key, const Percentiles& p) {
   j.beginObject(key).value("median", p.median).value("p99", p.p99).value("p999", p.p999).value("mean", p.mean).endObject();
 }
 
+constexpr int kObstaclePostures = 256;  // postures near rest, cycled
+constexpr double kObstacleSpread = 0.4;  // [rad] around q_rest
+
+/// update() + query() of environment backend `name` on `obstacles`, `n`
+/// calls over the postures; with `moving` > 0 the last `moving` obstacles
+/// move (0.5 m/s, back and forth) before every call.
+Percentiles timeEnvironment(const control::RobotDescription& robot, const std::string& name,
+                            const std::vector<collision::Obstacle>& obstacles, long moving,
+                            const std::vector<std::vector<collision::Pose>>& postures, long n, std::uint64_t seed) {
+  auto env = collision::makeEnvironmentBackend(name, robot.collision);
+  env->setObstacles(obstacles);
+  std::mt19937_64 rng(seed);
+  std::vector<collision::Vec3> v;
+  for (long k = 0; k < moving; ++k) v.emplace_back(uniform(rng, -0.5, 0.5), uniform(rng, -0.5, 0.5), uniform(rng, -0.5, 0.5));
+  const auto first = static_cast<long>(obstacles.size()) - moving;
+  collision::EnvironmentReport report;
+  const collision::EnvironmentQueryOptions options;
+  std::vector<double> us;
+  us.reserve(static_cast<std::size_t>(n));
+  const auto np = static_cast<long>(postures.size());
+  for (long k = -20; k < n; ++k) {  // 20 untimed warm-up calls
+    const long i = (k + 20) % np;
+    const double t = 0.005 * static_cast<double>(i < np / 2 ? i : np - i);
+    const auto t0 = Clock::now();
+    for (long m = 0; m < moving; ++m) {
+      const collision::Obstacle& o = obstacles[static_cast<std::size_t>(first + m)];
+      const collision::Vec3 d = t * v[static_cast<std::size_t>(m)];
+      env->moveObstacle(static_cast<int>(first + m), o.p0_W + d, o.p1_W + d);
+    }
+    env->update(postures[static_cast<std::size_t>(i)]);
+    env->query(options, report);
+    const auto t1 = Clock::now();
+    if (k >= 0) us.push_back(micros(t0, t1));
+  }
+  return percentiles(std::move(us));
+}
+
+/// Least-squares slope of log(y) against log(x).
+double logLogSlope(const std::vector<double>& x, const std::vector<double>& y) {
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  const auto n = static_cast<double>(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const double lx = std::log(x[i]), ly = std::log(y[i]);
+    sx += lx, sy += ly, sxx += lx * lx, sxy += lx * ly;
+  }
+  const double den = n * sxx - sx * sx;
+  return den > 0 ? (n * sxy - sx * sy) / den : 0.0;
+}
+
+int obstacleBench(const BenchOptions& o, const control::RobotDescription& robot, std::ostream& out) {
+  const long samples = o.samples_given ? o.samples : 2000;
+  const long brute_samples = std::max(1L, samples / 10);
+  const auto postures = nearRestPostures(robot, kObstaclePostures, kObstacleSpread, o.seed);
+  const int n = static_cast<int>(o.obstacles);
+  const auto table = tableTop(robot, n, o.obstacle_radius);
+  const char* const names[] = {"ssl", "fcl", "brute"};
+  Percentiles query[3];
+  for (int b = 0; b < 3; ++b)
+    query[b] = timeEnvironment(robot, names[b], table, 0, postures, b == 2 ? brute_samples : samples, o.seed);
+
+  std::vector<double> counts, scaling[2];
+  if (!o.no_scaling)
+    for (long c : {100L, 300L, 1000L, 3000L, 10000L, 30000L, 100000L}) {
+      const auto t = tableTop(robot, static_cast<int>(c), o.obstacle_radius);
+      counts.push_back(static_cast<double>(t.size()));
+      for (int b = 0; b < 2; ++b) scaling[b].push_back(timeEnvironment(robot, names[b], t, 0, postures, samples, o.seed).median);
+    }
+  Percentiles moving[2];
+  std::vector<collision::Obstacle> with_moving = table;
+  if (o.moving > 0) {
+    std::mt19937_64 rng(o.seed);
+    const long balls = (o.moving + 1) / 2;
+    const auto b1 = randomObstacles(robot, static_cast<int>(balls), false, 1, 2, 0.3, rng);
+    const auto b2 = randomObstacles(robot, static_cast<int>(o.moving - balls), true, 3, 2, 0.3, rng);
+    with_moving.insert(with_moving.end(), b1.begin(), b1.end());
+    with_moving.insert(with_moving.end(), b2.begin(), b2.end());
+    for (int b = 0; b < 2; ++b) moving[b] = timeEnvironment(robot, names[b], with_moving, o.moving, postures, samples, o.seed);
+  }
+
+  char line[256];
+  out << "sca bench: " << robot.name << " (" << robot.collision.coarse.size() << " coarse + "
+      << robot.collision.fine.size() << " fine primitives) against a table top of " << table.size()
+      << " spheres (radius " << o.obstacle_radius << " m) under the hands; postures near rest (+-" << kObstacleSpread
+      << " rad); update + query per call, " << samples << " samples per row (brute " << brute_samples << ")\n";
+  std::snprintf(line, sizeof line, "%-36s %10s %10s %10s %10s %10s %8s\n", "[us]", "ssl med", "ssl p99", "fcl med",
+                "fcl p99", "brute med", "fcl/ssl");
+  out << line;
+  std::snprintf(line, sizeof line, "%-36s %10.3f %10.3f %10.3f %10.3f %10.3f %8.1f\n",
+                ("environment query / " + std::to_string(table.size())).c_str(), query[0].median, query[0].p99,
+                query[1].median, query[1].p99, query[2].median, query[1].median / query[0].median);
+  out << line;
+  for (std::size_t i = 0; i < counts.size(); ++i) {
+    std::snprintf(line, sizeof line, "%-36s %10.3f %10s %10.3f %10s %10s %8.1f\n",
+                  ("  scaling / " + std::to_string(static_cast<long>(counts[i]))).c_str(), scaling[0][i], "",
+                  scaling[1][i], "", "", scaling[1][i] / scaling[0][i]);
+    out << line;
+  }
+  double exponent[2] = {0, 0};
+  if (!counts.empty()) {
+    for (int b = 0; b < 2; ++b) exponent[b] = logLogSlope(counts, scaling[b]);
+    std::snprintf(line, sizeof line, "%-36s %10.3f %10s %10.3f\n", "  exponent (log-log slope of median)", exponent[0],
+                  "", exponent[1]);
+    out << line;
+  }
+  if (o.moving > 0) {
+    std::snprintf(line, sizeof line, "%-36s %10.3f %10.3f %10.3f %10.3f %10s %8.1f\n",
+                  ("moving / " + std::to_string(o.moving) + " + " + std::to_string(table.size()) + " static").c_str(),
+                  moving[0].median, moving[0].p99, moving[1].median, moving[1].p99, "",
+                  moving[1].median / moving[0].median);
+    out << line;
+  }
+
+  if (!o.json.empty()) {
+    JsonWriter j;
+    j.beginObject();
+    j.value("robot", robot.name).value("samples", samples);
+    j.beginObject("obstacles");
+    j.value("count", static_cast<long>(table.size())).value("radius", o.obstacle_radius);
+    j.beginObject("query_us");
+    for (int b = 0; b < 3; ++b) writeStats(j, names[b], query[b]);
+    j.endObject();
+    j.value("ratio_fcl_ssl", query[1].median / query[0].median);
+    if (!counts.empty()) {
+      j.beginArray("scaling");
+      for (std::size_t i = 0; i < counts.size(); ++i)
+        j.beginObject().value("count", static_cast<long>(counts[i])).value("ssl", scaling[0][i]).value("fcl", scaling[1][i]).endObject();
+      j.endArray();
+      j.beginObject("exponent").value("ssl", exponent[0]).value("fcl", exponent[1]).endObject();
+    }
+    if (o.moving > 0) {
+      j.beginObject("moving_us").value("moving", o.moving);
+      for (int b = 0; b < 2; ++b) writeStats(j, names[b], moving[b]);
+      j.endObject();
+    }
+    j.endObject();
+    j.endObject();
+    std::ofstream f(o.json, std::ios::binary);
+    f << j.str();
+    if (!f) throw InputError("--json: cannot write '" + o.json + "'");
+  }
+  return 0;
+}
+
 }  // namespace
 
 int benchCommand(const BenchOptions& o, std::ostream& out) {
   if (o.samples < 1 || o.samples > 100'000'000) throw InputError("--samples: must be in [1, 1e8]");
+  if (o.obstacles < 0 || o.obstacles > 10'000'000) throw InputError("--obstacles: must be in [0, 1e7]");
+  if (!(o.obstacle_radius >= 0.0 && o.obstacle_radius <= 1.0)) throw InputError("--obstacle-radius: must be in [0, 1] m");
+  if (o.moving < 0 || o.moving > 100'000) throw InputError("--moving: must be in [0, 1e5]");
+  if (o.obstacles == 0 && (o.moving != 100 || o.no_scaling || o.obstacle_radius != 0.015))
+    throw InputError("--moving, --obstacle-radius, --no-scaling: only with --obstacles N");
   if (!o.json.empty()) {
     const fs::path parent = fs::absolute(o.json).parent_path();
     if (!fs::is_directory(parent)) throw InputError("--json: folder '" + parent.string() + "' does not exist");
   }
   const control::RobotDescription robot = loadRobotOrThrow(o.robot, "--robot");
+  if (o.obstacles > 0) return obstacleBench(o, robot, out);
   // The two backends proper: the first two of collision::backendNames(), ssl
   // (at the widest SIMD level) and fcl; the other names are ssl at a forced width.
   const std::vector<std::string> backend_names = collision::backendNames();

@@ -4,6 +4,8 @@
 #include <sca/collision/environment.hpp>
 #include <sca/collision/segment_distance.hpp>
 
+#include "environment_internal.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -126,11 +128,13 @@ class BruteEnvironment final : public EnvironmentBackend {
 
 }  // namespace
 
-std::vector<std::string> environmentBackendNames() { return {"brute"}; }
+std::vector<std::string> environmentBackendNames() { return {"ssl", "fcl", "brute"}; }
 
 std::unique_ptr<EnvironmentBackend> makeEnvironmentBackend(const std::string& name, const CollisionModel& model) {
+  if (name == "ssl") return detail::makeBvhEnvironment(model);
+  if (name == "fcl") return detail::makeFclEnvironment(model);
   if (name == "brute") return std::make_unique<BruteEnvironment>(model);
-  throw std::invalid_argument("unknown environment backend '" + name + "' (brute)");
+  throw std::invalid_argument("unknown environment backend '" + name + "' (ssl, fcl, brute)");
 }
 
 }  // namespace sca::collision

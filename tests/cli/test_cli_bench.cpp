@@ -4,6 +4,10 @@
 // the Google Benchmark programs (bench/).
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
+#include <string>
+#include <vector>
+
 #include "cli_test_util.hpp"
 
 namespace sca::testing {
@@ -46,6 +50,59 @@ TEST(Bench, BadInputIsExitCode2WithOneLine) {
   EXPECT_EQ(m.code, 2);
   EXPECT_EQ(lines(m.err).size(), 1u) << m.err;
   EXPECT_FALSE(fs::exists(s / "b.json"));
+}
+
+TEST(Bench, ObstaclesJsonHasEveryBackendTheScalingAndTheMovingRow) {
+  Scratch s;
+  const Result r = s.sca({"bench", "--robot", asimoDir(), "--obstacles", "1000", "--moving", "10", "--samples", "4",
+                          "--json", (s / "o.json").string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("environment query / 1000"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("moving / 10 + 1000 static"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("exponent"), std::string::npos) << r.out;
+  const YAML::Node j = YAML::LoadFile((s / "o.json").string());
+  EXPECT_EQ(j["samples"].as<long>(), 4);
+  const YAML::Node o = j["obstacles"];
+  EXPECT_EQ(o["count"].as<long>(), 1000);
+  EXPECT_DOUBLE_EQ(o["radius"].as<double>(), 0.015);
+  for (const char* b : {"ssl", "fcl", "brute"}) expectOrderedStats(o["query_us"][b], std::string("query_us.") + b);
+  EXPECT_NEAR(o["ratio_fcl_ssl"].as<double>(), o["query_us"]["fcl"]["median"].as<double>() / o["query_us"]["ssl"]["median"].as<double>(), 1e-9);
+  const YAML::Node sc = o["scaling"];
+  ASSERT_TRUE(sc.IsSequence());
+  ASSERT_EQ(sc.size(), 7u);
+  long prev = 0;
+  for (const auto& row : sc) {
+    EXPECT_GT(row["count"].as<long>(), prev);
+    prev = row["count"].as<long>();
+    EXPECT_GT(row["ssl"].as<double>(), 0.0);
+    EXPECT_GT(row["fcl"].as<double>(), 0.0);
+  }
+  EXPECT_EQ(prev, 100000);
+  for (const char* b : {"ssl", "fcl"}) {
+    EXPECT_TRUE(std::isfinite(o["exponent"][b].as<double>())) << b;
+    expectOrderedStats(o["moving_us"][b], std::string("moving_us.") + b);
+  }
+  EXPECT_EQ(o["moving_us"]["moving"].as<long>(), 10);
+}
+
+TEST(Bench, ObstacleOptionsBadInputIsExitCode2WithOneLine) {
+  Scratch s;
+  const std::vector<std::vector<std::string>> bad = {
+      {"--obstacles", "-1"},
+      {"--obstacles", "100", "--obstacle-radius", "2"},
+      {"--obstacles", "100", "--moving", "-3"},
+      {"--moving", "5"},
+  };
+  const char* const named[] = {"--obstacles", "--obstacle-radius", "--moving", "--moving"};
+  for (std::size_t k = 0; k < bad.size(); ++k) {
+    std::vector<std::string> args = {"bench", "--robot", asimoDir(), "--json", (s / "o.json").string()};
+    args.insert(args.end(), bad[k].begin(), bad[k].end());
+    const Result r = s.sca(args);
+    EXPECT_EQ(r.code, 2) << named[k];
+    EXPECT_EQ(lines(r.err).size(), 1u) << r.err;
+    EXPECT_NE(r.err.find(named[k]), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(s / "o.json"));
+  }
 }
 
 }  // namespace

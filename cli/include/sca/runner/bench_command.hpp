@@ -15,12 +15,25 @@ struct BenchOptions {
   std::string json;         ///< optional output file
   long samples = 20000;     ///< timed calls per measurement
   std::uint64_t seed = 1;
+  bool samples_given = false;  ///< --samples was on the command line
+  // The robot against obstacles (--obstacles N > 0 times this instead).
+  long obstacles = 0;             ///< spheres of the table top under the hands
+  double obstacle_radius = 0.015; ///< [m]
+  long moving = 100;              ///< moving spheres and capsules beside the table (0: no such row)
+  bool no_scaling = false;        ///< skip the rows for 100 .. 100,000 spheres and the exponent
 };
 
 /// Prints a table (median, p99, p99.9 in microseconds); writes JSON with
 /// distance_query_us.{ssl,fcl} and control_step_us.{ssl,fcl}, each with
 /// median, p99, p999 (control_step_us.<backend> is the paper's controller;
 /// every controller is under control_step_us.<backend>.controllers).
+/// With o.obstacles > 0: the environment backends ("ssl", "fcl", and "brute"
+/// on a tenth of the samples) on a table top of o.obstacles spheres under the
+/// hands, in postures near rest, update() + query() per call; the fcl/ssl
+/// ratio of the medians; the cost for 100 .. 100,000 spheres with the fitted
+/// log-log exponent; o.moving moving obstacles beside the table (moved every
+/// call). Default samples there: 2000. JSON: obstacles.{query_us, ratio,
+/// scaling, exponent, moving_us}.
 int benchCommand(const BenchOptions& o, std::ostream& out);
 
 }  // namespace sca::runner

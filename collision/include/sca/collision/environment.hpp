@@ -86,7 +86,10 @@ class EnvironmentBackend {
   virtual std::size_t maxReportEntries() const noexcept = 0;
 };
 
-/// "brute" (every robot primitive against every obstacle: the oracle).
+/// "ssl" (a bounding-volume hierarchy per obstacle group, refitted when
+/// obstacles move; the same report as "brute"), "fcl" (FCL's dynamic AABB tree
+/// broadphase, for comparison) and "brute" (every robot primitive against every
+/// obstacle: the oracle).
 /// Throws std::invalid_argument for other names.
 std::unique_ptr<EnvironmentBackend> makeEnvironmentBackend(const std::string& name, const CollisionModel& model);
 std::vector<std::string> environmentBackendNames();
