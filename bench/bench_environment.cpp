@@ -2,8 +2,9 @@
 // ("fcl") and the oracle ("brute") on the bundled ASIMO against a table top of
 // N spheres (radius 1.5 cm) under the hands, in postures near rest (every joint
 // within +-0.4 rad), timing update() + query(); and 100 moving spheres and
-// capsules beside a static table of 10,000 (moveObstacle for all 100, then
-// update() + query(): the refit every step).
+// capsules within 30 cm of the body, alone (/0) and beside a static table of
+// 10,000 (/10000): moveObstacle for all 100, then update() + query(), the
+// refit every step.
 //   build/bench/bench_environment --benchmark_min_time=0.2
 // The exponent of the cost against N: `sca bench --robot models/asimo --obstacles 10000`.
 #include <benchmark/benchmark.h>
@@ -45,7 +46,7 @@ void envMoving(benchmark::State& state, const char* backend) {
   const auto& robot = bench::asimo();
   auto env = makeEnvironmentBackend(backend, robot.collision);
   std::mt19937_64 rng(3);
-  auto obs = runner::tableTop(robot, 10000, 0.015, 0);
+  auto obs = runner::tableTop(robot, static_cast<int>(state.range(0)), 0.015, 0);
   const std::size_t first = obs.size();
   const auto balls = runner::randomObstacles(robot, 50, false, 1, 2, 0.3, rng);
   const auto arms = runner::randomObstacles(robot, 50, true, 3, 2, 0.3, rng);
@@ -82,8 +83,8 @@ void counts(benchmark::internal::Benchmark* b, long max_n) {
 BENCHMARK_CAPTURE(envQuery, ssl, "ssl")->Apply([](auto* b) { counts(b, 100000); });
 BENCHMARK_CAPTURE(envQuery, fcl, "fcl")->Apply([](auto* b) { counts(b, 100000); });
 BENCHMARK_CAPTURE(envQuery, brute, "brute")->Apply([](auto* b) { counts(b, 10000); });
-BENCHMARK_CAPTURE(envMoving, ssl, "ssl")->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(envMoving, fcl, "fcl")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(envMoving, ssl, "ssl")->Arg(0)->Arg(10000)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(envMoving, fcl, "fcl")->Arg(0)->Arg(10000)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace sca::collision

@@ -120,12 +120,16 @@ void writeStats(JsonWriter& j, const std::string& key, const Percentiles& p) {
 constexpr int kObstaclePostures = 256;  // postures near rest, cycled
 constexpr double kObstacleSpread = 0.4;  // [rad] around q_rest
 
-/// update() + query() of environment backend `name` on `obstacles`, `n`
-/// calls over the postures; with `moving` > 0 the last `moving` obstacles
-/// move (0.5 m/s, back and forth) before every call.
+constexpr double kRowBudgetUs = 3e6;  // a row stops after about 3 s of calls (at least 20 calls)
+
+/// update() + query() of environment backend `name` on `obstacles`, at most
+/// `n` calls over the postures (fewer when a row would take longer than
+/// kRowBudgetUs, at least 20); with `moving` > 0 the last `moving` obstacles
+/// move (0.5 m/s, back and forth) before every call. `calls` gets the count.
 Percentiles timeEnvironment(const control::RobotDescription& robot, const std::string& name,
                             const std::vector<collision::Obstacle>& obstacles, long moving,
-                            const std::vector<std::vector<collision::Pose>>& postures, long n, std::uint64_t seed) {
+                            const std::vector<std::vector<collision::Pose>>& postures, long n, std::uint64_t seed,
+                            long* calls = nullptr) {
   auto env = collision::makeEnvironmentBackend(name, robot.collision);
   env->setObstacles(obstacles);
   std::mt19937_64 rng(seed);
@@ -134,11 +138,10 @@ Percentiles timeEnvironment(const control::RobotDescription& robot, const std::s
   const auto first = static_cast<long>(obstacles.size()) - moving;
   collision::EnvironmentReport report;
   const collision::EnvironmentQueryOptions options;
-  std::vector<double> us;
-  us.reserve(static_cast<std::size_t>(n));
   const auto np = static_cast<long>(postures.size());
-  for (long k = -20; k < n; ++k) {  // 20 untimed warm-up calls
-    const long i = (k + 20) % np;
+  long step = 0;
+  auto call = [&] {
+    const long i = step++ % np;
     const double t = 0.005 * static_cast<double>(i < np / 2 ? i : np - i);
     const auto t0 = Clock::now();
     for (long m = 0; m < moving; ++m) {
@@ -148,9 +151,18 @@ Percentiles timeEnvironment(const control::RobotDescription& robot, const std::s
     }
     env->update(postures[static_cast<std::size_t>(i)]);
     env->query(options, report);
-    const auto t1 = Clock::now();
-    if (k >= 0) us.push_back(micros(t0, t1));
-  }
+    return micros(t0, Clock::now());
+  };
+  // untimed warm-up: 20 calls or 1 s, whichever comes first; its mean sizes the row
+  double warm = 0.0;
+  long warm_calls = 0;
+  while (warm_calls < 20 && warm < 1e6) warm += call(), ++warm_calls;
+  const long budget = static_cast<long>(kRowBudgetUs / std::max(1e-3, warm / static_cast<double>(warm_calls)));
+  const long count = std::min(n, std::max(20L, budget));
+  std::vector<double> us;
+  us.reserve(static_cast<std::size_t>(count));
+  for (long k = 0; k < count; ++k) us.push_back(call());
+  if (calls) *calls = count;
   return percentiles(std::move(us));
 }
 
@@ -168,14 +180,13 @@ double logLogSlope(const std::vector<double>& x, const std::vector<double>& y) {
 
 int obstacleBench(const BenchOptions& o, const control::RobotDescription& robot, std::ostream& out) {
   const long samples = o.samples_given ? o.samples : 2000;
-  const long brute_samples = std::max(1L, samples / 10);
   const auto postures = nearRestPostures(robot, kObstaclePostures, kObstacleSpread, o.seed);
   const int n = static_cast<int>(o.obstacles);
   const auto table = tableTop(robot, n, o.obstacle_radius);
   const char* const names[] = {"ssl", "fcl", "brute"};
   Percentiles query[3];
-  for (int b = 0; b < 3; ++b)
-    query[b] = timeEnvironment(robot, names[b], table, 0, postures, b == 2 ? brute_samples : samples, o.seed);
+  long calls[3] = {0, 0, 0};
+  for (int b = 0; b < 3; ++b) query[b] = timeEnvironment(robot, names[b], table, 0, postures, samples, o.seed, &calls[b]);
 
   std::vector<double> counts, scaling[2];
   if (!o.no_scaling)
@@ -200,7 +211,8 @@ int obstacleBench(const BenchOptions& o, const control::RobotDescription& robot,
   out << "sca bench: " << robot.name << " (" << robot.collision.coarse.size() << " coarse + "
       << robot.collision.fine.size() << " fine primitives) against a table top of " << table.size()
       << " spheres (radius " << o.obstacle_radius << " m) under the hands; postures near rest (+-" << kObstacleSpread
-      << " rad); update + query per call, " << samples << " samples per row (brute " << brute_samples << ")\n";
+      << " rad); update + query per call, " << samples << " calls per row (fewer where a row would pass ~3 s; here ssl "
+      << calls[0] << ", fcl " << calls[1] << ", brute " << calls[2] << ")\n";
   std::snprintf(line, sizeof line, "%-36s %10s %10s %10s %10s %10s %8s\n", "[us]", "ssl med", "ssl p99", "fcl med",
                 "fcl p99", "brute med", "fcl/ssl");
   out << line;
@@ -235,6 +247,7 @@ int obstacleBench(const BenchOptions& o, const control::RobotDescription& robot,
     j.value("robot", robot.name).value("samples", samples);
     j.beginObject("obstacles");
     j.value("count", static_cast<long>(table.size())).value("radius", o.obstacle_radius);
+    j.beginObject("calls").value("ssl", calls[0]).value("fcl", calls[1]).value("brute", calls[2]).endObject();
     j.beginObject("query_us");
     for (int b = 0; b < 3; ++b) writeStats(j, names[b], query[b]);
     j.endObject();

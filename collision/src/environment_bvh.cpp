@@ -46,7 +46,7 @@
 namespace sca::collision::detail {
 namespace {
 
-constexpr int kLeafSize = 4;
+constexpr int kLeafSize = 8;
 constexpr double kBoundMargin = 1e-9;  // [m] rounding cover of the lower bounds
 constexpr int kMaxStack = 128;         // > 2 x the depth of any tree that fits in memory
 

@@ -65,7 +65,10 @@ TEST(Bench, ObstaclesJsonHasEveryBackendTheScalingAndTheMovingRow) {
   const YAML::Node o = j["obstacles"];
   EXPECT_EQ(o["count"].as<long>(), 1000);
   EXPECT_DOUBLE_EQ(o["radius"].as<double>(), 0.015);
-  for (const char* b : {"ssl", "fcl", "brute"}) expectOrderedStats(o["query_us"][b], std::string("query_us.") + b);
+  for (const char* b : {"ssl", "fcl", "brute"}) {
+    expectOrderedStats(o["query_us"][b], std::string("query_us.") + b);
+    EXPECT_EQ(o["calls"][b].as<long>(), 4) << b;  // --samples, far below the row's time budget
+  }
   EXPECT_NEAR(o["ratio_fcl_ssl"].as<double>(), o["query_us"]["fcl"]["median"].as<double>() / o["query_us"]["ssl"]["median"].as<double>(), 1e-9);
   const YAML::Node sc = o["scaling"];
   ASSERT_TRUE(sc.IsSequence());

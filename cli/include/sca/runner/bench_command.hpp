@@ -27,13 +27,13 @@ struct BenchOptions {
 /// distance_query_us.{ssl,fcl} and control_step_us.{ssl,fcl}, each with
 /// median, p99, p999 (control_step_us.<backend> is the paper's controller;
 /// every controller is under control_step_us.<backend>.controllers).
-/// With o.obstacles > 0: the environment backends ("ssl", "fcl", and "brute"
-/// on a tenth of the samples) on a table top of o.obstacles spheres under the
+/// With o.obstacles > 0: the environment backends ("ssl", "fcl", "brute") on a table top of o.obstacles spheres under the
 /// hands, in postures near rest, update() + query() per call; the fcl/ssl
 /// ratio of the medians; the cost for 100 .. 100,000 spheres with the fitted
 /// log-log exponent; o.moving moving obstacles beside the table (moved every
-/// call). Default samples there: 2000. JSON: obstacles.{query_us, ratio,
-/// scaling, exponent, moving_us}.
+/// call). Default samples there: 2000 calls per row, fewer where a row would
+/// take more than about 3 s (at least 20). JSON: obstacles.{count, radius,
+/// calls, query_us, ratio_fcl_ssl, scaling, exponent, moving_us}.
 int benchCommand(const BenchOptions& o, std::ostream& out);
 
 }  // namespace sca::runner
