@@ -30,16 +30,16 @@ class BruteEnvironment final : public EnvironmentBackend {
   const char* name() const override { return "brute"; }
 
   void setObstacles(std::vector<Obstacle> obstacles) override {
-    int groups = 0;
+    int group_count = 0;
     for (const Obstacle& o : obstacles) {
       if (o.group < 0) throw std::invalid_argument("obstacle group must be >= 0");
       if (!(o.radius >= 0.0) || !std::isfinite(o.radius)) throw std::invalid_argument("obstacle radius must be finite and >= 0");
       if (!finite3(o.p0_W) || !finite3(o.p1_W)) throw std::invalid_argument("obstacle coordinates must be finite");
-      groups = std::max(groups, o.group + 1);
+      group_count = std::max(group_count, o.group + 1);
     }
     obstacles_ = std::move(obstacles);
-    groups_ = groups;
-    of_group_.assign(static_cast<std::size_t>(groups), {});
+    groups_ = group_count;
+    of_group_.assign(static_cast<std::size_t>(group_count), {});
     for (std::size_t i = 0; i < obstacles_.size(); ++i)
       of_group_[static_cast<std::size_t>(obstacles_[i].group)].push_back(static_cast<int>(i));
   }

@@ -100,13 +100,13 @@ class BvhEnvironment final : public EnvironmentBackend {
   const char* name() const override { return "ssl"; }
 
   void setObstacles(std::vector<Obstacle> obstacles) override {
-    const int groups = checkObstacles(obstacles);
+    const int group_count = checkObstacles(obstacles);
     obstacles_ = std::move(obstacles);
-    groups_ = groups;
+    groups_ = group_count;
     nodes_.clear();
-    root_.assign(static_cast<std::size_t>(groups), -1);
-    node_end_.assign(static_cast<std::size_t>(groups), 0);
-    dirty_.assign(static_cast<std::size_t>(groups), 0);
+    root_.assign(static_cast<std::size_t>(group_count), -1);
+    node_end_.assign(static_cast<std::size_t>(group_count), 0);
+    dirty_.assign(static_cast<std::size_t>(group_count), 0);
     // obstacle indices sorted by group (ascending index within a group)
     order_.resize(obstacles_.size());
     std::iota(order_.begin(), order_.end(), 0);

@@ -70,20 +70,20 @@ class FclEnvironment final : public EnvironmentBackend {
   const char* name() const override { return "fcl"; }
 
   void setObstacles(std::vector<Obstacle> obstacles) override {
-    const int groups = checkObstacles(obstacles);
+    const int group_count = checkObstacles(obstacles);
     managers_.clear();
     objects_.clear();
     obstacles_ = std::move(obstacles);
-    groups_ = groups;
-    dirty_.assign(static_cast<std::size_t>(groups), 0);
-    std::vector<std::vector<fcl::CollisionObjectd*>> members(static_cast<std::size_t>(groups));
+    groups_ = group_count;
+    dirty_.assign(static_cast<std::size_t>(group_count), 0);
+    std::vector<std::vector<fcl::CollisionObjectd*>> members(static_cast<std::size_t>(group_count));
     for (std::size_t i = 0; i < obstacles_.size(); ++i) {
       const Obstacle& o = obstacles_[i];
       objects_.push_back(std::make_unique<FclCapsule>(static_cast<int>(i), o.radius));
       objects_.back()->place(o.p0_W, o.p1_W);
       members[static_cast<std::size_t>(o.group)].push_back(objects_.back()->obj.get());
     }
-    for (int g = 0; g < groups; ++g) {
+    for (int g = 0; g < group_count; ++g) {
       managers_.push_back(std::make_unique<fcl::DynamicAABBTreeCollisionManagerd>());
       managers_.back()->registerObjects(members[static_cast<std::size_t>(g)]);
       managers_.back()->setup();
