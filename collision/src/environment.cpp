@@ -4,6 +4,8 @@
 #include <sca/collision/environment.hpp>
 #include <sca/collision/segment_distance.hpp>
 
+#include "environment_internal.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -28,16 +30,16 @@ class BruteEnvironment final : public EnvironmentBackend {
   const char* name() const override { return "brute"; }
 
   void setObstacles(std::vector<Obstacle> obstacles) override {
-    int groups = 0;
+    int group_count = 0;
     for (const Obstacle& o : obstacles) {
       if (o.group < 0) throw std::invalid_argument("obstacle group must be >= 0");
       if (!(o.radius >= 0.0) || !std::isfinite(o.radius)) throw std::invalid_argument("obstacle radius must be finite and >= 0");
       if (!finite3(o.p0_W) || !finite3(o.p1_W)) throw std::invalid_argument("obstacle coordinates must be finite");
-      groups = std::max(groups, o.group + 1);
+      group_count = std::max(group_count, o.group + 1);
     }
     obstacles_ = std::move(obstacles);
-    groups_ = groups;
-    of_group_.assign(static_cast<std::size_t>(groups), {});
+    groups_ = group_count;
+    of_group_.assign(static_cast<std::size_t>(group_count), {});
     for (std::size_t i = 0; i < obstacles_.size(); ++i)
       of_group_[static_cast<std::size_t>(obstacles_[i].group)].push_back(static_cast<int>(i));
   }
@@ -126,11 +128,13 @@ class BruteEnvironment final : public EnvironmentBackend {
 
 }  // namespace
 
-std::vector<std::string> environmentBackendNames() { return {"brute"}; }
+std::vector<std::string> environmentBackendNames() { return {"ssl", "fcl", "brute"}; }
 
 std::unique_ptr<EnvironmentBackend> makeEnvironmentBackend(const std::string& name, const CollisionModel& model) {
+  if (name == "ssl") return detail::makeBvhEnvironment(model);
+  if (name == "fcl") return detail::makeFclEnvironment(model);
   if (name == "brute") return std::make_unique<BruteEnvironment>(model);
-  throw std::invalid_argument("unknown environment backend '" + name + "' (brute)");
+  throw std::invalid_argument("unknown environment backend '" + name + "' (ssl, fcl, brute)");
 }
 
 }  // namespace sca::collision
