@@ -4,6 +4,7 @@
 #include <sca/control/robot.hpp>
 #include <sca/modeling/arm_chains.hpp>
 #include <sca/runner/batch_plan.hpp>
+#include <sca/runner/content_hash.hpp>
 #include <sca/runner/commands.hpp>
 #include <sca/runner/input_error.hpp>
 #include <sca/runner/parallel_runner.hpp>
@@ -17,6 +18,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <sstream>
 #include <thread>
@@ -30,6 +32,7 @@ void parseShard(const std::string& text, long& k, long& n) {
   if (slash == std::string::npos || !parseLong(text.substr(0, slash), k) || !parseLong(text.substr(slash + 1), n) ||
       n < 1 || k < 0 || k >= n)
     throw InputError("--shard: expected K/N with 0 <= K < N, got '" + text + "'");
+  if (n > kMaxShards) throw InputError("--shard: at most " + std::to_string(kMaxShards) + " shards, got '" + text + "'");
 }
 
 static std::vector<std::string> splitList(const std::string& text) {
@@ -148,6 +151,9 @@ BatchPlan planBatch(const BatchOptions& o, BatchCache* cache) {
       read.config = tf.config;
       read.info.command = "batch";
       recordTargetFile(read.info, tf, o.file);
+      std::vector<std::string> files = tf.robot.source_files;
+      files.push_back(o.file);
+      read.info.content_hash = contentHash(files);
       read.robot = std::make_shared<const control::RobotDescription>(std::move(tf.robot));
       read.episodes = std::make_shared<const std::vector<Episode>>(std::move(tf.episodes));
       cached = cache ? &(cache->target_files[o.file] = std::move(read)) : &read;
@@ -195,7 +201,8 @@ BatchPlan planBatch(const BatchOptions& o, BatchCache* cache) {
   }
   applyParamOverrides(o.preset, o.params, config);
   if (!o.shard.empty()) parseShard(o.shard, info.shard_k, info.shard_n);
-  if (o.threads < 0 || o.threads > 4096) throw InputError("--threads: must be in [0, 4096] (0: all cores)");
+  if (o.threads < 0 || o.threads > kMaxThreads)
+    throw InputError("--threads: must be in [0, " + std::to_string(kMaxThreads) + "] (0: all cores)");
   checkOutputDir(o.out);
   if (o.file.empty()) {
     const std::string set_key = o.robot + "\n" + o.effectors + "\n" + o.chains + "\n" + std::to_string(o.random) +
@@ -217,7 +224,22 @@ BatchPlan planBatch(const BatchOptions& o, BatchCache* cache) {
   }
   { EpisodeRunner probe(*plan.robot, config); }  // constructor errors surface before DIR exists
 
+  auto joined = [](const std::vector<std::string>& names) {
+    std::string s;
+    for (const std::string& n : names) s += (s.empty() ? "" : ",") + n;
+    return s;
+  };
+  info.effectors = joined(plan.robot->effector_names);
+  std::vector<std::string> chains = splitList(o.chains);
+  if (chains.empty())
+    for (const auto& c : plan.robot->chains) chains.push_back(c.first);
+  info.chains = joined(chains);
+  if (o.file.empty()) info.content_hash = contentHash(plan.robot->source_files);
+
   info.sweep_episodes = static_cast<long>(plan.episodes->size());
+  if (info.sweep_episodes > kMaxEpisodes)
+    throw InputError((o.file.empty() ? std::string("--random") : o.file) + ": " + std::to_string(info.sweep_episodes) +
+                     " episodes, at most " + std::to_string(kMaxEpisodes));
   for (long i = info.shard_k; i < info.sweep_episodes; i += info.shard_n) plan.indices.push_back(i);
   return plan;
 }
@@ -275,6 +297,7 @@ int batchCommand(const BatchOptions& o, std::ostream& out) {
 namespace {
 
 /// One shard's episodes.csv, read a row at a time (merging keeps memory flat).
+/// The rows were checked by checkShardEpisodes before.
 struct ShardReader {
   std::string path;
   std::ifstream in;
@@ -288,114 +311,133 @@ struct ShardReader {
     while (std::getline(in, line)) {
       ++line_no;
       if (line.empty()) continue;
-      const long prev = index;
       parseEpisodeRow(line, path, line_no, index, row);
-      if (index <= prev) throw InputError(path + ":" + std::to_string(line_no) + ":1: episode indices not increasing");
       has = true;
       return;
     }
   }
 };
 
-/// Every field of controllerParamFields(), the paper's and the additions'.
-bool sameParams(const control::ControllerParams& x, const control::ControllerParams& y) {
-  for (const auto& f : control::controllerParamFields())
-    if (!(x.*f.member == y.*f.member)) return false;
-  return true;
-}
-
 }  // namespace
 
-bool sameBatchInputs(const SummaryHeader& a, const SummaryHeader& b) {
+std::string batchInputDifference(const SummaryHeader& a, const SummaryHeader& b) {
   const RunConfig &x = a.config, &y = b.config;
   const RunInfo &p = a.info, &q = b.info;
-  return x.controller == y.controller && x.backend == y.backend && x.sim == y.sim && x.dt == y.dt && x.duration == y.duration &&
-         x.reach_tolerance == y.reach_tolerance && x.query_radius == y.query_radius &&
-         sameParams(x.params, y.params) && p.command == q.command &&
-         p.target_file == q.target_file && p.robot == q.robot && p.srdf == q.srdf && p.random_n == q.random_n &&
-         p.seed == q.seed && p.clearance == q.clearance && p.random_duration == q.random_duration &&
-         p.shard_n == q.shard_n && p.sweep_episodes == q.sweep_episodes;
+  if (x.controller != y.controller) return "controller";
+  if (x.backend != y.backend) return "backend";
+  if (x.sim != y.sim) return "sim";
+  if (!(x.dt == y.dt)) return "dt_s";
+  if (!(x.duration == y.duration)) return "duration_s";
+  if (!(x.reach_tolerance == y.reach_tolerance)) return "reach_tolerance_m";
+  if (!(x.query_radius == y.query_radius)) return "query_radius_m";
+  for (const auto& f : control::controllerParamFields())
+    if (!(x.params.*f.member == y.params.*f.member)) return std::string("params.") + f.name;
+  if (p.command != q.command) return "input.command";
+  if (p.target_file != q.target_file) return "input.target_file";
+  if (p.robot != q.robot) return "input.robot";
+  if (p.srdf != q.srdf) return "input.srdf";
+  if (p.random_n != q.random_n) return "input.random_n";
+  if (p.seed != q.seed) return "input.seed";
+  if (!(p.clearance == q.clearance)) return "input.clearance_m";
+  if (!(p.random_duration == q.random_duration)) return "input.random_duration_s";
+  if (p.effectors != q.effectors) return "input.effectors";
+  if (p.chains != q.chains) return "input.chains";
+  if (p.content_hash != q.content_hash) return "input.content_hash";
+  if (p.shard_n != q.shard_n) return "shard";
+  if (p.sweep_episodes != q.sweep_episodes) return "sweep_episodes";
+  return "";
+}
+
+bool sameBatchInputs(const SummaryHeader& a, const SummaryHeader& b) { return batchInputDifference(a, b).empty(); }
+
+void checkShardSummary(const SummaryHeader& h, const std::string& path) {
+  auto at = [&](const char* key) { return path + ":" + std::to_string(h.lineOf(key)) + ":1: "; };
+  if (h.info.command != "batch") throw InputError(at("input.command") + "not a batch summary");
+  if (h.info.interrupted)
+    throw InputError(at("interrupted") + "the shard was interrupted (its episodes.csv is incomplete); rerun it");
+  if (h.info.content_hash.empty())
+    throw InputError(at("input") + "summary: no input.content_hash (written by an older sca); rerun the shard");
+  if (h.info.sweep_episodes < 0 || h.info.sweep_episodes > kMaxEpisodes)
+    throw InputError(at("sweep_episodes") + "summary: sweep_episodes must be in [0, " + std::to_string(kMaxEpisodes) +
+                     "], got " + std::to_string(h.info.sweep_episodes));
+  if (h.info.shard_n > kMaxShards)
+    throw InputError(at("shard") + "summary: at most " + std::to_string(kMaxShards) + " shards, got " +
+                     std::to_string(h.info.shard_n));
+  const long expect = (h.info.sweep_episodes - h.info.shard_k + h.info.shard_n - 1) / h.info.shard_n;
+  if (h.episodes != expect)
+    throw InputError(at("episodes") + "summary: " + std::to_string(h.episodes) + " episodes, shard " +
+                     std::to_string(h.info.shard_k) + "/" + std::to_string(h.info.shard_n) + " of " +
+                     std::to_string(h.info.sweep_episodes) + " has " + std::to_string(expect));
 }
 
 int mergeCommand(const MergeOptions& o, std::ostream& out) {
   if (o.dirs.empty()) throw InputError("merge: give the shard folders");
+  if (static_cast<long>(o.dirs.size()) > kMaxShards)
+    throw InputError("merge: at most " + std::to_string(kMaxShards) + " shard folders, got " + std::to_string(o.dirs.size()));
   std::vector<SummaryHeader> heads;
-  for (const auto& d : o.dirs) {
+  std::map<long, std::size_t> given;  // shard index -> folder
+  for (std::size_t i = 0; i < o.dirs.size(); ++i) {
+    const std::string& d = o.dirs[i];
     const std::string s = (fs::path(d) / "summary.json").string();
     const std::string e = (fs::path(d) / "episodes.csv").string();
     if (!fs::is_regular_file(s) || !fs::is_regular_file(e))
       throw InputError(d + ": not a batch output folder (needs summary.json and episodes.csv)");
     heads.push_back(readSummaryHeader(s));
-    if (heads.back().info.command != "batch") throw InputError(s + ":1:1: not a batch summary");
-    if (!sameBatchInputs(heads.front(), heads.back()))
-      throw InputError(s + ":1:1: shard of a different sweep than " + o.dirs.front());
+    const SummaryHeader& h = heads.back();
+    checkShardSummary(h, s);
+    const std::string differs = batchInputDifference(heads.front(), h);
+    if (!differs.empty())
+      throw InputError(s + ":" + std::to_string(h.lineOf(differs == "params." ? "params" : differs)) +
+                       ":1: shard of a different sweep than " + o.dirs.front() + ": " + differs + " differs");
+    if (!given.emplace(h.info.shard_k, i).second)
+      throw InputError(d + ": shard " + std::to_string(h.info.shard_k) + "/" + std::to_string(h.info.shard_n) +
+                       " given twice (also " + o.dirs[given[h.info.shard_k]] + ")");
   }
   const long n = heads.front().info.shard_n;
-  std::vector<int> seen(static_cast<std::size_t>(n), 0);
-  for (std::size_t i = 0; i < heads.size(); ++i)
-    if (seen[static_cast<std::size_t>(heads[i].info.shard_k)]++)
-      throw InputError(o.dirs[i] + ": shard " + std::to_string(heads[i].info.shard_k) + "/" + std::to_string(n) +
-                       " given twice");
-  for (long k = 0; k < n; ++k)
-    if (!seen[static_cast<std::size_t>(k)])
-      throw InputError("merge: shard " + std::to_string(k) + "/" + std::to_string(n) + " is missing");
+  long k_missing = 0;
+  for (const auto& g : given) {  // in order of k
+    if (g.first != k_missing) break;
+    ++k_missing;
+  }
+  if (k_missing < n) throw InputError("merge: shard " + std::to_string(k_missing) + "/" + std::to_string(n) + " is missing");
   for (const auto& d : o.dirs)
     if (fs::exists(o.out) && fs::equivalent(d, o.out)) throw InputError("--out: must differ from the shard folders");
   checkOutputDir(o.out);
 
-  std::vector<std::unique_ptr<ShardReader>> readers;
+  // Validate every row before creating anything: each shard holds exactly its
+  // episodes k, k+n, ... of the sweep, once each and in order, every row one a run can write.
   double wall_s = 0.0;
+  for (std::size_t i = 0; i < o.dirs.size(); ++i) {
+    const std::string path = (fs::path(o.dirs[i]) / "episodes.csv").string();
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw InputError(path + ": cannot open file");
+    checkShardEpisodes(in, path, heads[i].info.shard_k, heads[i].info.shard_n, heads[i].info.sweep_episodes);
+    wall_s += heads[i].wall_s;  // total compute time over the shards
+  }
+  std::vector<std::unique_ptr<ShardReader>> readers;
   for (std::size_t i = 0; i < o.dirs.size(); ++i) {
     auto r = std::make_unique<ShardReader>();
     r->path = (fs::path(o.dirs[i]) / "episodes.csv").string();
-    r->in.open(r->path);
+    r->in.open(r->path, std::ios::binary);
     std::string header;
-    if (!std::getline(r->in, header) || header != episodesCsvHeader())
-      throw InputError(r->path + ":1:1: not an episodes.csv header");
+    if (!r->in || !std::getline(r->in, header)) throw InputError(r->path + ": cannot read file");
     r->advance();
     readers.push_back(std::move(r));
-    wall_s += heads[i].wall_s;  // total compute time over the shards
-  }
-  // Validate the whole merge before creating anything: the rows must be a
-  // partition of 0..sweep-1 (one read pass; a second pass writes).
-  {
-    long expect = 0;
-    for (;;) {
-      ShardReader* best = nullptr;
-      for (auto& r : readers)
-        if (r->has && (!best || r->index < best->index)) best = r.get();
-      if (!best) break;
-      if (best->index != expect)
-        throw InputError(best->path + ":" + std::to_string(best->line_no) + ":1: episode " +
-                         std::to_string(best->index) + " where " + std::to_string(expect) + " was expected");
-      ++expect;
-      best->advance();
-    }
-    if (expect != heads.front().info.sweep_episodes)
-      throw InputError("merge: " + std::to_string(expect) + " episodes, the sweep has " +
-                       std::to_string(heads.front().info.sweep_episodes));
-  }
-  for (auto& r : readers) {
-    r->in.clear();
-    r->in.seekg(0);
-    std::string header;
-    std::getline(r->in, header);
-    r->line_no = 1;
-    r->index = -1;
-    r->advance();
   }
   createOutputDir(o.out);
   AtomicFile csv((fs::path(o.out) / "episodes.csv").string());
   csv.stream() << episodesCsvHeader() << '\n';
+  // The merged summary is computed from the rows, in episode order (shard i%n holds episode i).
   SummaryTotals totals;
-  for (;;) {
-    ShardReader* best = nullptr;
-    for (auto& r : readers)
-      if (r->has && (!best || r->index < best->index)) best = r.get();
-    if (!best) break;
-    csv.stream() << episodeCsvRow(best->index, best->row);
-    totals.add(best->row);
-    best->advance();
+  std::vector<ShardReader*> by_k(static_cast<std::size_t>(n));
+  for (std::size_t i = 0; i < readers.size(); ++i) by_k[static_cast<std::size_t>(heads[i].info.shard_k)] = readers[i].get();
+  for (long e = 0; e < heads.front().info.sweep_episodes; ++e) {
+    ShardReader* r = by_k[static_cast<std::size_t>(e % n)];
+    if (!r->has || r->index != e)
+      throw InputError(r->path + ":" + std::to_string(r->line_no) + ":1: changed while merging");
+    csv.stream() << episodeCsvRow(r->index, r->row);
+    totals.add(r->row);
+    r->advance();
   }
   csv.commit();
   RunInfo info = heads.front().info;

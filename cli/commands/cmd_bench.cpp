@@ -118,7 +118,8 @@ void writeStats(JsonWriter& j, const std::string& key, const Percentiles& p) {
 }  // namespace
 
 int benchCommand(const BenchOptions& o, std::ostream& out) {
-  if (o.samples < 1 || o.samples > 100'000'000) throw InputError("--samples: must be in [1, 1e8]");
+  // Two copies of the timings per row (8 bytes a call): 1e7 calls stay near 160 MB.
+  if (o.samples < 1 || o.samples > 10'000'000) throw InputError("--samples: must be in [1, 1e7]");
   if (!o.json.empty()) {
     const fs::path parent = fs::absolute(o.json).parent_path();
     if (!fs::is_directory(parent)) throw InputError("--json: folder '" + parent.string() + "' does not exist");

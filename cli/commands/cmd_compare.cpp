@@ -3,6 +3,7 @@
 #include <sca/collision/backend.hpp>
 #include <sca/control/kinematics.hpp>
 #include <sca/runner/commands.hpp>
+#include <sca/runner/episode.hpp>
 #include <sca/runner/input_error.hpp>
 #include <sca/runner/json_writer.hpp>
 #include <sca/runner/target_file.hpp>
@@ -43,7 +44,7 @@ double uniform(std::mt19937_64& rng, double lo, double hi) {
 }
 
 void checkOptions(const CompareOptions& o) {
-  if (o.samples < 0 || o.samples > 100'000'000) throw InputError("--samples: must be in [0, 1e8]");
+  if (o.samples < 0 || o.samples > 10'000'000) throw InputError("--samples: must be in [0, 1e7]");
   if (!(o.query_radius > 0.0) || !std::isfinite(o.query_radius)) throw InputError("--radius: must be > 0");
   if (!(o.warning_zone > 0.0) || o.warning_zone > o.query_radius)
     throw InputError("--warning-zone: must be in (0, --radius]");
@@ -216,6 +217,11 @@ void writeJsonSummary(const CompareOptions& o, const control::RobotDescription& 
 int compareDistanceCommand(const CompareOptions& o, std::ostream& out) {
   checkOptions(o);
   const control::RobotDescription robot = loadRobotOrThrow(o.robot, "--robot");
+  const double posture_bytes =
+      static_cast<double>(sizeof(control::VecX)) + 16.0 + 8.0 * static_cast<double>(robot.kin.nq);
+  if (const double bytes = static_cast<double>(o.samples) * posture_bytes; bytes > kMemoryBudgetBytes)
+    throw InputError("--samples: " + std::to_string(o.samples) + " postures of " + robot.name + " need " +
+                     memoryText(bytes));
 
   // Postures: the trace's, then random ones within limits.
   std::vector<control::VecX> postures;

@@ -14,7 +14,8 @@ namespace sca::runner {
 int sweepCommand(const SweepOptions& o, std::ostream& out) {
   if (o.spec.empty()) throw InputError("sweep: give the study file");
   if (o.out.empty()) throw InputError("--out: required");
-  if (o.threads < 0 || o.threads > 4096) throw InputError("--threads: must be in [0, 4096] (0: all cores)");
+  if (o.threads < 0 || o.threads > kMaxThreads)
+    throw InputError("--threads: must be in [0, " + std::to_string(kMaxThreads) + "] (0: all cores)");
   if (o.shards_per_run < 1 || o.shards_per_run > 100000) throw InputError("--shards-per-run: must be in [1, 100000]");
   if (!o.slurm && (o.dry_run || !o.partition.empty() || !o.time.empty() || o.shards_per_run != 1))
     throw InputError("--dry-run/--partition/--time/--shards-per-run: only with --slurm");

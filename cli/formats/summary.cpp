@@ -128,6 +128,10 @@ void parseEpisodeRow(const std::string& line, const std::string& file, long line
     if (!parseLong(f[i], v)) throw InputError(at + kEpisodeColumns[i] + ": not an integer '" + f[i] + "'");
     return v;
   };
+  auto flag = [&](std::size_t i) {
+    if (f[i] != "0" && f[i] != "1") throw InputError(at + kEpisodeColumns[i] + ": expected 0 or 1, got '" + f[i] + "'");
+    return f[i] == "1";
+  };
   index = integer(0);
   r = EpisodeResult{};
   r.name = f[1];
@@ -138,8 +142,8 @@ void parseEpisodeRow(const std::string& line, const std::string& file, long line
   r.min_distance = num(6);
   r.final_error = num(7);
   r.mean_time_to_reach = num(8);
-  r.red_zone_entered = integer(9) != 0;
-  r.emergency_stop = integer(10) != 0;
+  r.red_zone_entered = flag(9);
+  r.emergency_stop = flag(10);
   r.nan_count = integer(11);
   r.joint_limit_violations = integer(12);
   r.peak_qdot_jump = num(13);
@@ -148,7 +152,7 @@ void parseEpisodeRow(const std::string& line, const std::string& file, long line
   r.acceleration_limit_violations = integer(16);
   r.jerk_limit_violations = integer(17);
   r.chatter_steps = integer(18);
-  r.walked = integer(19) != 0;
+  r.walked = flag(19);
   r.sim_contacts = integer(20);
   r.sim_max_penetration = num(21);
   r.tracking_error_max = num(22);
@@ -156,6 +160,84 @@ void parseEpisodeRow(const std::string& line, const std::string& file, long line
   r.effector_tracking_max = num(24);
   r.sim_distance_max_diff = num(25);
   r.sim_distance_unmatched = integer(26);
+}
+
+void checkEpisodeRow(const EpisodeResult& r, const std::string& at) {
+  auto column = [&](std::size_t i) { return std::string(kEpisodeColumns[i]); };
+  const struct {
+    std::size_t column;
+    long v;
+  } counts[] = {{3, r.steps},
+                {4, r.targets_total},
+                {5, r.targets_reached},
+                {11, r.nan_count},
+                {12, r.joint_limit_violations},
+                {16, r.acceleration_limit_violations},
+                {17, r.jerk_limit_violations},
+                {18, r.chatter_steps},
+                {20, r.sim_contacts},
+                {26, r.sim_distance_unmatched}};
+  for (const auto& c : counts)
+    if (c.v < 0) throw InputError(at + column(c.column) + ": a count cannot be negative, got " + std::to_string(c.v));
+  // min_distance_m may be negative (penetration); the others are sizes.
+  const struct {
+    std::size_t column;
+    double v;
+    bool signed_ok;
+  } numbers[] = {{6, r.min_distance, true},          {7, r.final_error, false},
+                 {8, r.mean_time_to_reach, false},    {13, r.peak_qdot_jump, false},
+                 {14, r.peak_acceleration, false},    {15, r.peak_jerk, false},
+                 {21, r.sim_max_penetration, false},  {22, r.tracking_error_max, false},
+                 {23, r.tracking_error_rms, false},   {24, r.effector_tracking_max, false},
+                 {25, r.sim_distance_max_diff, false}};
+  for (const auto& n : numbers) {
+    if (!std::isfinite(n.v)) throw InputError(at + column(n.column) + ": not a finite number (" + numberText(n.v) + ")");
+    if (!n.signed_ok && n.v < 0.0)
+      throw InputError(at + column(n.column) + ": cannot be negative, got " + numberText(n.v));
+  }
+  if (r.targets_reached > r.targets_total)
+    throw InputError(at + "targets_reached: " + std::to_string(r.targets_reached) + " of " +
+                     std::to_string(r.targets_total) + " targets");
+  const std::string expect = r.emergency_stop                         ? "emergency_stop"
+                             : r.targets_reached == r.targets_total ? "reached"
+                                                                    : "unreachable";
+  if (r.status != "emergency_stop" && r.status != "reached" && r.status != "unreachable")
+    throw InputError(at + "status: unknown status '" + r.status + "' (reached, unreachable or emergency_stop)");
+  if (r.status != expect)
+    throw InputError(at + "status: '" + r.status + "' contradicts the row's counts and flags ('" + expect + "')");
+}
+
+long checkShardEpisodes(std::istream& in, const std::string& path, long shard_k, long shard_n, long sweep_episodes) {
+  std::string line;
+  if (!std::getline(in, line) || line != episodesCsvHeader()) throw InputError(path + ":1:1: not an episodes.csv header");
+  long line_no = 1, rows = 0, expect = shard_k, last_line = 1;
+  const std::string shard = std::to_string(shard_k) + "/" + std::to_string(shard_n);
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty()) continue;
+    const std::string at = path + ":" + std::to_string(line_no) + ":1: ";
+    long index = 0;
+    EpisodeResult r;
+    parseEpisodeRow(line, path, line_no, index, r);
+    if (index < 0 || index >= sweep_episodes)
+      throw InputError(at + "episode index " + std::to_string(index) + " outside the sweep's 0.." +
+                       std::to_string(sweep_episodes - 1));
+    if (index % shard_n != shard_k)
+      throw InputError(at + "episode " + std::to_string(index) + " is not of shard " + shard);
+    if (index == expect - shard_n) throw InputError(at + "episode " + std::to_string(index) + " listed twice");
+    if (index < expect) throw InputError(at + "episode indices not increasing");
+    if (index != expect)
+      throw InputError(at + "episode " + std::to_string(expect) + " missing (found " + std::to_string(index) + ")");
+    checkEpisodeRow(r, at);
+    expect += shard_n;
+    ++rows;
+    last_line = line_no;
+  }
+  if (in.bad()) throw InputError(path + ": cannot read file");
+  if (expect < sweep_episodes)
+    throw InputError(path + ":" + std::to_string(last_line) + ":1: episode " + std::to_string(expect) + " of shard " +
+                     shard + " missing (the file ends)");
+  return rows;
 }
 
 std::string summaryJson(const SummaryTotals& t, const RunConfig& config, const RunInfo& info, double wall_s) {
@@ -222,6 +304,9 @@ std::string summaryJson(const SummaryTotals& t, const RunConfig& config, const R
   j.value("seed", std::to_string(info.seed));  // a string: JSON readers lose integers above 2^53
   j.value("clearance_m", info.clearance);
   j.value("random_duration_s", info.random_duration);
+  j.value("effectors", info.effectors);
+  j.value("chains", info.chains);
+  j.value("content_hash", info.content_hash);
   j.endObject();
   j.value("shard", std::to_string(info.shard_k) + "/" + std::to_string(info.shard_n));
   j.value("sweep_episodes", info.sweep_episodes);
@@ -291,15 +376,19 @@ SummaryHeader readSummaryHeader(const std::string& path) {
     return path + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1) + ": ";
   };
   if (!root.IsMap()) throw InputError(path + ":1:1: not a summary (expected a JSON object)");
+  SummaryHeader h;
+  std::string prefix;  // "input." while reading the input object
   auto get = [&](const YAML::Node& parent, const char* key) {
     const YAML::Node n = parent[key];
-    if (!n.IsDefined()) throw InputError(at(parent) + "summary: missing key '" + key + "'");
+    if (!n.IsDefined()) throw InputError(at(parent) + "summary: missing key '" + prefix + key + "'");
+    h.lines[prefix + key] = n.Mark().line + 1;
     return n;
   };
   auto num = [&](const YAML::Node& parent, const char* key) {
     const YAML::Node n = get(parent, key);
     double v = 0.0;
-    if (!n.IsScalar() || !parseDouble(n.Scalar(), v)) throw InputError(at(n) + "summary: '" + key + "' is not a number");
+    if (!n.IsScalar() || !parseDouble(n.Scalar(), v) || !std::isfinite(v))
+      throw InputError(at(n) + "summary: '" + prefix + key + "' is not a finite number");
     return v;
   };
   auto integer = [&](const YAML::Node& parent, const char* key) {
@@ -313,7 +402,6 @@ SummaryHeader readSummaryHeader(const std::string& path) {
     if (!n.IsScalar()) throw InputError(at(n) + "summary: '" + key + "' is not a string");
     return n.Scalar();
   };
-  SummaryHeader h;
   h.config.controller = str(root, "controller");
   h.config.backend = str(root, "backend");
   h.config.reach_tolerance = num(root, "reach_tolerance_m");
@@ -324,12 +412,15 @@ SummaryHeader readSummaryHeader(const std::string& path) {
   h.wall_s = num(root, "wall_s");
   h.episodes = integer(root, "episodes");
   const YAML::Node params = get(root, "params");
+  prefix = "params.";
   for (const auto& p : control::controllerParamFields()) {
     // Summaries written before the additions' constants became params ran them at their defaults.
     if (p.addition != nullptr && params.IsMap() && !params[p.name]) continue;
     h.config.params.*p.member = num(params, p.name);
   }
+  prefix = "";
   const YAML::Node in = get(root, "input");
+  prefix = "input.";
   RunInfo& i = h.info;
   i.command = str(in, "command");
   i.target_file = str(in, "target_file");
@@ -343,6 +434,11 @@ SummaryHeader readSummaryHeader(const std::string& path) {
   if (sr.ec != std::errc() || sr.ptr != seed.data() + seed.size()) throw InputError(at(in) + "summary: bad seed");
   i.clearance = num(in, "clearance_m");
   i.random_duration = num(in, "random_duration_s");
+  // Absent in summaries of `sca run` and of older versions: empty (merge refuses such shards).
+  if (in["effectors"]) i.effectors = str(in, "effectors");
+  if (in["chains"]) i.chains = str(in, "chains");
+  if (in["content_hash"]) i.content_hash = str(in, "content_hash");
+  prefix = "";
   const std::string shard = str(root, "shard");
   if (std::sscanf(shard.c_str(), "%ld/%ld", &i.shard_k, &i.shard_n) != 2 || i.shard_n < 1 || i.shard_k < 0 ||
       i.shard_k >= i.shard_n)

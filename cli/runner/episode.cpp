@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 #include <stdexcept>
@@ -293,11 +294,29 @@ EpisodeResult EpisodeRunner::run(const Episode& episode, TraceSink* sink) {
   return res;
 }
 
+double episodeSetBytes(long n, std::size_t targets) {
+  constexpr double kHeapBlock = 16.0;  // allocator overhead of the target vector
+  const double per_episode = static_cast<double>(sizeof(Episode)) + kHeapBlock +
+                             static_cast<double>(targets) * static_cast<double>(sizeof(TimedTarget)) +
+                             static_cast<double>(sizeof(long));  // the shard's index list
+  return static_cast<double>(n) * per_episode;
+}
+
+std::string memoryText(double bytes) {
+  char buf[120];
+  std::snprintf(buf, sizeof buf, "about %.0f MB, above the limit of %.0f MB", bytes / 1048576.0,
+                kMemoryBudgetBytes / 1048576.0);
+  return buf;
+}
+
 std::vector<Episode> randomEpisodes(const control::RobotDescription& robot, int n, std::uint64_t seed,
                                     double clearance, double duration) {
   const control::KinematicModel& kin = robot.kin;
   const int nq = kin.nq;
   const size_t ne = robot.effector_links.size();
+  if (const double bytes = episodeSetBytes(n, ne); bytes > kMemoryBudgetBytes)
+    throw std::runtime_error(std::to_string(n) + " episodes of " + std::to_string(ne) + " targets need " +
+                             memoryText(bytes));
   // Arm joints: those that move exactly one effector (torso joints move both,
   // base, legs and head none) and that the controller may move (not in
   // locked_q); only they are randomised, the rest stay at rest.
@@ -318,6 +337,7 @@ std::vector<Episode> randomEpisodes(const control::RobotDescription& robot, int 
   const collision::QueryOptions opt{std::max(0.2, 2.0 * clearance), control::ControllerParams{}.warning_zone};
 
   std::vector<Episode> out;
+  out.reserve(static_cast<std::size_t>(std::max(n, 0)));
   // A bound per accepted posture, not per set: an impossible clearance fails
   // after 10^4 draws whatever n is (a total bound of 10^4 n ran for hours on
   // `--random 1000000 --clearance 0.9`). Does not change the accepted sequence.

@@ -17,6 +17,7 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -47,12 +48,23 @@ FolderState batchFolderState(const std::string& dir, const BatchPlan& plan, long
   want.info = plan.info;
   want.info.shard_k = shard_k;
   want.info.shard_n = shard_n;
-  if (h.info.command != "batch" || !sameBatchInputs(h, want) || h.info.shard_k != shard_k)
-    return say(FolderState::Incomplete, "summary.json is of other inputs");
+  if (h.info.command != "batch") return say(FolderState::Incomplete, "summary.json is not of a batch");
+  if (const std::string d = batchInputDifference(h, want); !d.empty())
+    return say(FolderState::Incomplete, "summary.json is of other inputs (" + d + " differs)");
+  if (h.info.shard_k != shard_k) return say(FolderState::Incomplete, "summary.json is of another shard");
   const long expect = (plan.info.sweep_episodes - shard_k + shard_n - 1) / shard_n;
   if (h.episodes != expect)
     return say(FolderState::Incomplete, std::to_string(h.episodes) + " of " + std::to_string(expect) + " episodes");
-  if (!fs::is_regular_file(fs::path(dir) / "episodes.csv", ec)) return say(FolderState::Incomplete, "no episodes.csv");
+  // The same checks as `sca merge`: a complete folder holds every row of its shard, each one a run can write.
+  const fs::path csv = fs::path(dir) / "episodes.csv";
+  if (!fs::is_regular_file(csv, ec)) return say(FolderState::Incomplete, "no episodes.csv");
+  try {
+    checkShardSummary(h, summary.string());
+    std::ifstream in(csv, std::ios::binary);
+    checkShardEpisodes(in, csv.string(), shard_k, shard_n, plan.info.sweep_episodes);
+  } catch (const InputError& e) {
+    return say(FolderState::Incomplete, e.what());
+  }
   return say(FolderState::Complete, "complete");
 }
 
@@ -86,6 +98,9 @@ SweepStudy planSweep(const SweepOptions& o) {
   SweepStudy st{readSweepSpec(o.spec), {}};
   BatchCache cache;
   st.plans.reserve(st.spec.runs.size());
+  // The study's memory: every distinct episode set once, every plan's index list.
+  double bytes = 0.0;
+  std::set<const void*> sets;
   for (SweepRun& run : st.spec.runs) {
     try {
       BatchOptions b = run.batch;
@@ -94,6 +109,13 @@ SweepStudy planSweep(const SweepOptions& o) {
     } catch (const InputError& e) {
       throw InputError(oneLine(run.where + ": " + e.what()));
     }
+    const BatchPlan& p = st.plans.back();
+    bytes += static_cast<double>(sizeof(BatchPlan)) + 8.0 * static_cast<double>(p.indices.size());
+    if (sets.insert(p.episodes.get()).second)
+      bytes += episodeSetBytes(static_cast<long>(p.episodes->size()), p.robot->effector_links.size());
+    if (bytes > kMemoryBudgetBytes)
+      throw InputError(oneLine(run.where + ": the study's runs up to this one need " + memoryText(bytes) +
+                               " (fewer runs or smaller sets)"));
     if (run.robot.empty()) {  // a target file: the study's name of its robot, else its folder name
       const std::string& model = st.plans.back().info.robot;
       for (const SweepRobot& r : st.spec.robots) {

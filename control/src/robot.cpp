@@ -396,13 +396,17 @@ void readCollisionModel(const Manifest& mf, const YAML::Node& root, const std::s
   const std::string sidecar = resolve(robot.folder, mf.str(root["collision"], "collision"));
   collision::PairExclusions exclusions;
   robot.collision = collision::readSidecar(sidecar, kin.link_names, exclusions);
+  robot.source_files.push_back(sidecar);
   std::string srdf_path;
   if (!srdf.empty())
     srdf_path = srdf;  // the caller's SRDF overrides the manifest's
   else if (root["srdf"])
     srdf_path = resolve(robot.folder, mf.str(root["srdf"], "srdf"));
   const std::size_t sidecar_exclusions = exclusions.named.size();
-  if (!srdf_path.empty()) collision::readSrdfExclusions(srdf_path, exclusions);
+  if (!srdf_path.empty()) {
+    collision::readSrdfExclusions(srdf_path, exclusions);
+    robot.source_files.push_back(srdf_path);
+  }
   try {
     collision::finalizeModel(robot.collision, kin.parent_link, exclusions);
   } catch (const std::invalid_argument& e) {
@@ -445,10 +449,12 @@ RobotDescription loadRobot(const std::string& path, const std::string& srdf) {
   RobotDescription robot;
   robot.folder = folderOf(file);
   const UrdfOptions urdf_options = readUrdfOptions(mf, root);
+  const std::string urdf = resolve(robot.folder, mf.str(root["urdf"], "urdf"));
   if (urdf_options.floating_root_as_fixed || urdf_options.virtual_base)
-    robot.kin = loadUrdf(resolve(robot.folder, mf.str(root["urdf"], "urdf")), urdf_options, &robot.notes);
+    robot.kin = loadUrdf(urdf, urdf_options, &robot.notes);
   else
-    robot.kin = loadUrdf(resolve(robot.folder, mf.str(root["urdf"], "urdf")));
+    robot.kin = loadUrdf(urdf);
+  robot.source_files = {file, urdf};
   robot.name = root["name"] ? mf.str(root["name"], "name") : robot.kin.name;
   robot.notes.insert(robot.notes.end(), robot.kin.notes.begin(), robot.kin.notes.end());
 

@@ -111,7 +111,7 @@ const BadArgs kBadArgs[] = {
     {"arg_clearance_inf", {"batch", "--robot", "MODEL", "--random", "2", "--clearance", "inf", "--out", "OUT"}, "--clearance: must be in [0, 1] m"},
     {"arg_duration_negative", {"batch", "--robot", "MODEL", "--random", "2", "--duration", "-1", "--out", "OUT"}, "--duration: must be in (0, 3600] s"},
     {"arg_duration_huge", {"batch", "--robot", "MODEL", "--random", "2", "--duration", "1e9", "--out", "OUT"}, "--duration: must be in (0, 3600] s"},
-    {"arg_threads_negative", {"batch", "--robot", "MODEL", "--random", "2", "--threads", "-1", "--out", "OUT"}, "--threads: must be in [0, 4096]"},
+    {"arg_threads_negative", {"batch", "--robot", "MODEL", "--random", "2", "--threads", "-1", "--out", "OUT"}, "--threads: must be in [0, 256]"},
     {"arg_seed_negative", {"batch", "--robot", "MODEL", "--random", "2", "--seed", "-1", "--out", "OUT"}, "--seed"},
     {"arg_episode_huge", {"run", "TARGET", "--episode", "99999999999999999999", "--out", "OUT"}, "--episode"},
     {"arg_model_non_utf8", {"model", "DIR/mo\xff" "del"}, "does not exist"},

@@ -2,7 +2,7 @@
 #   Every build: fuzz_replay_<h> = harness + a plain main, run by ctest on the
 #     seed corpus and the crash regressions (fuzz.replay.<h>).
 #   -DSCA_FUZZ=ON (clang): fuzz_<h> = harness + libFuzzer, driven by scripts/fuzz.sh.
-set(SCA_FUZZ_HARNESSES target_file sidecar srdf urdf robot_yaml capsule_batch)
+set(SCA_FUZZ_HARNESSES target_file sidecar srdf urdf robot_yaml capsule_batch merge)
 foreach(h IN LISTS SCA_FUZZ_HARNESSES)
   set(libs sca_runner sca_control sca_collision yaml-cpp $<BUILD_INTERFACE:sca_warnings>)
   set(defs SCA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -16,6 +16,11 @@
 
 namespace sca::runner {
 
+/// Limits of `sca batch`, `sca merge` and `sca sweep` (README, "Limits").
+constexpr long kMaxShards = 100'000;         ///< --shard K/N: N; shard folders of one merge
+constexpr long kMaxEpisodes = 10'000'000;    ///< episodes of one batch (all shards)
+constexpr int kMaxThreads = 256;             ///< --threads
+
 struct BatchPlan {
   std::shared_ptr<const control::RobotDescription> robot;
   std::shared_ptr<const std::vector<Episode>> episodes;  ///< the whole set (every shard)
@@ -56,5 +61,13 @@ int runBatchPlan(const BatchPlan& plan, const BatchOptions& o, std::ostream& out
 /// The inputs two batch summaries must share to be shards of one batch (or
 /// the same batch): config, parameters, robot, set and shard count.
 bool sameBatchInputs(const SummaryHeader& a, const SummaryHeader& b);
+/// The first of those inputs in which `a` and `b` differ, by its key in
+/// summary.json ("input.seed", "params.yellow_zone", ...); empty when none does.
+std::string batchInputDifference(const SummaryHeader& a, const SummaryHeader& b);
+
+/// Refuses a summary that cannot be a complete shard of `sca batch`
+/// (another command, interrupted, no content hash, episode and shard counts
+/// out of range or not adding up); InputError "path:line:1: problem".
+void checkShardSummary(const SummaryHeader& h, const std::string& path);
 
 }  // namespace sca::runner

@@ -111,6 +111,17 @@ class EpisodeRunner {
   std::unique_ptr<Impl> impl_;
 };
 
+/// What the episode sets, postures and shard plans of one process may hold
+/// (estimated up front; a larger request is refused before any work).
+constexpr double kMemoryBudgetBytes = 1024.0 * 1024.0 * 1024.0;
+
+/// Estimated bytes of a set of `n` episodes with `targets` targets each, as
+/// held by a batch (the episodes, their targets and the shard's index list).
+double episodeSetBytes(long n, std::size_t targets);
+
+/// "about X MB, above the limit of 1024 MB" for a refusal.
+std::string memoryText(double bytes);
+
 /// The paper's random test (section V): targets are the effector positions of
 /// random joint configurations within limits whose minimum distance is above
 /// `clearance` (the yellow zone); all effectors get a target at t = 0.

@@ -5,6 +5,8 @@
 #include <sca/runner/episode.hpp>
 
 #include <cstdint>
+#include <istream>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -25,6 +27,9 @@ struct RunInfo {
   double random_duration = 0.0;
   long shard_k = 0, shard_n = 1;
   long sweep_episodes = 0;    ///< episodes over all shards
+  std::string effectors;      ///< `batch`: the effector links in use, comma-separated
+  std::string chains;         ///< `batch`: the manifest's chains the controller may move, comma-separated
+  std::string content_hash;   ///< `batch`: contentHash() of the model files and the target file
   bool interrupted = false;   ///< `batch` stopped by SIGINT: the rows are the episodes that finished
 };
 
@@ -52,6 +57,16 @@ std::string episodeCsvRow(long index, const EpisodeResult& r);  ///< with newlin
 /// Parses one data row; throws InputError "file:line:1: problem".
 void parseEpisodeRow(const std::string& line, const std::string& file, long line_no, long& index,
                      EpisodeResult& r);
+/// Reads a shard's episodes.csv (the header, then the rows) and refuses it
+/// unless it holds exactly the episodes k, k+n, ... below `sweep_episodes`
+/// of shard k/n, in order, each once, each row passing checkEpisodeRow.
+/// Returns the number of rows; throws InputError "path:line:1: problem".
+long checkShardEpisodes(std::istream& in, const std::string& path, long shard_k, long shard_n, long sweep_episodes);
+
+/// Refuses a row no run writes (NaN or infinite numbers, negative counts,
+/// an unknown status or one that contradicts the counts, flags other than
+/// 0/1 are caught by parseEpisodeRow): throws InputError "`at`problem".
+void checkEpisodeRow(const EpisodeResult& r, const std::string& at);
 
 std::string summaryJson(const SummaryTotals& t, const RunConfig& config, const RunInfo& info, double wall_s);
 /// The human table printed on stdout.
@@ -63,6 +78,12 @@ struct SummaryHeader {
   RunInfo info;
   double wall_s = 0.0;
   long episodes = 0;
+  /// The line of each key read, by its path in the file ("seed" is "input.seed").
+  std::map<std::string, int> lines;
+  int lineOf(const std::string& key) const {
+    const auto it = lines.find(key);
+    return it == lines.end() ? 1 : it->second;
+  }
 };
 SummaryHeader readSummaryHeader(const std::string& path);
 

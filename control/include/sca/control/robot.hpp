@@ -27,6 +27,9 @@ struct RobotDescription {
   /// Named chains of the manifest (e.g. torso, left_arm): q indices in order.
   std::vector<std::pair<std::string, std::vector<int>>> chains;
   std::vector<std::string> notes;    ///< loading decisions (floating root treated as fixed, ...)
+  /// The files the description was read from, in order: robot.yaml, URDF,
+  /// collision sidecar, SRDF (when one is used).
+  std::vector<std::string> source_files;
   /// collision.allowed_pairs before dropRigidPairs: a caller that unlocks
   /// joints (`sca batch --effectors`) starts again from these.
   std::vector<std::pair<int, int>> pairs_before_locking;
