@@ -14,7 +14,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${SCA_FUZZ_SECONDS:-30}
 harnesses=("$@")
-[ ${#harnesses[@]} -eq 0 ] && harnesses=(target_file sidecar srdf urdf robot_yaml capsule_batch)
+[ ${#harnesses[@]} -eq 0 ] && harnesses=(target_file sidecar srdf urdf robot_yaml capsule_batch merge)
 
 cxx=$(command -v clang++ || command -v clang++-14 || true)
 rt=$(ls /usr/lib/llvm-*/lib/clang/*/lib/linux/libclang_rt.fuzzer-x86_64.a 2>/dev/null | head -1 || true)

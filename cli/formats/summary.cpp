@@ -224,8 +224,8 @@ long checkShardEpisodes(std::istream& in, const std::string& path, long shard_k,
                        std::to_string(sweep_episodes - 1));
     if (index % shard_n != shard_k)
       throw InputError(at + "episode " + std::to_string(index) + " is not of shard " + shard);
-    if (index == expect - shard_n) throw InputError(at + "episode " + std::to_string(index) + " listed twice");
-    if (index < expect) throw InputError(at + "episode indices not increasing");
+    // Every index of the shard below `expect` was read: a smaller one is one of them again.
+    if (index < expect) throw InputError(at + "episode " + std::to_string(index) + " listed twice");
     if (index != expect)
       throw InputError(at + "episode " + std::to_string(expect) + " missing (found " + std::to_string(index) + ")");
     checkEpisodeRow(r, at);

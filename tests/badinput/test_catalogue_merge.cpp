@@ -174,7 +174,7 @@ const FieldRow kFields[] = {
     {"srdf", "\"/elsewhere/asimo.srdf\"", "input.srdf differs"},
     {"random_n", "3", "input.random_n differs"},
     {"seed", "\"7\"", "input.seed differs"},
-    {"clearance_m", "0.05", "input.clearance_m differs"},
+    {"clearance_m", "0.07", "input.clearance_m differs"},
     {"random_duration_s", "1.5", "input.random_duration_s differs"},
     {"effectors", "\"l_hand\"", "input.effectors differs"},
     {"chains", "\"left_arm\"", "input.chains differs"},
@@ -248,7 +248,8 @@ struct BadShard {
   const char* a;        ///< Json: key; Replace: text; CsvField: column name
   const char* b;        ///< the new text
   int row;              ///< CsvField: data row (1-based)
-  const char* at;       ///< text of the broken file whose line the message gives; "": the file only; "-": no file
+  const char* at;       ///< text of the broken file whose line the message gives (CsvField: the row's line);
+                        ///< "": the file only (CsvField: its line); "-": no file
   const char* problem;
   std::vector<std::string> args;  ///< empty: merge DIR/s0 DIR/s1 --out OUT
 };
@@ -277,26 +278,26 @@ const BadShard kBadShards[] = {
     {"out_is_a_shard", "", Op::Whole, "", "", 0, "-", "--out: must differ from the shard folders", {"merge", "DIR/s0", "DIR/s1", "--out", "DIR/s1"}},
     {"not_a_folder", "", Op::Whole, "", "", 0, "-", "not a batch output folder", {"merge", "DIR/s0", "DIR/nowhere", "--out", "OUT"}},
     // episodes.csv: impossible rows
-    {"row_distance_nan", "s1/episodes.csv", Op::CsvField, "min_distance_m", "nan", 1, "nan", "min_distance_m: not a finite number", {}},
-    {"row_distance_inf", "s1/episodes.csv", Op::CsvField, "min_distance_m", "inf", 2, "inf", "min_distance_m: not a finite number", {}},
-    {"row_error_negative", "s1/episodes.csv", Op::CsvField, "final_error_m", "-0.5", 1, "-0.5", "final_error_m: cannot be negative", {}},
-    {"row_peak_jerk_nan", "s1/episodes.csv", Op::CsvField, "peak_jerk", "nan", 1, "nan", "peak_jerk: not a finite number", {}},
-    {"row_steps_negative", "s1/episodes.csv", Op::CsvField, "steps", "-20", 1, "-20", "steps: a count cannot be negative", {}},
-    {"row_nan_count_negative", "s1/episodes.csv", Op::CsvField, "nan_count", "-1", 2, ",-1,", "nan_count: a count cannot be negative", {}},
-    {"row_chatter_negative", "s1/episodes.csv", Op::CsvField, "chatter_steps", "-3", 1, ",-3,", "chatter_steps: a count cannot be negative", {}},
-    {"row_status_unknown", "s1/episodes.csv", Op::CsvField, "status", "teleported", 1, "teleported", "unknown status 'teleported'", {}},
+    {"row_distance_nan", "s1/episodes.csv", Op::CsvField, "min_distance_m", "nan", 1, "", "min_distance_m: not a finite number", {}},
+    {"row_distance_inf", "s1/episodes.csv", Op::CsvField, "min_distance_m", "inf", 2, "", "min_distance_m: not a finite number", {}},
+    {"row_error_negative", "s1/episodes.csv", Op::CsvField, "final_error_m", "-0.5", 1, "", "final_error_m: cannot be negative", {}},
+    {"row_peak_jerk_nan", "s1/episodes.csv", Op::CsvField, "peak_jerk", "nan", 1, "", "peak_jerk: not a finite number", {}},
+    {"row_steps_negative", "s1/episodes.csv", Op::CsvField, "steps", "-20", 1, "", "steps: a count cannot be negative", {}},
+    {"row_nan_count_negative", "s1/episodes.csv", Op::CsvField, "nan_count", "-1", 2, "", "nan_count: a count cannot be negative", {}},
+    {"row_chatter_negative", "s1/episodes.csv", Op::CsvField, "chatter_steps", "-3", 1, "", "chatter_steps: a count cannot be negative", {}},
+    {"row_status_unknown", "s1/episodes.csv", Op::CsvField, "status", "teleported", 1, "", "unknown status 'teleported'", {}},
     {"row_status_contradicts", "s1/episodes.csv", Op::CsvField, "emergency_stop", "1", 1, "", "contradicts the row's counts", {}},
     {"row_flag_two", "s1/episodes.csv", Op::CsvField, "red_zone_entered", "2", 2, "", "red_zone_entered: expected 0 or 1, got '2'", {}},
     {"row_reached_above_total", "s1/episodes.csv", Op::CsvField, "targets_reached", "5", 1, "", "targets_reached: 5 of 1 targets", {}},
-    {"row_index_outside", "s1/episodes.csv", Op::CsvField, "index", "99", 2, "99,", "episode index 99 outside the sweep's 0..3", {}},
-    {"row_index_negative", "s1/episodes.csv", Op::CsvField, "index", "-1", 1, "-1,", "episode index -1 outside", {}},
-    {"row_index_other_shard", "s1/episodes.csv", Op::CsvField, "index", "2", 2, "2,", "episode 2 is not of shard 1/2", {}},
-    {"row_index_text", "s1/episodes.csv", Op::CsvField, "index", "one", 1, "one,", "index: not an integer", {}},
+    {"row_index_outside", "s1/episodes.csv", Op::CsvField, "index", "99", 2, "", "episode index 99 outside the sweep's 0..3", {}},
+    {"row_index_negative", "s1/episodes.csv", Op::CsvField, "index", "-1", 1, "", "episode index -1 outside", {}},
+    {"row_index_other_shard", "s1/episodes.csv", Op::CsvField, "index", "2", 2, "", "episode 2 is not of shard 1/2", {}},
+    {"row_index_text", "s1/episodes.csv", Op::CsvField, "index", "one", 1, "", "index: not an integer", {}},
     {"row_duplicate", "s1/episodes.csv", Op::DupRow, "", "", 0, "", "episode 3 listed twice", {}},
     {"row_missing_last", "s1/episodes.csv", Op::DropRow, "", "", 0, "", "episode 3 of shard 1/2 missing", {}},
-    {"rows_swapped", "s1/episodes.csv", Op::SwapRows, "", "", 0, "", "episode indices not increasing", {}},
+    {"rows_swapped", "s1/episodes.csv", Op::SwapRows, "", "", 0, "", "episode 1 missing (found 3)", {}},
     {"row_missing_first", "s1/episodes.csv", Op::CsvField, "index", "3", 1, "", "episode 1 missing (found 3)", {}},
-    {"row_short", "s1/episodes.csv", Op::Replace, ",reached,", ",", 0, "", "expected 27 fields", {}},
+    {"row_short", "s1/episodes.csv", Op::Replace, ",unreachable,", ",", 0, "", "expected 27 fields", {}},
     {"csv_header_wrong", "s1/episodes.csv", Op::Replace, "index,", "idx,", 0, "idx,", "not an episodes.csv header", {}},
     {"csv_empty", "s1/episodes.csv", Op::Whole, "", "", 0, "", "not an episodes.csv header", {}},
 };
@@ -357,8 +358,8 @@ TEST_P(BadShardCase, MergeRefusesOneLineNothingWrittenInputsUnchanged) {
   EXPECT_NE(r.err.find(c.problem), std::string::npos) << "expected '" << c.problem << "' in: " << r.err;
   if (std::string(c.at) != "-") {
     std::string where = path.string() + ":";
-    if (*c.at) where += std::to_string(lineOf(text, c.at)) + ":";
-    else if (c.op == Op::CsvField) where += std::to_string(c.row + 1) + ":";
+    if (c.op == Op::CsvField) where += std::to_string(c.row + 1) + ":";  // the header is line 1
+    else if (*c.at) where += std::to_string(lineOf(text, c.at)) + ":";
     EXPECT_NE(r.err.find(where), std::string::npos) << "expected " << where << " in: " << r.err;
   }
   EXPECT_EQ(s.snapshot(), before) << "an input changed";
