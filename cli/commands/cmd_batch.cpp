@@ -355,6 +355,7 @@ void checkShardSummary(const SummaryHeader& h, const std::string& path) {
   if (h.info.command != "batch") throw InputError(at("input.command") + "not a batch summary");
   if (h.info.interrupted)
     throw InputError(at("interrupted") + "the shard was interrupted (its episodes.csv is incomplete); rerun it");
+  if (h.wall_s < 0.0) throw InputError(at("wall_s") + "summary: wall_s cannot be negative");
   if (h.info.content_hash.empty())
     throw InputError(at("input") + "summary: no input.content_hash (written by an older sca); rerun the shard");
   if (h.info.sweep_episodes < 0 || h.info.sweep_episodes > kMaxEpisodes)

@@ -3,6 +3,7 @@
 // node ("file:line:col: problem", 1-based).
 #include <sca/collision/utf8.hpp>
 #include <sca/control/controller.hpp>
+#include <sca/runner/episode.hpp>
 #include <sca/runner/input_error.hpp>
 #include <sca/runner/sweep.hpp>
 #include <sca/runner/target_file.hpp>
@@ -430,6 +431,11 @@ SweepSpec parseSweepSpec(const std::string& yaml, const std::string& source, con
     total += (s.random ? static_cast<double>(robots.size() * s.seeds.size()) : 1.0) *
              static_cast<double>(controllers.size()) * combos;
   if (total > static_cast<double>(kMaxRuns)) c.fail(top.mark, "study file: " + numberText(total) + " runs (at most 1000000)");
+  // Each run holds its options, its checked plan and its table row: about 4 KB
+  // (3.3 KB measured on 20000 ASIMO runs), before its episode set.
+  constexpr double kRunBytes = 4096.0;
+  if (total * kRunBytes > kMemoryBudgetBytes)
+    c.fail(top.mark, "study file: " + std::to_string(static_cast<long>(total)) + " runs need " + memoryText(total * kRunBytes));
 
   for (const Set& s : sets) {
     const std::size_t nrobots = s.random ? robots.size() : 1;

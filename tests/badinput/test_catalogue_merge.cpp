@@ -33,6 +33,10 @@ const char* kTarget =
     "  - name: c\n    targets:\n      - {t: 0.0, effector: l_hand, position: [0.25, 0.2, 0.95]}\n"
     "  - name: d\n    targets:\n      - {t: 0.0, effector: r_hand, position: [0.25, -0.2, 0.95]}\n";
 
+const char* kSrdf =
+    "<?xml version=\"1.0\"?>\n<robot name=\"asimo\">\n"
+    "  <disable_collisions link1=\"l_hand\" link2=\"r_hand\" reason=\"Never\"/>\n</robot>\n";
+
 /// The shard set, built on first use and removed at exit: model/,
 /// target.yaml, s0 and s1 (shards 0/2 and 1/2 of the target file).
 struct ShardSet {
@@ -42,6 +46,8 @@ struct ShardSet {
     fs::create_directories(base / "model");
     const fs::path asimo = fs::path(SCA_SOURCE_DIR) / "models" / "asimo";
     for (const char* f : {"robot.yaml", "asimo.urdf", "asimo.collision.yaml"}) fs::copy_file(asimo / f, base / "model" / f);
+    writeText(base / "model" / "robot.yaml", readText(base / "model" / "robot.yaml") + "srdf: asimo.srdf\n");
+    writeText(base / "model" / "asimo.srdf", kSrdf);
     writeText(base / "target.yaml", kTarget);
     for (int k = 0; k < 2; ++k) {
       const std::string cmd = sca::testing::shellQuote(SCA_BINARY) + " batch " +
@@ -237,6 +243,36 @@ TEST(MergeCatalogue, EveryControllerParameterIsCompared) {
   }
 }
 
+/// The content hash covers every file that shapes the run: shard 1 rerun after
+/// a change that alters no other recorded input (a comment) does not merge.
+TEST(MergeCatalogue, ShardOfChangedModelOrTargetFileIsRefused) {
+  for (const char* file : {"model/robot.yaml", "model/asimo.urdf", "model/asimo.collision.yaml", "model/asimo.srdf",
+                           "target.yaml"}) {
+    Scratch s;
+    const std::string f = file;
+    const bool xml = f.find(".urdf") != std::string::npos || f.find(".srdf") != std::string::npos;
+    writeText(s.dir() / f, readText(s.dir() / f) + (xml ? "<!-- changed -->\n" : "# changed\n"));
+    // Shard 1 again, from the changed files, under the paths the summaries name.
+    const fs::path target = shardSet() / "target.yaml";
+    const fs::path model = shardSet() / "model";
+    fs::rename(model, s.dir() / "model.orig");
+    fs::rename(target, s.dir() / "target.orig");
+    fs::copy(s.dir() / "model", model, fs::copy_options::recursive);
+    fs::copy_file(s.dir() / "target.yaml", target);
+    fs::remove_all(s.dir() / "s1");
+    const Result b = s.sca({"batch", target.string(), "--shard", "1/2", "--threads", "1", "--quiet", "--out",
+                            s.subst("DIR/s1")});
+    fs::remove_all(model);
+    fs::remove(target);
+    fs::rename(s.dir() / "model.orig", model);
+    fs::rename(s.dir() / "target.orig", target);
+    ASSERT_LE(b.code, 1) << b.err;
+    const Result r = s.sca({"merge", s.subst("DIR/s0"), s.subst("DIR/s1"), "--out", s.subst("OUT")});
+    expectBadInput(r, s.subst("OUT"));
+    EXPECT_NE(r.err.find("input.content_hash differs"), std::string::npos) << file << ": " << r.err;
+  }
+}
+
 // ---- shard folders and summaries that are not a complete shard set ----
 
 enum class Op { Json, Replace, Whole, Remove, CsvField, DupRow, DropRow, SwapRows };
@@ -257,6 +293,7 @@ struct BadShard {
 const BadShard kBadShards[] = {
     // summary.json
     {"command_run", "s1/summary.json", Op::Json, "command", "\"run\"", 0, "\"command\":", "not a batch summary", {}},
+    {"wall_negative", "s1/summary.json", Op::Json, "wall_s", "-1", 0, "\"wall_s\":", "wall_s cannot be negative", {}},
     {"interrupted", "s1/summary.json", Op::Json, "interrupted", "true", 0, "\"interrupted\":", "the shard was interrupted", {}},
     {"no_content_hash", "s1/summary.json", Op::Replace, "\"content_hash\"", "\"content_hush\"", 0, "", "no input.content_hash", {}},
     {"episodes_count_wrong", "s1/summary.json", Op::Json, "episodes", "3", 0, "\"episodes\":", "summary: 3 episodes, shard 1/2 of 4 has 2", {}},
@@ -394,6 +431,10 @@ const BadCount kBadCounts[] = {
      "robot: model\nrandom: {n: 9000000, seed: 1}\n", "random:", "need about"},
     {"target_random_above_limit", {"batch", "DIR/big.yaml", "--out", "OUT"}, "big.yaml",
      "robot: model\nrandom: {n: 10000001, seed: 1}\n", "10000001", "random.n: must be in [1, 10000000]"},
+    {"sweep_runs_above_memory", {"sweep", "DIR/study.yaml", "--out", "OUT"}, "study.yaml",
+     "robots: [model]\ngrid:\n  k: {from: 1, to: 1000, count: 1000}\n  yellow_zone: {from: 0.01, to: 0.09, count: 300}\nsets:\n  - {random: 2}\n", "", "300000 runs need about"},
+    {"sweep_runs_above_limit", {"sweep", "DIR/study.yaml", "--out", "OUT"}, "study.yaml",
+     "robots: [model]\ngrid:\n  k: {from: 1, to: 100000, count: 100000}\n  yellow_zone: [0.04, 0.05, 0.06, 0.07, 0.08, 0.09, 0.1, 0.11, 0.12, 0.13, 0.14]\nsets:\n  - {random: 2}\n", "", "runs (at most 1000000)"},
     {"sweep_set_above_memory", {"sweep", "DIR/study.yaml", "--out", "OUT"}, "study.yaml",
      "robots: [model]\nsets:\n  - {random: 9000000}\n", "", "need about"},
 };

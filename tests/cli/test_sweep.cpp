@@ -333,3 +333,54 @@ TEST(Sweep, FinishedShardsAreMergedNotRerun) {
   EXPECT_EQ(readText(out / "runs" / id / "episodes.csv"), readText(s / "whole" / "episodes.csv"));
   EXPECT_NE(readText(out / "study.csv").find(id + ",complete,"), std::string::npos);
 }
+
+// The sweep merges shards through the checks of `sca merge`: a shard with an
+// impossible row or of other inputs leaves its run missing, nothing merged.
+TEST(Sweep, ShardsThatMergeWouldRefuseAreNotMerged) {
+  Scratch s;
+  writeText(s / "study.yaml", smallStudy());
+  const fs::path out = s / "out";
+  const std::string id = "asimo-none-random3-s5-k=20";
+  for (const char* shard : {"0/2", "1/2"}) {
+    const auto r = s.sca({"batch", "--robot", kAsimo, "--random", "3", "--seed", "5", "--duration", "3", "--controller",
+                          "none", "--param", "k=20", "--shard", shard, "--quiet", "--out",
+                          (out / "shards" / id / std::string(1, shard[0])).string()});
+    ASSERT_LE(r.code, 1) << r.err;
+  }
+  const fs::path summary = out / "shards" / id / "1" / "summary.json";
+  const fs::path csv = out / "shards" / id / "1" / "episodes.csv";
+  const std::string good_csv = readText(csv);
+  auto collect = [&] { return s.sca({"sweep", (s / "study.yaml").string(), "--out", out.string(), "--collect"}); };
+  auto replaced = [](std::string text, const std::string& a, const std::string& b) {
+    const auto at = text.find(a);
+    EXPECT_NE(at, std::string::npos) << a;
+    return at == std::string::npos ? text : text.replace(at, a.size(), b);
+  };
+  const std::string claimed = readText(summary);
+  {
+    writeText(csv, replaced(good_csv, "\n1,", "\nx1,"));  // not a number in the index column
+    collect();
+    EXPECT_FALSE(fs::exists(out / "runs" / id / "summary.json"));
+    const std::string header = good_csv.substr(0, good_csv.find('\n') + 1);
+    std::string row = good_csv.substr(header.size());
+    // min_distance_m (the 7th column) NaN
+    std::size_t at = 0;
+    for (int i = 0; i < 6; ++i) at = row.find(',', at) + 1;
+    row.replace(at, row.find(',', at) - at, "nan");
+    writeText(csv, header + row);
+    collect();
+    EXPECT_FALSE(fs::exists(out / "runs" / id / "summary.json")) << "merged a NaN distance";
+  }
+  writeText(csv, good_csv);
+  writeText(summary, replaced(claimed, "\"content_hash\": \"", "\"content_hash\": \"0"));
+  collect();
+  EXPECT_FALSE(fs::exists(out / "runs" / id / "summary.json")) << "merged a shard of other model files";
+  writeText(summary, replaced(claimed, "\"seed\": \"5\"", "\"seed\": \"6\""));
+  collect();
+  EXPECT_FALSE(fs::exists(out / "runs" / id / "summary.json")) << "merged a shard of another seed";
+  // Restored, the shards merge (the checks above failed for the change alone).
+  writeText(summary, claimed);
+  const auto r = collect();
+  EXPECT_TRUE(fs::exists(out / "runs" / id / "summary.json")) << r.err;
+  EXPECT_NE(readText(out / "study.csv").find(id + ",complete,"), std::string::npos);
+}
