@@ -98,7 +98,28 @@ SweepStudy planSweep(const SweepOptions& o) {
   SweepStudy st{readSweepSpec(o.spec), {}};
   BatchCache cache;
   st.plans.reserve(st.spec.runs.size());
-  // The study's memory: every distinct episode set once, every plan's index list.
+  // The study's memory: every distinct episode set once, every plan's index
+  // list. The index lists of random sets are known before any set is drawn.
+  auto planBytes = [](long episodes) {
+    return static_cast<double>(sizeof(BatchPlan)) + static_cast<double>(sizeof(long)) * static_cast<double>(episodes);
+  };
+  // A target file's episode count is known once its first run is planned.
+  std::map<std::string, long> file_episodes;
+  auto checkPredicted = [&](const std::string& where) {
+    double predicted = 0.0;
+    for (const SweepRun& run : st.spec.runs) {
+      long episodes = run.batch.random;
+      if (!run.batch.file.empty()) {
+        const auto it = file_episodes.find(run.batch.file);
+        episodes = it == file_episodes.end() ? 0 : it->second;
+      }
+      predicted += planBytes(episodes);
+    }
+    if (predicted > kMemoryBudgetBytes)
+      throw InputError(where + ": the plans of the study's " + std::to_string(st.spec.runs.size()) + " runs need " +
+                       memoryText(predicted) + " (fewer runs or smaller sets)");
+  };
+  checkPredicted(st.spec.path + ":1:1");
   double bytes = 0.0;
   std::set<const void*> sets;
   for (SweepRun& run : st.spec.runs) {
@@ -109,10 +130,12 @@ SweepStudy planSweep(const SweepOptions& o) {
     } catch (const InputError& e) {
       throw InputError(oneLine(run.where + ": " + e.what()));
     }
-    const BatchPlan& p = st.plans.back();
-    bytes += static_cast<double>(sizeof(BatchPlan)) + 8.0 * static_cast<double>(p.indices.size());
-    if (sets.insert(p.episodes.get()).second)
-      bytes += episodeSetBytes(static_cast<long>(p.episodes->size()), p.robot->effector_links.size());
+    const BatchPlan& planned = st.plans.back();
+    if (!run.batch.file.empty() && file_episodes.emplace(run.batch.file, planned.info.sweep_episodes).second)
+      checkPredicted(run.where);
+    bytes += planBytes(static_cast<long>(planned.indices.size()));
+    if (sets.insert(planned.episodes.get()).second)
+      bytes += episodeSetBytes(static_cast<long>(planned.episodes->size()), planned.robot->effector_links.size());
     if (bytes > kMemoryBudgetBytes)
       throw InputError(oneLine(run.where + ": the study's runs up to this one need " + memoryText(bytes) +
                                " (fewer runs or smaller sets)"));

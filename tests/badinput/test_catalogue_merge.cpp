@@ -7,7 +7,10 @@
 // One shard set (a 4-episode target file on a copy of models/asimo, run as
 // shards 0/2 and 1/2) is built once per test binary; each row copies it and
 // breaks one thing. The field rows change one input of shard 1's summary.json
-// each, so removing any comparison of `sca merge` turns its row red.
+// each, so removing any comparison of `sca merge` turns its row red; every
+// controller parameter is changed in turn the same way, and each model file
+// and the target file in turn for the content hash.
+// Rows: merge integrity (kFields, kBadShards), counts that allocate (kBadCounts).
 #include "../cli/cli_test_util.hpp"
 
 #include <gtest/gtest.h>
@@ -435,6 +438,11 @@ const BadCount kBadCounts[] = {
      "robots: [model]\ngrid:\n  k: {from: 1, to: 1000, count: 1000}\n  yellow_zone: {from: 0.01, to: 0.09, count: 300}\nsets:\n  - {random: 2}\n", "", "300000 runs need about"},
     {"sweep_runs_above_limit", {"sweep", "DIR/study.yaml", "--out", "OUT"}, "study.yaml",
      "robots: [model]\ngrid:\n  k: {from: 1, to: 100000, count: 100000}\n  yellow_zone: [0.04, 0.05, 0.06, 0.07, 0.08, 0.09, 0.1, 0.11, 0.12, 0.13, 0.14]\nsets:\n  - {random: 2}\n", "", "runs (at most 1000000)"},
+    {"sweep_plans_above_memory", {"sweep", "DIR/study.yaml", "--out", "OUT"}, "study.yaml",
+     "robots: [model]\ngrid:\n  k: {from: 1, to: 700, count: 700}\nsets:\n  - {random: 200000}\n", "", "the plans of the study's 700 runs need about"},
+    {"sweep_file_plans_above_memory", {"sweep", "DIR/study.yaml", "--out", "OUT"}, "study.yaml",
+     "robots: [model]\ngrid:\n  k: {from: 1, to: 7000, count: 7000}\nsets:\n  - {file: set.yaml}\n", "- {file",
+     "the plans of the study's 7000 runs need about"},
     {"sweep_set_above_memory", {"sweep", "DIR/study.yaml", "--out", "OUT"}, "study.yaml",
      "robots: [model]\nsets:\n  - {random: 9000000}\n", "", "need about"},
 };
@@ -445,6 +453,7 @@ TEST_P(BadCountCase, RefusedUpFrontOneLineNoOutput) {
   const BadCount& c = GetParam();
   Scratch s;
   if (*c.file) writeText(s.dir() / c.file, c.text);
+  writeText(s.dir() / "set.yaml", "robot: model\nrandom: {n: 20000, seed: 1}\n");  // a study's target-file set
   std::vector<std::string> args;
   for (const auto& a : c.args) args.push_back(s.subst(a));
   const auto before = s.snapshot();
