@@ -276,8 +276,9 @@ int obstacleBench(const BenchOptions& o, const control::RobotDescription& robot,
 }  // namespace
 
 int benchCommand(const BenchOptions& o, std::ostream& out) {
-  if (o.samples < 1 || o.samples > 100'000'000) throw InputError("--samples: must be in [1, 1e8]");
-  if (o.obstacles < 0 || o.obstacles > 10'000'000) throw InputError("--obstacles: must be in [0, 1e7]");
+  // Two copies of the timings per row (8 bytes a call): 1e7 calls stay near 160 MB.
+  if (o.samples < 1 || o.samples > 10'000'000) throw InputError("--samples: must be in [1, 1e7]");
+  if (o.obstacles < 0 || o.obstacles > 1'000'000) throw InputError("--obstacles: must be in [0, 1e6]");
   if (!(o.obstacle_radius >= 0.0 && o.obstacle_radius <= 1.0)) throw InputError("--obstacle-radius: must be in [0, 1] m");
   if (o.moving < 0 || o.moving > 100'000) throw InputError("--moving: must be in [0, 1e5]");
   if (o.obstacles == 0 && (o.moving != 100 || o.no_scaling || o.obstacle_radius != 0.015))
