@@ -47,6 +47,7 @@ void addRunCommand(CLI::App& app, Action& action, const std::string& backend_hel
   c_run->add_option("--preset", run.preset, "Controller preset: paper (every addition beyond the paper off) or full (the defaults)");
   c_run->add_option("--param", run.params, "Set a controller parameter NAME=VALUE (repeatable; names as in params:)")
       ->allow_extra_args(false);
+  c_run->add_option("--obstacles", run.obstacles, "An obstacle file (obstacles: [...]) added to every episode");
   c_run->add_option("--out", run.out, "Output folder")->required();
   c_run->add_flag("--html", o->run_html, "Also write DIR/run.html (the `sca view` replay)");
   c_run->callback([o, &action] {
@@ -99,6 +100,7 @@ void addBatchCommand(CLI::App& app, Action& action, const std::string& backend_h
   c_batch->add_option("--preset", batch.preset, "Controller preset: paper (every addition beyond the paper off) or full (the defaults)");
   c_batch->add_option("--param", batch.params, "Set a controller parameter NAME=VALUE (repeatable; names as in params:)")
       ->allow_extra_args(false);
+  c_batch->add_option("--obstacles", batch.obstacles, "An obstacle file (obstacles: [...]) added to every episode");
   c_batch->add_option("--out", batch.out, "Output folder")->required();
   c_batch->callback([o, c_batch, &action] {
     o->seed_given = c_batch->count("--seed") > 0;

@@ -6,6 +6,7 @@
 #include <sca/runner/batch_plan.hpp>
 #include <sca/runner/commands.hpp>
 #include <sca/runner/input_error.hpp>
+#include <sca/runner/obstacle_file.hpp>
 #include <sca/runner/parallel_runner.hpp>
 #include <sca/runner/summary.hpp>
 #include <sca/runner/target_file.hpp>
@@ -214,6 +215,12 @@ BatchPlan planBatch(const BatchOptions& o, BatchCache* cache) {
       }
       if (cache) cache->episode_sets[set_key] = plan.episodes;
     }
+  }
+  if (!o.obstacles.empty()) {
+    const auto more = readObstacleFile(o.obstacles);
+    auto with = std::make_shared<std::vector<Episode>>(*plan.episodes);
+    for (Episode& ep : *with) ep.obstacles.insert(ep.obstacles.end(), more.begin(), more.end());
+    plan.episodes = with;
   }
   { EpisodeRunner probe(*plan.robot, config); }  // constructor errors surface before DIR exists
 

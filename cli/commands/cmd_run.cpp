@@ -1,6 +1,7 @@
 // sca run FILE --out DIR: one episode with a per-step trace.
 #include <sca/runner/commands.hpp>
 #include <sca/runner/input_error.hpp>
+#include <sca/runner/obstacle_file.hpp>
 #include <sca/runner/summary.hpp>
 #include <sca/runner/target_file.hpp>
 #include <sca/runner/text_io.hpp>
@@ -34,7 +35,11 @@ int runCommand(const RunOptions& o, std::ostream& out) {
     throw InputError("--episode: " + std::to_string(o.episode) + " is out of range (the file has " +
                      std::to_string(n) + " episode" + (n == 1 ? "" : "s") + ", 0.." + std::to_string(n - 1) + ")");
   checkOutputDir(o.out);
-  const Episode& episode = tf.episodes[static_cast<std::size_t>(o.episode)];
+  Episode& episode = tf.episodes[static_cast<std::size_t>(o.episode)];
+  if (!o.obstacles.empty()) {
+    auto more = readObstacleFile(o.obstacles);
+    episode.obstacles.insert(episode.obstacles.end(), more.begin(), more.end());
+  }
   EpisodeRunner runner(tf.robot, tf.config);  // may throw for a bad robot/config: before DIR exists
 
   createOutputDir(o.out);

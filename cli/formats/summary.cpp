@@ -24,7 +24,10 @@ const char* const kEpisodeColumns[] = {"index",          "name",          "statu
                                        // sim = "mujoco" (0 in a kinematic run)
                                        "sim_contacts", "sim_max_penetration_m", "tracking_error_max",
                                        "tracking_error_rms", "effector_tracking_max_m", "sim_distance_max_diff_m",
-                                       "sim_distance_unmatched"};
+                                       "sim_distance_unmatched",
+                                       // obstacles (docs/method.md, "Obstacles"; without any: query radius, 0)
+                                       "obstacle_min_distance_m", "obstacle_red_zone_steps", "obstacle_stop",
+                                       "obstacle_unavoidable", "obstacle_avoidable_red"};
 constexpr std::size_t kNumEpisodeColumns = sizeof(kEpisodeColumns) / sizeof(kEpisodeColumns[0]);
 
 }  // namespace
@@ -59,6 +62,16 @@ void SummaryTotals::add(const EpisodeResult& r) {
   tracking_error_sq_steps += r.tracking_error_rms * r.tracking_error_rms * static_cast<double>(r.steps);
   effector_tracking_max = std::max(effector_tracking_max, r.effector_tracking_max);
   sim_distance_max_diff = std::max(sim_distance_max_diff, r.sim_distance_max_diff);
+  obstacle_min_distance = episodes == 1 ? r.obstacle_min_distance : std::min(obstacle_min_distance, r.obstacle_min_distance);
+  obstacle_red_zone_episodes += r.obstacle_red_zone_steps > 0 ? 1 : 0;
+  obstacle_stops += r.obstacle_stop ? 1 : 0;
+  obstacle_unavoidable += r.obstacle_unavoidable;
+  obstacle_unavoidable_episodes += r.obstacle_unavoidable > 0 ? 1 : 0;
+  obstacle_avoidable_red += r.obstacle_avoidable_red;
+  if (r.obstacle_unavoidable == 0) {
+    targets_total_avoidable += r.targets_total;
+    targets_reached_avoidable += r.targets_reached;
+  }
 }
 
 std::string episodesCsvHeader() {
@@ -109,6 +122,15 @@ std::string episodeCsvRow(long index, const EpisodeResult& r) {
   }
   s += ',';
   appendNumber(s, r.sim_distance_unmatched);
+  s += ',';
+  appendNumber(s, r.obstacle_min_distance);
+  s += ',';
+  appendNumber(s, r.obstacle_red_zone_steps);
+  s += r.obstacle_stop ? ",1" : ",0";
+  for (long v : {static_cast<long>(r.obstacle_unavoidable), static_cast<long>(r.obstacle_avoidable_red)}) {
+    s += ',';
+    appendNumber(s, v);
+  }
   s += '\n';
   return s;
 }
@@ -156,6 +178,11 @@ void parseEpisodeRow(const std::string& line, const std::string& file, long line
   r.effector_tracking_max = num(24);
   r.sim_distance_max_diff = num(25);
   r.sim_distance_unmatched = integer(26);
+  r.obstacle_min_distance = num(27);
+  r.obstacle_red_zone_steps = integer(28);
+  r.obstacle_stop = integer(29) != 0;
+  r.obstacle_unavoidable = static_cast<int>(integer(30));
+  r.obstacle_avoidable_red = static_cast<int>(integer(31));
 }
 
 std::string summaryJson(const SummaryTotals& t, const RunConfig& config, const RunInfo& info, double wall_s) {
@@ -207,6 +234,19 @@ std::string summaryJson(const SummaryTotals& t, const RunConfig& config, const R
     j.value("effector_tracking_max_m", t.effector_tracking_max);
     j.value("sim_distance_max_diff_m", t.sim_distance_max_diff);
     j.value("sim_distance_unmatched", t.sim_distance_unmatched);
+  }
+  {
+    // Obstacles: counted apart from the failures above (docs/method.md, "Obstacles").
+    j.beginObject("obstacles");
+    if (t.episodes > 0) j.value("min_distance_m", t.obstacle_min_distance); else j.null("min_distance_m");
+    j.value("red_zone_episodes", t.obstacle_red_zone_episodes);
+    j.value("stops", t.obstacle_stops);
+    j.value("unavoidable", t.obstacle_unavoidable);
+    j.value("unavoidable_episodes", t.obstacle_unavoidable_episodes);
+    j.value("avoidable_red_zone_entries", t.obstacle_avoidable_red);
+    j.value("targets_total_avoidable", t.targets_total_avoidable);
+    j.value("targets_reached_avoidable", t.targets_reached_avoidable);
+    j.endObject();
   }
   j.beginObject("params");
   for (const auto& p : control::controllerParamFields()) j.value(p.name, config.params.*p.member);
@@ -263,6 +303,17 @@ std::string summaryTable(const SummaryTotals& t, const RunConfig& config, double
   row("limit_violations", std::to_string(t.acceleration_limit_violations) + " acceleration, " +
                               std::to_string(t.jerk_limit_violations) + " jerk (steps)");
   row("chatter", std::to_string(t.chatter_steps) + " steps in " + std::to_string(t.chatter_episodes) + " episodes");
+  if (t.episodes > 0 && (t.obstacle_min_distance < config.query_radius || t.obstacle_red_zone_episodes > 0 ||
+                         t.obstacle_unavoidable > 0)) {
+    row("obstacle_min_distance_m", fmt("%.5f", t.obstacle_min_distance));
+    row("obstacle_red_zone", std::to_string(t.obstacle_red_zone_episodes) + " episodes (" +
+                                 std::to_string(t.obstacle_avoidable_red) + " avoidable entries, " +
+                                 std::to_string(t.obstacle_stops) + " stops)");
+    row("obstacle_unavoidable", std::to_string(t.obstacle_unavoidable) + " obstacles in " +
+                                    std::to_string(t.obstacle_unavoidable_episodes) + " episodes");
+    row("reached_avoidable", std::to_string(t.targets_reached_avoidable) + " / " +
+                                 std::to_string(t.targets_total_avoidable) + " (episodes without unavoidable obstacles)");
+  }
   if (config.sim == "mujoco") {
     row("sim", config.sim);
     row("sim_contacts", std::to_string(t.sim_contacts) + " (in " + std::to_string(t.sim_contact_episodes) +

@@ -3,6 +3,7 @@
 #include <sca/collision/backend.hpp>
 #include <sca/collision/utf8.hpp>
 #include <sca/runner/input_error.hpp>
+#include <sca/runner/obstacle_file.hpp>
 #include <sca/runner/target_file.hpp>
 #include <sca/runner/text_io.hpp>
 
@@ -167,12 +168,16 @@ void readParams(const Ctx& c, const YAML::Node& node, control::ControllerParams&
     fail(c, map.mark(), "params: red_zone must be smaller than yellow_zone");
   if (!(params.yellow_zone <= params.warning_zone))
     fail(c, map.mark(), "params: yellow_zone must not exceed warning_zone");
+  if (!(params.obstacle_red_zone < params.obstacle_yellow_zone))
+    fail(c, map.mark(), "params: obstacle_red_zone must be smaller than obstacle_yellow_zone");
+  if (!(params.obstacle_yellow_zone <= params.obstacle_warning_zone))
+    fail(c, map.mark(), "params: obstacle_yellow_zone must not exceed obstacle_warning_zone");
 }
 
 Episode readEpisode(const Ctx& c, const YAML::Node& node, int index, const control::RobotDescription& robot,
                     double default_duration, double dt) {
   const std::string what = "episodes[" + std::to_string(index) + "]";
-  const MapView map(c, node, what, {"name", "duration", "start", "targets"});
+  const MapView map(c, node, what, {"name", "duration", "start", "targets", "obstacles"});
   Episode ep;
   ep.name = map.get("name") ? toString(c, map.get("name")->value, what + ".name") : "episode-" + std::to_string(index);
   double duration = default_duration;
@@ -238,6 +243,7 @@ Episode readEpisode(const Ctx& c, const YAML::Node& node, int index, const contr
       ep.targets.push_back(target);
     }
   }
+  if (const Field* f = map.get("obstacles")) ep.obstacles = parseObstacleList(f->value, c.source, c.base_dir, what + ".obstacles");
   return ep;
 }
 
@@ -349,7 +355,8 @@ TargetFile parseTargetFile(const std::string& yaml, const std::string& source, c
   if (!root.IsDefined() || root.IsNull()) fail(c, YAML::Mark(), "empty target file (expected a map with 'robot')");
   const MapView top(c, root, "target file",
                     {"description", "robot", "srdf", "controller", "backend", "dt", "duration", "reach_tolerance",
-                     "query_radius", "preset", "params", "episodes", "random"});
+                     "query_radius", "preset", "params", "episodes", "random", "obstacles", "random_obstacles",
+                     "environment_backend"});
   TargetFile tf;
   tf.path = source;
   RunConfig& cfg = tf.config;
@@ -385,6 +392,15 @@ TargetFile parseTargetFile(const std::string& yaml, const std::string& source, c
     }
   }
   if (const Field* f = top.get("params")) readParams(c, f->value, cfg.params);
+  if (const Field* f = top.get("environment_backend")) {
+    cfg.environment_backend = toString(c, f->value, "environment_backend");
+    const auto known = collision::environmentBackendNames();
+    if (std::find(known.begin(), known.end(), cfg.environment_backend) == known.end()) {
+      std::string list;
+      for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
+      fail(c, f->value.Mark(), "environment_backend: unknown backend '" + cfg.environment_backend + "' (known: " + list + ")");
+    }
+  }
   if (const Field* f = top.get("query_radius")) {
     cfg.query_radius = positive(c, f->value, "query_radius", 10.0);
     if (cfg.query_radius < cfg.params.warning_zone)
@@ -458,6 +474,19 @@ TargetFile parseTargetFile(const std::string& yaml, const std::string& source, c
       for (auto& e : more) tf.episodes.push_back(std::move(e));
     } catch (const std::exception& e) {
       fail(c, random->value.Mark(), std::string("random: ") + e.what());
+    }
+  }
+  // Obstacles: the top-level list and the generated set join every episode's own.
+  std::vector<loop::WorldObstacle> common;
+  if (const Field* f = top.get("obstacles")) common = parseObstacleList(f->value, c.source, c.base_dir, "obstacles");
+  RandomObstacleSpec ro;
+  if (const Field* f = top.get("random_obstacles")) ro = parseRandomObstacles(f->value, c.source);
+  for (std::size_t i = 0; i < tf.episodes.size(); ++i) {
+    Episode& ep = tf.episodes[i];
+    ep.obstacles.insert(ep.obstacles.end(), common.begin(), common.end());
+    if (ro.enabled) {
+      auto more = randomObstacles(tf.robot, ro, static_cast<int>(i), ep.duration > 0.0 ? ep.duration : cfg.duration);
+      ep.obstacles.insert(ep.obstacles.end(), more.begin(), more.end());
     }
   }
   return tf;

@@ -480,6 +480,11 @@ py::object episodesArray(const std::vector<long>& indices, const std::vector<run
   reals("effector_tracking_max_m", [&](py::ssize_t i) { return R(i).effector_tracking_max; });
   reals("sim_distance_max_diff_m", [&](py::ssize_t i) { return R(i).sim_distance_max_diff; });
   ints("sim_distance_unmatched", [&](py::ssize_t i) { return R(i).sim_distance_unmatched; });
+  reals("obstacle_min_distance_m", [&](py::ssize_t i) { return R(i).obstacle_min_distance; });
+  ints("obstacle_red_zone_steps", [&](py::ssize_t i) { return R(i).obstacle_red_zone_steps; });
+  flags("obstacle_stop", [&](py::ssize_t i) { return R(i).obstacle_stop; });
+  ints("obstacle_unavoidable", [&](py::ssize_t i) { return R(i).obstacle_unavoidable; });
+  ints("obstacle_avoidable_red", [&](py::ssize_t i) { return R(i).obstacle_avoidable_red; });
 
   std::vector<std::string> header;
   {

@@ -30,6 +30,7 @@ loop::LoopConfig loopConfig(const RunConfig& c) {
   l.params = c.params;
   l.dt = c.dt;
   l.query_radius = c.query_radius;
+  l.environment_backend = c.environment_backend;
   return l;
 }
 
@@ -95,6 +96,8 @@ struct EpisodeRunner::Impl {
   loop::Loop loop;
   MotionMeter meter;
   std::vector<Vec3> x_eff;
+  VecX a_max;                                  // the robot's acceleration limits (unavoidable test)
+  Eigen::Matrix<double, 3, Eigen::Dynamic> J;  // a robot point's Jacobian
 
   Impl(const control::RobotDescription& r, const RunConfig& c)
       : config(c), sim(makePlant(r, c)), loop(r, loopConfig(c), sim.get()) {
@@ -103,6 +106,8 @@ struct EpisodeRunner::Impl {
     VecX a = r.qddot_max, j = r.qdddot_max;
     if (a.size() != r.kin.nq || j.size() != r.kin.nq) control::defaultMotionLimits(r, a, j);
     meter.configure(a, j, c.dt);
+    a_max = a;
+    J.setZero(3, r.kin.nq);
     x_eff.assign(r.effector_links.size(), Vec3::Zero());
   }
 };
@@ -118,9 +123,10 @@ namespace {
 class EpisodeObserver final : public loop::StepObserver {
  public:
   EpisodeObserver(const Episode& episode, const RunConfig& cfg, Schedule& schedule, std::vector<Vec3>& x_eff,
-                  MotionMeter& meter, EpisodeResult& res, TraceSink* sink)
+                  MotionMeter& meter, EpisodeResult& res, TraceSink* sink, const VecX& a_max,
+                  Eigen::Matrix<double, 3, Eigen::Dynamic>& J)
       : episode_(episode), cfg_(cfg), sch_(schedule), x_eff_(x_eff), meter_(meter), res_(res), sink_(sink),
-        current_(x_eff.size(), -1) {}
+        current_(x_eff.size(), -1), a_max_(a_max), J_(J) {}
 
   long k = 0;  // the step being run
 
@@ -137,8 +143,75 @@ class EpisodeObserver final : public loop::StepObserver {
     }
   }
 
+  // Sized once per episode: per (link, group) inside the obstacle yellow zone;
+  // per group judged unavoidable, entered the red zone.
+  void prepareWorld(const loop::Loop& loop) {
+    const std::size_t groups = episode_.obstacles.size();
+    inside_.assign(static_cast<std::size_t>(loop.robot().collision.numLinks()) * std::max<std::size_t>(groups, 1), 0);
+    unavoidable_.assign(groups, 0);
+    red_.assign(groups, 0);
+  }
+
+  // Honest accounting (docs/method.md, "Obstacles"): when an object enters
+  // the obstacle yellow zone of a link, it is unavoidable if it is already
+  // inside the red zone, or if its own closing speed v_c exceeds the fastest
+  // retreat of the robot point along the normal, v_r = sum |J_n,i| qdot_max,i,
+  // or if the point, accelerating at a_r = sum |J_n,i| qddot_max,i, cannot
+  // match v_c before the gap to the red zone is used up: v_c^2 / (2 a_r) >
+  // d - d_red. Joints the controller may not move (locked, walking) do not retreat.
+  void accountObstacles(const loop::Loop& loop) {
+    const collision::EnvironmentReport& env = loop.environmentReport();
+    const control::ControllerParams& P = cfg_.params;
+    if (env.has_min) res_.obstacle_min_distance = std::min(res_.obstacle_min_distance, env.min.distance);
+    if (env.has_min && env.min.distance < P.obstacle_red_zone) ++res_.obstacle_red_zone_steps;
+    const control::RobotDescription& robot = loop.robot();
+    const std::size_t groups = episode_.obstacles.size();
+    std::fill(seen_.begin(), seen_.end(), 0);
+    seen_.resize(inside_.size(), 0);
+    for (const collision::ObstacleDistance& e : env.entries) {
+      if (e.link < 0 || e.group < 0 || static_cast<std::size_t>(e.group) >= groups) continue;
+      const std::size_t g = static_cast<std::size_t>(e.group);
+      const std::size_t slot = static_cast<std::size_t>(e.link) * groups + g;
+      if (e.distance < P.obstacle_red_zone) red_[g] = 1;
+      if (!(e.distance < P.obstacle_yellow_zone)) continue;
+      seen_[slot] = 1;
+      if (inside_[slot]) continue;  // judged when it entered
+      inside_[slot] = 1;
+      bool unavoidable = e.distance < P.obstacle_red_zone;
+      if (!unavoidable) {
+        control::pointJacobian(robot.kin, loop.data(), e.link, e.p_robot_W, J_);
+        double v_r = 0.0, a_r = 0.0;
+        for (int i = 0; i < robot.kin.nq; ++i) {
+          bool fixed = false;
+          for (int l : robot.locked_q) fixed = fixed || l == i;
+          for (int w : robot.walking_q) fixed = fixed || w == i;
+          if (fixed) continue;
+          const double jn = std::abs(J_.col(i).dot(e.normal_W));
+          v_r += jn * robot.kin.qdot_max[i];
+          a_r += jn * a_max_[i];
+        }
+        const auto& vel = loop.obstacleVelocities();
+        const double v_c = e.obstacle >= 0 && static_cast<std::size_t>(e.obstacle) < vel.size()
+                               ? std::max(0.0, -e.normal_W.dot(vel[static_cast<std::size_t>(e.obstacle)]))
+                               : 0.0;
+        unavoidable = v_c > 0.0 && (v_c > v_r || !(a_r > 0.0) || v_c * v_c / (2.0 * a_r) > e.distance - P.obstacle_red_zone);
+      }
+      if (unavoidable) unavoidable_[g] = 1;
+    }
+    for (std::size_t i = 0; i < inside_.size(); ++i)
+      if (!seen_[i]) inside_[i] = 0;  // left the yellow zone: a new entry is judged again
+  }
+
+  void finishObstacles() {
+    for (std::size_t g = 0; g < unavoidable_.size(); ++g) {
+      res_.obstacle_unavoidable += unavoidable_[g];
+      res_.obstacle_avoidable_red += red_[g] && !unavoidable_[g] ? 1 : 0;
+    }
+  }
+
   void sensed(loop::Loop& loop) override {
     track(loop, sch_);
+    if (loop.hasObstacles()) accountObstacles(loop);
     const collision::ProximityReport& report = loop.report();
     if (report.has_min) {
       res_.min_distance = std::min(res_.min_distance, report.min.distance);
@@ -158,7 +231,8 @@ class EpisodeObserver final : public loop::StepObserver {
   void commanded(loop::Loop& loop) override {
     const control::Diagnostics& diag = loop.diagnostics();
     res_.nan_count += loop.nanReplaced();
-    if (diag.emergency_stop) res_.emergency_stop = true;
+    if (diag.emergency_stop && !diag.obstacle_stop) res_.emergency_stop = true;
+    if (diag.obstacle_stop) res_.obstacle_stop = true;
     if (diag.walking) res_.walked = true;
     if (sink_ != nullptr) {
       StepView v;
@@ -170,6 +244,7 @@ class EpisodeObserver final : public loop::StepObserver {
       v.diag = &diag;
       v.report = &loop.report();
       v.q_cmd = loop.plant().command();
+      v.loop = &loop;
       sink_->onStep(v);
     }
     // Smoothness of the command stream: jumps, acceleration, jerk, limit
@@ -188,6 +263,9 @@ class EpisodeObserver final : public loop::StepObserver {
   EpisodeResult& res_;
   TraceSink* sink_;
   std::vector<int> current_;  // target index active per effector
+  const VecX& a_max_;
+  Eigen::Matrix<double, 3, Eigen::Dynamic>& J_;
+  std::vector<char> inside_, seen_, unavoidable_, red_;
 };
 
 }  // namespace
@@ -204,13 +282,23 @@ EpisodeResult EpisodeRunner::run(const Episode& episode, TraceSink* sink) {
   Schedule sch(episode, cfg.dt, steps);
   const size_t nt = episode.targets.size();
 
+  loop.setObstacles(episode.obstacles);
   loop.reset(episode.q_start.size() == nq ? episode.q_start : robot.q_rest);
   s.meter.reset();
   EpisodeResult res;
   res.name = episode.name;
   res.targets_total = static_cast<int>(nt);
   res.min_distance = std::numeric_limits<double>::infinity();
-  EpisodeObserver obs(episode, cfg, sch, s.x_eff, s.meter, res, sink);
+  res.obstacle_min_distance = std::numeric_limits<double>::infinity();
+  EpisodeObserver obs(episode, cfg, sch, s.x_eff, s.meter, res, sink, s.a_max, s.J);
+  obs.prepareWorld(loop);
+  // The time after which no obstacle moves any more (infinite for a constant
+  // velocity): the episode does not stop early before it.
+  double world_still = 0.0;
+  for (const loop::WorldObstacle& o : episode.obstacles) {
+    if (!o.waypoints.empty()) world_still = std::max(world_still, o.waypoints.back().t);
+    else if (o.velocity.squaredNorm() > 0.0) world_still = std::numeric_limits<double>::infinity();
+  }
 
   double rest_time = 0.0;
   long& k = obs.k;
@@ -230,7 +318,8 @@ EpisodeResult EpisodeRunner::run(const Episode& episode, TraceSink* sink) {
     const bool still = loop.qdot().cwiseAbs().maxCoeff() < kRestSpeed &&
                        (!s.sim || loop.qvel().cwiseAbs().maxCoeff() < kSimRestSpeed);
     rest_time = still ? rest_time + cfg.dt : 0.0;
-    if ((finals_ok || res.emergency_stop) && rest_time >= kRestTime - 1e-12) {
+    if ((finals_ok || res.emergency_stop || res.obstacle_stop) && rest_time >= kRestTime - 1e-12 &&
+        static_cast<double>(k) * cfg.dt >= world_still) {
       ++k;
       break;
     }
@@ -257,6 +346,7 @@ EpisodeResult EpisodeRunner::run(const Episode& episode, TraceSink* sink) {
     v.diag = &loop.diagnostics();
     v.report = &loop.report();
     v.q_cmd = loop.plant().command();
+    v.loop = &loop;
     sink->onFinal(v);
   }
   double sum_t = 0.0;
@@ -287,7 +377,10 @@ EpisodeResult EpisodeRunner::run(const Episode& episode, TraceSink* sink) {
     res.nan_count += st.warnings;
   }
   if (!std::isfinite(res.min_distance)) res.min_distance = cfg.query_radius;
+  obs.finishObstacles();
+  if (!std::isfinite(res.obstacle_min_distance)) res.obstacle_min_distance = cfg.query_radius;
   res.status = res.emergency_stop ? "emergency_stop"
+               : res.obstacle_stop  ? "obstacle_stop"
                : res.targets_reached == res.targets_total ? "reached"
                                                           : "unreachable";
   return res;

@@ -34,6 +34,7 @@ const std::vector<ControllerParamField>& controllerParamFields() {
   const char* leak = "leak correction";
   const char* shaping = "jerk-limited output stage";
   const char* stepdamp = "step-stable damping";
+  const char* obstacle = "obstacle zones";
   static const std::vector<ControllerParamField> fields = {
       {"warning_zone", &P::warning_zone, true},      {"yellow_zone", &P::yellow_zone, true},
       {"red_zone", &P::red_zone, true},              {"k", &P::k, false},
@@ -87,6 +88,10 @@ const std::vector<ControllerParamField>& controllerParamFields() {
       {"leak_correction", &P::leak_correction, false, F::Switch, leak, 0.0},
       {"command_shaping", &P::command_shaping, false, F::Switch, shaping, 0.0},
       {"step_damping_length", &P::step_damping_length, false, F::Real, stepdamp, 0.0},
+      // The paper preset gives obstacle pairs the paper's (self) zones.
+      {"obstacle_warning_zone", &P::obstacle_warning_zone, true, F::Real, obstacle, 0.100},
+      {"obstacle_yellow_zone", &P::obstacle_yellow_zone, true, F::Real, obstacle, 0.050},
+      {"obstacle_red_zone", &P::obstacle_red_zone, true, F::Real, obstacle, 0.003},
   };
   return fields;
 }

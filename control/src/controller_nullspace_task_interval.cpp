@@ -55,6 +55,9 @@ NullspaceTaskIntervalController::NullspaceTaskIntervalController(const RobotDesc
   }
   // With the jerk-limited stage every pair also gets a braking row.
   guard_.reserve(nq, 2 * max_rows);
+  self_rows_ = 2 * max_rows;
+  obstacle_.Jp.setZero(3, nq);
+  dq_obstacle_.setZero(nq);
   brake_s_.setZero(nq);
   brake_g_.setZero(nq);
   guard_lo_.setZero(nq);
@@ -70,6 +73,7 @@ void NullspaceTaskIntervalController::reset(const VecX& q0) {
   std::fill(hw_.begin(), hw_.end(), Vec3::Zero());
   std::fill(x_acc_.begin(), x_acc_.end(), Vec3::Zero());
   latched_ = false;
+  obstacle_stop_ = false;
   search_.reset();
   std::fill(arms_.begin(), arms_.end(), ArmState{});
   q_home_ = core_.robot().q_rest;
@@ -270,6 +274,7 @@ void NullspaceTaskIntervalController::guardApproach(const StepInput& in, const C
   const bool braking = in.shaper != nullptr && P.guard_braking != 0.0;
   if (braking) prepareBraking(in, qdot);
   guard_.clear();
+  if (in.environment != nullptr) addObstacleRows(in, P, qdot, braking);
   for (const collision::PairDistance& e : in.report->entries) {
     if (e.layer != collision::Layer::Fine || !(e.distance < P.warning_zone)) continue;
     pointJacobian(*in.model, *in.data, e.link_b, e.p_b_W, Jb_);
@@ -309,15 +314,76 @@ void NullspaceTaskIntervalController::guardApproach(const StepInput& in, const C
   guard_.solve(core_.w(), guard_lo_, guard_hi_, qdot, static_cast<int>(P.guard_sweeps));
 }
 
-void NullspaceTaskIntervalController::shiftJointCentre(const StepInput& in, const ControllerParams& P, bool avoid,
-                                                       const Vec3& dx_virtual) noexcept {
+void NullspaceTaskIntervalController::computeObstaclePair(const StepInput& in) noexcept {
+  const collision::EnvironmentReport* env = in.environment;
+  obstacle_.valid = env != nullptr && env->has_min && std::isfinite(env->min.distance) && env->min.link >= 0;
+  if (!obstacle_.valid) {
+    obstacle_.link = obstacle_.group = obstacle_.obstacle = -1;
+    obstacle_.d = 0.0;
+    return;
+  }
+  const collision::ObstacleDistance& m = env->min;
+  obstacle_.link = m.link;
+  obstacle_.group = m.group;
+  obstacle_.obstacle = m.obstacle;
+  obstacle_.d = m.distance;
+  obstacle_.n = m.normal_W;
+  // Eq. (7) for a robot-obstacle pair: p runs from the robot point to the
+  // obstacle point, and only the robot point depends on q.
+  pointJacobian(*in.model, *in.data, m.link, m.p_robot_W, obstacle_.Jp);
+  obstacle_.Jp *= -1.0;
+}
+
+void NullspaceTaskIntervalController::addObstacleRows(const StepInput& in, const ControllerParams& P, VecX& qdot,
+                                                      bool braking) noexcept {
+  // One row per robot link and obstacle group inside the obstacle warning
+  // zone (fine layer). The distance rate is the relative closing speed,
+  //   d' = n^T (v_obstacle - J_robot qdot) >= -(d - d_stop) / tau_brake,
+  // so an obstacle that approaches by itself asks the robot to give way at
+  // the difference, and one that moves away lets it come closer.
+  const double d_stop = P.guard_stop_factor * P.obstacle_red_zone;
+  const std::vector<Vec3>* vel = in.obstacle_velocity;
+  for (const collision::ObstacleDistance& e : in.environment->entries) {
+    if (e.layer != collision::Layer::Fine || !(e.distance < P.obstacle_warning_zone) || e.link < 0) continue;
+    pointJacobian(*in.model, *in.data, e.link, e.p_robot_W, Ja_);
+    Jn_.noalias() = -(Ja_.transpose() * e.normal_W);  // d' = Jn^T qdot + n^T v_obstacle
+    for (int i : core_.robot().locked_q) Jn_[i] = 0.0;
+    double nv = 0.0;
+    if (vel != nullptr && e.obstacle >= 0 && static_cast<std::size_t>(e.obstacle) < vel->size())
+      nv = e.normal_W.dot((*vel)[static_cast<std::size_t>(e.obstacle)]);
+    guard_.addRow(Jn_, -(e.distance - d_stop) / P.guard_brake_time - nv);
+    if (braking) {
+      // Braking row: the obstacle's own motion over the step enters the
+      // distance; the robot's braking displacement as for self pairs.
+      double rhs = d_stop - e.distance - nv * in.dt;
+      for (int i = 0; i < core_.nq(); ++i) {
+        rhs -= Jn_[i] * (brake_s_[i] - brake_g_[i] * qdot[i]);
+        Jn_[i] *= in.dt + brake_g_[i];
+      }
+      guard_.addRow(Jn_, rhs);
+    }
+  }
+}
+
+void NullspaceTaskIntervalController::shiftJointCentre(const StepInput& in, const ControllerParams& P,
+                                                       bool avoid_self, const Vec3& dx_virtual, bool avoid_obstacle,
+                                                       const Vec3& dx_obstacle) noexcept {
   const RobotDescription& robot = core_.robot();
+  const bool avoid = avoid_self || avoid_obstacle;
   // Eqs. (7)-(9): dq = C^-1 Jp^T k dx.
-  if (avoid) {
+  if (avoid_self) {
     jointCentreShift(pair_, dx_virtual, P.k, P.compliance, dq_);
     for (int i : robot.walking_q) dq_[i] = 0.0;
   } else {
     dq_.setZero();
+  }
+  // The closest robot-obstacle pair adds its own shift, eq. (9) with the
+  // Jacobian of the robot point alone (Jp = -J_robot).
+  if (avoid_obstacle) {
+    dq_obstacle_.noalias() = obstacle_.Jp.transpose() * dx_obstacle;
+    dq_obstacle_ *= P.k / P.compliance;
+    for (int i : robot.walking_q) dq_obstacle_[i] = 0.0;
+    dq_ += dq_obstacle_;
   }
 
   // Joint centre. Eq. (8) defines dq as the deviation between the actual joint
@@ -345,7 +411,9 @@ void NullspaceTaskIntervalController::shiftJointCentre(const StepInput& in, cons
   const double ac = lowPassGain(in.dt, P.tau_centre);
   // hold_band = 0 switches the band off: the centre returns to rest right at
   // the yellow border, as the paper reads.
-  const bool hold = P.hold_band > 0.0 && pair_.valid && !avoid && pair_.d < P.yellow_zone * (1.0 + P.hold_band);
+  const bool hold = P.hold_band > 0.0 && !avoid &&
+                    ((pair_.valid && pair_.d < P.yellow_zone * (1.0 + P.hold_band)) ||
+                     (obstacle_.valid && obstacle_.d < P.obstacle_yellow_zone * (1.0 + P.hold_band)));
   // Outside the yellow zone the centre target is q_home (q_rest unless
   // reconfigured), or q in the hold band; a reconfiguring arm's joints follow
   // their found posture (q_home) in the band too: the band is there for the
@@ -443,7 +511,7 @@ void NullspaceTaskIntervalController::updateTaskIntervals(const StepInput& in, c
 }
 
 int NullspaceTaskIntervalController::commandSafety(const StepInput& in, const ControllerParams& P, Zone zone,
-                                                   VecX& qdot) noexcept {
+                                                   Zone obstacle_zone, VecX& qdot) noexcept {
   const RobotDescription& robot = core_.robot();
   const VecX& q = core_.q();
   // Beyond the paper: an approach-speed guard (a velocity damper in the sense
@@ -469,6 +537,9 @@ int NullspaceTaskIntervalController::commandSafety(const StepInput& in, const Co
   // s <= 1 keeps d' >= s rate_min >= rate_min, since rate_min < 0.
   // Red zone: freeze arm and upper-body motion, emergency stop for the episode.
   if (zone == Zone::Red) latched_ = true;
+  // An obstacle pair in its red zone stops the robot in the same way.
+  if (obstacle_zone == Zone::Red && !latched_) latched_ = obstacle_stop_ = true;
+  const bool guard_obstacle = obstacle_.valid && obstacle_.d < P.obstacle_warning_zone;
   int bad = 0;
   // prioritized_safety = 0: no prioritised stage (the plain one below runs
   // anyway); approach_guard = 0: no guard.
@@ -484,11 +555,13 @@ int NullspaceTaskIntervalController::commandSafety(const StepInput& in, const Co
     // the upper body comes to rest and stays there.
     if (latched_) freezeUpperBody(robot, qdot);
     bad += finishCommand(in, q, qdot);
-    if (!latched_ && P.approach_guard != 0.0 && pair_.valid && pair_.d < P.warning_zone) guardApproach(in, P, qdot);
+    if (!latched_ && P.approach_guard != 0.0 && ((pair_.valid && pair_.d < P.warning_zone) || guard_obstacle))
+      guardApproach(in, P, qdot);
     in.shaper->clip(qdot);
     return bad;
   }
-  if (P.approach_guard != 0.0 && pair_.valid && pair_.d < P.warning_zone) guardApproach(in, P, qdot);
+  if (P.approach_guard != 0.0 && ((pair_.valid && pair_.d < P.warning_zone) || guard_obstacle))
+    guardApproach(in, P, qdot);
   // Frozen joints must stay frozen: the prioritised stage would put their
   // nullspace share back, so a latched emergency stop uses the plain one.
   if (latched_) freezeUpperBody(robot, qdot);
@@ -503,15 +576,33 @@ void NullspaceTaskIntervalController::step(const StepInput& in, VecX& qdot, Diag
   pair_.compute(in);
   const Zone zone = pair_.valid ? classifyZone(pair_.d, P) : Zone::Free;
   const bool avoid = zone == Zone::Yellow || zone == Zone::Red;
+  // Robot-obstacle pairs: their own zones (docs/method.md, "Obstacles").
+  computeObstaclePair(in);
+  Zone obstacle_zone = Zone::Free;
+  if (obstacle_.valid) {
+    const double d = obstacle_.d;
+    obstacle_zone = d < P.obstacle_red_zone      ? Zone::Red
+                    : d < P.obstacle_yellow_zone ? Zone::Yellow
+                    : d < P.obstacle_warning_zone ? Zone::Warning
+                                                  : Zone::Free;
+  }
+  const bool avoid_obstacle = obstacle_zone == Zone::Yellow || obstacle_zone == Zone::Red;
+  const Vec3 dx_obstacle =
+      avoid_obstacle ? Vec3((P.obstacle_yellow_zone - obstacle_.d) * obstacle_.n) : Vec3(Vec3::Zero());
+  if (in.environment != nullptr) {
+    // Guard rows: the robot's own pairs and every (link, group) of the report.
+    const int need = self_rows_ + 2 * static_cast<int>(in.environment->entries.capacity());
+    if (guard_.capacity() < need) guard_.reserve(core_.nq(), need);  // once per world size
+  }
 
   // Eqs. (5)-(6): virtual displacement and force along the closest-point vector.
   const Vec3 dx_virtual = virtualDisplacement(pair_, P.yellow_zone);
   const Vec3 f_virtual = P.k * dx_virtual;
-  shiftJointCentre(in, P, avoid, dx_virtual);  // eqs. (7)-(9) and the centre of eqs. (3)-(4)
-  updateTaskIntervals(in, P, avoid);           // eq. (10)
+  shiftJointCentre(in, P, avoid, dx_virtual, avoid_obstacle, dx_obstacle);  // eqs. (7)-(9), centre of eqs. (3)-(4)
+  updateTaskIntervals(in, P, avoid || avoid_obstacle);                       // eq. (10)
 
   core_.solve(qdot);  // eq. (1)
-  const int bad = commandSafety(in, P, zone, qdot);  // the output stage, with the approach guard
+  const int bad = commandSafety(in, P, zone, obstacle_zone, qdot);  // the output stage, with the approach guard
 
   fillDiagnostics(core_, pair_, zone, q_centre_, diag);
   diag.f_virtual = f_virtual;
@@ -521,6 +612,12 @@ void NullspaceTaskIntervalController::step(const StepInput& in, VecX& qdot, Diag
     diag.interval_hi[se] = core_.xTask(e) + hw_[se];
   }
   diag.emergency_stop = latched_;
+  diag.obstacle_zone = obstacle_zone;
+  diag.has_obstacle = obstacle_.valid;
+  diag.obstacle_link = obstacle_.link;
+  diag.obstacle_group = obstacle_.group;
+  diag.obstacle_distance = obstacle_.valid ? obstacle_.d : 0.0;
+  diag.obstacle_stop = obstacle_stop_;
   diag.nan_replaced = bad;
 }
 

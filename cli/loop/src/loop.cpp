@@ -60,6 +60,7 @@ Loop::Loop(const control::RobotDescription& robot, const LoopConfig& config, Pla
 
 void Loop::reset(const VecX& q0) {
   q_ = q0;
+  t_ = 0.0;
   controller_->reset(q_);
   plant_->reset(q_);
   qdot_.setZero();
@@ -68,6 +69,38 @@ void Loop::reset(const VecX& q0) {
   for (auto& t : targets_) t = control::Target{};
   nan_replaced_ = 0;
   limit_violations_ = 0;
+}
+
+void Loop::setObstacles(const std::vector<WorldObstacle>& obstacles) {
+  world_.reset();
+  objects_.clear();
+  prim_object_.clear();
+  prim_base_.clear();
+  prim_velocity_.clear();
+  env_report_ = collision::EnvironmentReport{};
+  in_.environment = nullptr;
+  in_.obstacle_velocity = nullptr;
+  if (obstacles.empty()) return;
+  for (std::size_t g = 0; g < obstacles.size(); ++g)
+    for (collision::Obstacle o : obstacles[g].prims) {
+      o.group = static_cast<int>(g);
+      prim_base_.push_back(o);
+      prim_object_.push_back(static_cast<int>(g));
+    }
+  auto world = collision::makeEnvironmentBackend(config_.environment_backend, robot_.collision);
+  world->setObstacles(prim_base_);
+  objects_ = obstacles;
+  prim_velocity_.assign(prim_base_.size(), Vec3::Zero());
+  object_offset_.assign(objects_.size(), Vec3::Zero());
+  object_rate_.assign(objects_.size(), Vec3::Zero());
+  env_report_.entries.reserve(world->maxReportEntries());
+  // The obstacle pairs' own zones: reported out to the obstacle warning zone
+  // (at least the self report's radius), fine layer inside it.
+  env_options_.query_radius = std::max(config_.query_radius, config_.params.obstacle_warning_zone);
+  env_options_.warning_zone = config_.params.obstacle_warning_zone;
+  world_ = std::move(world);
+  in_.environment = &env_report_;
+  in_.obstacle_velocity = &prim_velocity_;
 }
 
 void Loop::setTarget(int effector, const Vec3& x_W) {
@@ -87,6 +120,17 @@ void Loop::observe() noexcept {
   control::forwardKinematics(robot_.kin, q_, data_);
   backend_->update(data_.X_WL);
   backend_->query(options_, report_);
+  if (world_ == nullptr) return;
+  // The world at the time of this step: every object moved by its motion.
+  for (std::size_t g = 0; g < objects_.size(); ++g) objects_[g].motionAt(t_, object_offset_[g], object_rate_[g]);
+  for (std::size_t i = 0; i < prim_base_.size(); ++i) {
+    const auto g = static_cast<std::size_t>(prim_object_[i]);
+    const Vec3& off = object_offset_[g];
+    world_->moveObstacle(static_cast<int>(i), prim_base_[i].p0_W + off, prim_base_[i].p1_W + off);
+    prim_velocity_[i] = object_rate_[g];
+  }
+  world_->update(data_.X_WL);
+  world_->query(env_options_, env_report_);
 }
 
 void Loop::senseAndAct(StepObserver* observer) {
@@ -125,11 +169,13 @@ void Loop::advance() {
 void Loop::step(StepObserver* observer) {
   senseAndAct(observer);
   advance();
+  t_ += config_.dt;
 }
 
 const VecX& Loop::tick(const VecX& q_measured, StepObserver* observer) {
   q_ = q_measured;
   senseAndAct(observer);
+  t_ += config_.dt;
   return qdot_;
 }
 

@@ -16,6 +16,7 @@ struct RunOptions {
   std::string sim;                  ///< empty: kinematic; "mujoco": physics simulation
   std::string preset;               ///< --preset (empty: none), applied before the params
   std::vector<std::string> params;  ///< --param NAME=VALUE, in order
+  std::string obstacles;            ///< --obstacles FILE: added to every episode (empty: none)
   std::string out;
 };
 int runCommand(const RunOptions& o, std::ostream& out);
@@ -37,6 +38,7 @@ struct BatchOptions {
   bool quiet = false;
   std::string preset;               ///< --preset (empty: none), applied before the params
   std::vector<std::string> params;  ///< --param NAME=VALUE, in order
+  std::string obstacles;            ///< --obstacles FILE: added to every episode (empty: none)
   std::string out;
 };
 int batchCommand(const BatchOptions& o, std::ostream& out);

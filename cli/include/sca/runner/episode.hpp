@@ -31,6 +31,7 @@ struct Episode {
   VecX q_start;                     ///< empty: the rest posture
   std::vector<TimedTarget> targets; ///< sorted by t
   double duration = 0.0;            ///< [s]; 0: RunConfig::duration
+  std::vector<loop::WorldObstacle> obstacles;  ///< the world of this episode (world.hpp); empty: none
 };
 
 struct RunConfig {
@@ -43,6 +44,8 @@ struct RunConfig {
   /// "kinematic" (q += qdot dt) or "mujoco" (servos in a MuJoCo simulation:
   /// the controller still runs every dt, dt a multiple of the 1 ms servo period).
   std::string sim = "kinematic";
+  /// The robot-against-obstacles backend (collision::environmentBackendNames()).
+  std::string environment_backend = "brute";
   control::ControllerParams params;
 };
 
@@ -57,6 +60,7 @@ struct StepView {
   const control::Diagnostics* diag = nullptr;
   const collision::ProximityReport* report = nullptr;
   const VecX* q_cmd = nullptr;  ///< sim = "mujoco": the servos' command (q is the simulated state); else null
+  const loop::Loop* loop = nullptr;  ///< the loop (world, obstacle report); may be null
 };
 
 class TraceSink {
@@ -97,6 +101,12 @@ struct EpisodeResult {
   double effector_tracking_max = 0.0;  ///< max |x_eff(q_cmd) - x_eff(q_sim)| [m]
   double sim_distance_max_diff = 0.0;  ///< max |MuJoCo distance - ours| over matched fine pairs [m]
   long sim_distance_unmatched = 0;   ///< fine pairs one side sees well inside the margin and the other not
+  // ---- obstacles (docs/method.md, "Obstacles"); without any: query_radius, 0, 0, 0 ----
+  double obstacle_min_distance = 0.0;  ///< smallest signed robot-obstacle distance [m]
+  long obstacle_red_zone_steps = 0;    ///< steps with a robot-obstacle pair inside obstacle_red_zone
+  bool obstacle_stop = false;          ///< the emergency stop latched on an obstacle pair (not in emergency_stop)
+  int obstacle_unavoidable = 0;        ///< obstacles (objects) judged unavoidable when they entered a yellow zone
+  int obstacle_avoidable_red = 0;      ///< objects that entered the red zone without being judged unavoidable
 };
 
 /// Owns backend, controller and buffers; reusable across episodes (no allocation per step).

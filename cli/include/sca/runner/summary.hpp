@@ -41,6 +41,10 @@ struct SummaryTotals {
   long sim_contacts = 0, sim_contact_episodes = 0, sim_distance_unmatched = 0;
   double sim_max_penetration = 0.0, tracking_error_max = 0.0, tracking_error_sq_steps = 0.0;
   double effector_tracking_max = 0.0, sim_distance_max_diff = 0.0;
+  // obstacles (counted apart from the failures; summary.json "obstacles")
+  double obstacle_min_distance = 0.0;
+  long obstacle_red_zone_episodes = 0, obstacle_stops = 0, obstacle_unavoidable = 0, obstacle_unavoidable_episodes = 0;
+  long obstacle_avoidable_red = 0, targets_total_avoidable = 0, targets_reached_avoidable = 0;
   void add(const EpisodeResult& r);
   bool safetyFailure() const {
     return red_zone_violations > 0 || emergency_stops > 0 || nan_count > 0 || joint_limit_violations > 0;

@@ -1,5 +1,6 @@
 #pragma once
 // One interface for every controller (paper's method and the baselines).
+#include <sca/collision/environment.hpp>
 #include <sca/collision/report.hpp>
 #include <sca/control/command_shaper.hpp>
 #include <sca/control/kinematics.hpp>
@@ -91,6 +92,14 @@ struct ControllerParams {
   double command_shaping = 0.0;     ///< [1/0] keep robot.yaml's acceleration and jerk limits on every command
   // Damping of J# that keeps the discrete step q += qdot dt stable at a singularity.
   double step_damping_length = 0.5; ///< [m] lever length l: at a singularity lambda^2 >= l dt |xdot| (0: off)
+  // Zones of robot-obstacle pairs (docs/method.md, "Obstacles"). The paper
+  // avoids only the robot itself; its outlook names external objects. These
+  // zones let an obstacle, which may move towards the robot, be met earlier
+  // than the robot's own links; equal to the self zones (the paper preset) the
+  // obstacle pairs are treated exactly as self pairs.
+  double obstacle_warning_zone = 0.15; ///< [m] coarse -> fine model, and the approach guard's rows, for obstacle pairs
+  double obstacle_yellow_zone = 0.08;  ///< [m] d_yz of eq. 5 for obstacle pairs
+  double obstacle_red_zone = 0.01;     ///< [m] emergency freeze for obstacle pairs
 };
 
 /// Every ControllerParams field by the name target files and summary.json use
@@ -146,6 +155,12 @@ struct StepInput {
   /// admissible next commands); null: the plain stage (velocity scaling and
   /// the position clamp within dt). The caller commits the sent command.
   const CommandShaper* shaper = nullptr;
+  /// The robot against the obstacles of the world (environment.hpp); null
+  /// without obstacles (then every controller behaves as without a world).
+  const collision::EnvironmentReport* environment = nullptr;
+  /// With `environment`: the velocity of every obstacle primitive [m/s],
+  /// indexed like collision::ObstacleDistance::obstacle.
+  const std::vector<Vec3>* obstacle_velocity = nullptr;
 };
 
 struct Diagnostics {
@@ -160,6 +175,12 @@ struct Diagnostics {
   bool walking = false;
   bool emergency_stop = false;
   int nan_replaced = 0;            ///< non-finite qdot entries replaced by zero in this step
+  // The closest robot-obstacle pair (StepInput::environment; Free without one).
+  Zone obstacle_zone = Zone::Free;
+  bool has_obstacle = false;
+  int obstacle_link = -1, obstacle_group = -1;
+  double obstacle_distance = 0.0;
+  bool obstacle_stop = false;      ///< the emergency stop latched on an obstacle pair
 };
 
 class Controller {

@@ -27,12 +27,17 @@ class NullspaceTaskIntervalController final : public Controller {
   /// Braking displacement and its slope per joint from the command qdot (guard_braking).
   void prepareBraking(const StepInput& in, const VecX& qdot) noexcept;
   /// Eqs. (7)-(9): the joint-centre shift dq, and the centre the criterion pulls to.
-  void shiftJointCentre(const StepInput& in, const ControllerParams& P, bool avoid, const Vec3& dx_virtual) noexcept;
+  void shiftJointCentre(const StepInput& in, const ControllerParams& P, bool avoid_self, const Vec3& dx_virtual,
+                        bool avoid_obstacle, const Vec3& dx_obstacle) noexcept;
+  /// The closest robot-obstacle pair of in.environment (obstacle_).
+  void computeObstaclePair(const StepInput& in) noexcept;
+  /// The approach guard's rows of the robot-obstacle pairs (relative closing speed).
+  void addObstacleRows(const StepInput& in, const ControllerParams& P, VecX& qdot, bool braking) noexcept;
   /// Eq. (10): the task intervals and the effector references inside them.
   void updateTaskIntervals(const StepInput& in, const ControllerParams& P, bool avoid) noexcept;
   /// The output stage: red-zone latch, velocity and position limits, the
   /// approach guard. Returns the non-finite entries replaced.
-  int commandSafety(const StepInput& in, const ControllerParams& P, Zone zone, VecX& qdot) noexcept;
+  int commandSafety(const StepInput& in, const ControllerParams& P, Zone zone, Zone obstacle_zone, VecX& qdot) noexcept;
   WholeBodyCore core_;
   ClosestPair pair_;
   VecX dq_, q_centre_, centre_target_, xdisp_all_, Jn_;
@@ -42,6 +47,20 @@ class NullspaceTaskIntervalController final : public Controller {
   VecX guard_lo_, guard_hi_;                         // its joint box
   VecX brake_s_, brake_g_;                           // braking displacement per joint and its slope
   bool latched_ = false;
+  bool obstacle_stop_ = false;  // the latch came from an obstacle pair
+  int self_rows_ = 0;           // guard rows the robot's own pairs can take
+
+  // The closest robot-obstacle pair: p = n d from the robot point to the
+  // obstacle; only the robot point moves with q, so Jp = -J_robot(p_robot).
+  struct ObstaclePair {
+    bool valid = false;
+    int link = -1, group = -1, obstacle = -1;
+    double d = 0.0;
+    Vec3 n = Vec3::UnitX();
+    Eigen::Matrix<double, 3, Eigen::Dynamic> Jp;
+  };
+  ObstaclePair obstacle_;
+  VecX dq_obstacle_;
 
   // Reconfiguration of a stalled arm (beyond the paper; see step()).
   enum class Phase { Track, Search, Move };

@@ -18,6 +18,7 @@
 #include <sca/collision/backend.hpp>
 #include <sca/control/controller.hpp>
 #include <sca/loop/posture_check.hpp>
+#include <sca/loop/world.hpp>
 
 #include <memory>
 #include <string>
@@ -36,6 +37,8 @@ struct LoopConfig {
   control::ControllerParams params;
   double dt = 0.005;           ///< [s] control period
   double query_radius = 0.2;   ///< [m] the distance report holds pairs closer than this
+  /// The robot-against-obstacles backend (collision::makeEnvironmentBackend).
+  std::string environment_backend = "brute";
   /// The backend's options: report radius, and the warning zone at which the
   /// fine layer takes over from the coarse one (params.warning_zone).
   collision::QueryOptions queryOptions() const { return {query_radius, params.warning_zone}; }
@@ -90,8 +93,24 @@ class Loop {
   /// for an unknown controller or backend, or dt not > 0.
   Loop(const control::RobotDescription& robot, const LoopConfig& config, Plant* plant = nullptr);
 
-  /// Start of an episode at q0: controller and plant reset, every target inactive.
+  /// Start of an episode at q0: controller and plant reset, every target
+  /// inactive, the world's clock at 0 (the obstacles stay).
   void reset(const VecX& q0);
+  /// The obstacles of the world (allocates; empty: none, and every step is
+  /// the step without a world). Each object becomes one group of the
+  /// environment backend; its primitives move with it (world.hpp). Throws
+  /// std::invalid_argument for a bad primitive.
+  void setObstacles(const std::vector<WorldObstacle>& obstacles);
+  bool hasObstacles() const { return world_ != nullptr; }
+  const std::vector<WorldObstacle>& obstacles() const { return objects_; }
+  /// The world's clock [s]: the time of the step being sensed.
+  double time() const { return t_; }
+  /// Robot against the obstacles at the current posture (empty without any).
+  const collision::EnvironmentReport& environmentReport() const { return env_report_; }
+  /// Velocity per obstacle primitive [m/s] (index of ObstacleDistance::obstacle).
+  const std::vector<Vec3>& obstacleVelocities() const { return prim_velocity_; }
+  /// Offset of object i from its pose at t = 0, at the current time.
+  const Vec3& obstacleOffset(int i) const { return object_offset_[static_cast<std::size_t>(i)]; }
   void setTarget(int effector, const Vec3& x_W);
   void clearTarget(int effector);
   std::vector<control::Target>& targets() { return targets_; }
@@ -151,6 +170,15 @@ class Loop {
   control::CommandShaper shaper_;
   bool shaping_ = false;
   int nan_replaced_ = 0, limit_violations_ = 0;
+  // The world (setObstacles): objects, their primitives at t = 0, and now.
+  std::unique_ptr<collision::EnvironmentBackend> world_;
+  std::vector<WorldObstacle> objects_;
+  std::vector<int> prim_object_;        // object of each primitive
+  std::vector<collision::Obstacle> prim_base_;
+  std::vector<Vec3> prim_velocity_, object_offset_, object_rate_;
+  collision::EnvironmentReport env_report_;
+  collision::EnvironmentQueryOptions env_options_;
+  double t_ = 0.0;
 };
 
 }  // namespace sca::loop
