@@ -10,6 +10,7 @@
 #include <sca/control/kinematics.hpp>
 #include <sca/control/robot.hpp>
 #include <sca/runner/episode.hpp>
+#include <sca/runner/obstacle_file.hpp>
 #include <sca/runner/target_file.hpp>
 
 #include <algorithm>
@@ -139,6 +140,41 @@ const control::RobotDescription& tree(int dof) {
   return it->second;
 }
 
+/// The control step among `range(0)` moving obstacles (the generated set of
+/// obstacle_file.hpp: spheres and capsules crossing in front of the robot at
+/// up to 0.5 m/s), every 400 steps a new random target and a new crossing.
+/// Label: the environment backend.
+void controlLoopObstacles(benchmark::State& state, const std::string& environment_backend) {
+  const control::RobotDescription& robot = asimo();
+  loop::LoopConfig config;
+  config.environment_backend = environment_backend;
+  loop::Loop loop(robot, config);
+  const auto episodes = runner::randomEpisodes(robot, 16, 2007, config.params.yellow_zone, 2.0);
+  runner::RandomObstacleSpec spec;
+  spec.enabled = true;
+  spec.n_per_episode = static_cast<int>(state.range(0));
+  spec.kind = "mixed";
+  spec.speed_max = 0.5;
+  loop.setObstacles(runner::randomObstacles(robot, spec, 0, 2.0));
+  long k = 0;
+  std::size_t episode = 0;
+  auto step = [&] {
+    if (k % 400 == 0) {
+      loop.reset(robot.q_rest);
+      for (const auto& t : episodes[episode++ % episodes.size()].targets) loop.setTarget(t.effector, t.x_W);
+    }
+    ++k;
+    loop.step();
+  };
+  for (int w = 0; w < 50; ++w) step();
+  for (auto _ : state) {
+    step();
+    benchmark::DoNotOptimize(loop.qdot().data());
+  }
+  state.SetLabel("nullspace-task-interval/ssl/env " + environment_backend);
+  state.counters["obstacles"] = static_cast<double>(state.range(0));
+}
+
 void BM_ControlStepDof(benchmark::State& state) {
   controlLoop(state, tree(static_cast<int>(state.range(0))), "nullspace-task-interval", "ssl");
 }
@@ -153,6 +189,10 @@ int main(int argc, char** argv) {
       benchmark::RegisterBenchmark(("BM_ControlStep_Asimo/" + c + "/" + b).c_str(),
                                    [c, b](benchmark::State& s) { sca::bench::controlLoop(s, sca::bench::asimo(), c, b); })
           ->Unit(benchmark::kMicrosecond);
+  for (const auto& e : sca::collision::environmentBackendNames())
+    benchmark::RegisterBenchmark(("BM_ControlStep_Obstacles/" + e).c_str(),
+                                 [e](benchmark::State& s) { sca::bench::controlLoopObstacles(s, e); })
+        ->Arg(0)->Arg(10)->Arg(100)->Unit(benchmark::kMicrosecond);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();

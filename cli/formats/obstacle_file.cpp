@@ -448,7 +448,7 @@ std::vector<loop::WorldObstacle> randomObstacles(const control::RobotDescription
   // lateral axis, a little up or down). It waits at the start, crosses at its
   // speed, and holds at the end; the crossing ends by 70 % of the episode
   // where its speed allows.
-  constexpr double kPath = 1.6;  // [m]
+  constexpr double kPath = 2.4;  // [m]
   std::vector<loop::WorldObstacle> out;
   for (int i = 0; i < spec.n_per_episode; ++i) {
     const Vec3 centre(uniform(0.35, 0.55), uniform(-0.2, 0.2), uniform(0.85, 1.25));

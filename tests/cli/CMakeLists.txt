@@ -19,3 +19,7 @@ sca_add_test(test_command_limits test_command_limits.cpp)
 sca_add_test(test_cli_sweep test_sweep.cpp PREFIX cli.)
 target_link_libraries(test_cli_sweep PRIVATE yaml-cpp)
 add_dependencies(test_cli_sweep sca)
+# Obstacles: bad input, point files, accounting, the floors of the bundled scenarios.
+sca_add_test(test_cli_obstacles test_obstacles.cpp)
+target_link_libraries(test_cli_obstacles PRIVATE yaml-cpp)
+add_dependencies(test_cli_obstacles sca)
