@@ -34,11 +34,16 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 /// Per step: the finest-layer distance of every link pair in the report.
 struct PairRecorder : TraceSink {
   std::vector<double> t, min_distance;
+  std::vector<double> obstacle;  // the closest robot-obstacle distance (NaN without obstacles)
+  bool has_obstacles = false;
   std::map<std::pair<int, int>, std::vector<double>> pairs;
   void onStep(const StepView& s) override {
     const std::size_t k = t.size();
     t.push_back(s.t);
     min_distance.push_back(s.report && s.report->has_min ? s.report->min.distance : kNaN);
+    const bool world = s.loop != nullptr && s.loop->hasObstacles();
+    has_obstacles = has_obstacles || world;
+    obstacle.push_back(world && s.loop->environmentReport().has_min ? s.loop->environmentReport().min.distance : kNaN);
     if (!s.report) return;
     std::map<std::pair<int, int>, std::pair<double, double>> step;  // (coarse, fine)
     for (const auto& e : s.report->entries) {
@@ -156,6 +161,13 @@ svg::Panel distancePanel(PairRecorder& pairs, const std::vector<std::string>& na
                            names[static_cast<std::size_t>(ranked[i].second.first)] + " - " +
                                names[static_cast<std::size_t>(ranked[i].second.second)],
                            false, false, 1.6});
+  }
+  // Beside the self distance: the closest robot-obstacle distance, with the
+  // obstacle red zone.
+  if (pairs.has_obstacles) {
+    dist.title = "closest distance of the two closest model pairs, and to the obstacles";
+    dist.series.push_back({pairs.t, pairs.obstacle, "#9467bd", "closest robot - obstacle", false, false, 1.6});
+    dist.lines.push_back({true, zp.obstacle_red_zone, "#9467bd", "obstacle red zone"});
   }
   dist.lines.push_back({true, zp.warning_zone, "#7f7f7f", "warning zone"});
   dist.lines.push_back({true, zp.yellow_zone, "#e6a800", "yellow zone"});

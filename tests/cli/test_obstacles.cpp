@@ -219,6 +219,22 @@ TEST(ObstacleAccounting, UnavoidableIsCountedApart) {
   EXPECT_EQ(sum["red_zone_violations"].as<long>(), 0) << "obstacle entries are not self red-zone entries";
 }
 
+// `sca plot` draws the closest robot-obstacle distance beside the self
+// distance when the episode has obstacles, and not otherwise.
+TEST(ObstaclePlot, DistancePanelShowsTheObstacle) {
+  Scratch s;
+  const std::string file = (fs::path(asimoDir()) / "obstacles.yaml").string();
+  for (const char* k : {"0", "4"}) {
+    const std::string run = (s / (std::string("run") + k)).string(), fig = (s / (std::string("fig") + k)).string();
+    ASSERT_EQ(s.sca({"run", file, "--episode", k, "--out", run}).code, 0);
+    const Result p = s.sca({"plot", run, "-o", fig});
+    ASSERT_EQ(p.code, 0) << p.err;
+    const std::string svg = readText(fs::path(fig) / "fig6b_time.svg");
+    const bool drawn = svg.find("closest robot - obstacle") != std::string::npos;
+    EXPECT_EQ(drawn, std::string(k) == "0") << "episode " << k << " (4 has no obstacles)";
+  }
+}
+
 // Floors of the bundled scenarios (models/asimo/obstacles.yaml).
 TEST(ObstacleFloors, BundledScenarios) {
   Scratch s;
