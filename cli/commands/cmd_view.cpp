@@ -53,6 +53,7 @@ ViewRun loadViewRun(const std::string& dir) {
   r.config = s.head.config;
   r.trace = readTrace(s.trace_path);
   r.source = s.trace_path;
+  r.obstacles = s.tf.episodes[static_cast<std::size_t>(s.head.info.episode)].obstacles;
   return r;
 }
 
@@ -67,6 +68,7 @@ ViewRun rerunViewRun(const std::string& dir, const std::string& controller) {
   const fs::path tmp =
       fs::temp_directory_path() / ("sca-view-" + std::to_string(::getpid()) + "-" + controller + ".csv");
   ViewRun r;
+  r.obstacles = episode.obstacles;
   {
     std::ofstream out(tmp, std::ios::binary);
     if (!out) throw InputError(tmp.string() + ": cannot write the rerun's trace");

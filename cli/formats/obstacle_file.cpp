@@ -26,7 +26,7 @@ constexpr double kMaxCoordinate = 100.0;  // [m]
 constexpr double kMaxRadius = 10.0;       // [m]
 constexpr double kMaxSpeed = 100.0;       // [m/s]
 constexpr double kMaxTime = 3600.0;       // [s]
-constexpr long kMaxPoints = 10'000'000;
+constexpr long kMaxPoints = 1'000'000;
 constexpr long kMaxPerEpisode = 1000;
 
 struct Ctx {

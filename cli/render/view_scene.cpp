@@ -317,6 +317,47 @@ std::string zonesJson(const ViewRun& r) {
   return zones;
 }
 
+// At most this many primitives of an obstacle are drawn (a point set beyond
+// it is thinned evenly): the page stays a few megabytes.
+constexpr std::size_t kMaxDrawnPrimitives = 20000;
+
+/// The obstacles (primitives at t = 0, world frame), their zones, and per
+/// frame the offset of every object (from its motion at the frame's time).
+std::string obstaclesJson(const ViewRun& r, const std::vector<std::size_t>& frames, const std::vector<double>& t) {
+  std::string s = ",\"obstacles\":[";
+  for (std::size_t g = 0; g < r.obstacles.size(); ++g) {
+    const loop::WorldObstacle& o = r.obstacles[g];
+    s += (g ? "," : "") + std::string("{\"name\":") + jsonQuote(o.name) + ",\"points\":" + (o.point_set ? "true" : "false") +
+         ",\"prims\":[";
+    const std::size_t step = std::max<std::size_t>(1, (o.prims.size() + kMaxDrawnPrimitives - 1) / kMaxDrawnPrimitives);
+    for (std::size_t k = 0; k < o.prims.size(); k += step) {
+      Array a;
+      for (int d = 0; d < 3; ++d) a.fix(o.prims[k].p0_W[d], kPos);
+      for (int d = 0; d < 3; ++d) a.fix(o.prims[k].p1_W[d], kPos);
+      a.fix(o.prims[k].radius, kPos);
+      s += (k ? "," : "") + a.done();
+    }
+    s += "]}";
+  }
+  const auto& zp = r.config.params;
+  s += "],\"obstacle_zones\":{\"warning\":";
+  general(s, zp.obstacle_warning_zone);
+  s += ",\"yellow\":";
+  general(s, zp.obstacle_yellow_zone);
+  s += ",\"red\":";
+  general(s, zp.obstacle_red_zone);
+  s += "},\"obst\":";
+  Array off;
+  for (std::size_t i : frames)
+    for (const loop::WorldObstacle& o : r.obstacles) {
+      Vec3 x, v;
+      o.motionAt(t[i], x, v);
+      for (int d = 0; d < 3; ++d) off.fix(x[d], kPos);
+    }
+  s += off.done();
+  return s;
+}
+
 std::string runJson(const ViewRun& r, long max_frames) {
   const control::RobotDescription& robot = r.robot;
   const collision::CollisionModel& cm = robot.collision;
@@ -351,7 +392,9 @@ std::string runJson(const ViewRun& r, long max_frames) {
   s += ",\"t\":" + a.t.done() + ",\"pose\":" + a.pose.done() + ",\"zone\":" + a.zone.done() + ",\"pair\":" +
        a.pair.done() + ",\"p\":" + a.p.done() + ",\"d\":" + a.d.done() + ",\"f\":" + a.f.done() + ",\"eff\":" +
        a.eff.done() + ",\"tgt\":" + a.tgt.done() + ",\"lo\":" + a.lo.done() + ",\"hi\":" + a.hi.done() +
-       ",\"walk\":" + a.walk.done() + "}";
+       ",\"walk\":" + a.walk.done();
+  if (!r.obstacles.empty()) s += obstaclesJson(r, frames, *col.t);
+  s += "}";
   return s;
 }
 

@@ -1,8 +1,8 @@
 # Generated obstacles (docs/method.md, "Obstacles"; docs/results.md,
 # "Obstacles"): 100 episodes of the paper's random targets for both hands
 # (clearance = the yellow zone), each with 3 objects (spheres and capsules,
-# 3-6 cm) that cross the workspace in front of the robot at up to 0.5 m/s,
-# at random times within the first 70 % of the episode. Targets count as
+# 3-6 cm) that cross the workspace in front of the robot at 0.3-0.5 m/s,
+# at random times, done by 70 % of the 12 s episode. Targets count as
 # reached at the end of the episode, after every object has passed.
 #   sca batch models/asimo/obstacles-100.yaml --out out/obstacles-100
 robot: .

@@ -241,5 +241,27 @@ TEST_F(ViewerBrowserTest, TwoRunsSideBySide) {
   EXPECT_GT(right.count, 8000);
 }
 
+// The ball scenario (models/asimo/obstacles.yaml, episode 0): the ball and
+// its yellow-zone shell are drawn (what disappears with hide=obstacles), and
+// they move with the recorded time (the ball crosses at 1 m/s from 1.5 s on).
+TEST_F(ViewerBrowserTest, DrawsTheObstaclesMoving) {
+  const Result r = s_.sca({"run", (fs::path(SCA_SOURCE_DIR) / "models/asimo/obstacles.yaml").string(), "--episode", "0",
+                           "--out", (s_ / "ball").string(), "--html"});
+  ASSERT_TRUE(r.code == 0 || r.code == 1) << r.err;
+  const fs::path page = s_ / "ball/run.html";
+  ASSERT_NE(readText(page).find("\"obstacles\":[{\"name\":\"ball\""), std::string::npos);
+  // Frames are steps here (fewer than 2000): at 2.3 s the ball is in front of the hands.
+  const Box a = diff(screenshot(s_, page, "frame=460", "a"), screenshot(s_, page, "frame=460&hide=obstacles", "a0"), 0, kView);
+  std::printf("ball: %ld px in [%d,%d]x[%d,%d] at 2.3 s\n", a.count, a.x0, a.x1, a.y0, a.y1);
+  EXPECT_GT(a.count, 500) << "no ball drawn at 2.3 s";
+  EXPECT_LT(a.x1, kView);
+  // Its offset per frame follows the waypoints: held until 1.5 s, then 1 m/s along y.
+  const std::vector<double> off = jsonArray(readText(page), "obst");
+  ASSERT_GT(off.size(), 3u * 541);
+  EXPECT_NEAR(off[3 * 200 + 1], 0.0, 1e-9);
+  EXPECT_NEAR(off[3 * 460 + 1], 2.3 - 1.5, 1e-6);
+  EXPECT_NEAR(off[3 * 540 + 1], 2.7 - 1.5, 1e-6);
+}
+
 }  // namespace
 }  // namespace sca::testing

@@ -35,6 +35,7 @@ struct ViewRun {
   RunConfig config;
   TraceTable trace;
   std::string source;        ///< trace file name for messages
+  std::vector<loop::WorldObstacle> obstacles;  ///< the episode's obstacles (posed per frame from their motion)
 };
 
 /// Reads DIR/summary.json, the target file it names (for the robot) and DIR/trace.csv.
