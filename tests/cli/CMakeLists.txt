@@ -22,3 +22,7 @@ add_dependencies(test_cli_sweep sca)
 # Interactive targets: moving targets along a path, re-targeting streams.
 sca_add_test(test_cli_interactive test_interactive_targets.cpp)
 add_dependencies(test_cli_interactive sca)
+# Obstacles: bad input, point files, accounting, the floors of the bundled scenarios.
+sca_add_test(test_cli_obstacles test_obstacles.cpp)
+target_link_libraries(test_cli_obstacles PRIVATE yaml-cpp)
+add_dependencies(test_cli_obstacles sca)
