@@ -136,7 +136,8 @@ void addCompareCommand(CLI::App& app, Action& action) {
   auto* c_cmp = app.add_subcommand("compare-distance", "The same postures through the ssl and fcl backends");
   c_cmp->add_option("--robot", cmp->robot, "Robot model (folder or robot.yaml)")->required();
   c_cmp->add_option("--samples", cmp->samples, "Random configurations within the joint limits");
-  c_cmp->add_option("--seed", cmp->seed, "Seed of the random configurations");
+  c_cmp->add_option("--seed", cmp->seed, "Seed of the random configurations")
+      ->check(CLI::NonNegativeNumber);  // CLI11 would wrap -1 to 2^64-1
   c_cmp->add_option("--trace", cmp->trace, "Also compare the postures of a run's trace.csv");
   c_cmp->add_option("--json", cmp->json, "Write the results as JSON");
   c_cmp->add_option("--radius", cmp->query_radius, "Query radius [m]");
@@ -167,7 +168,8 @@ void addBenchCommand(CLI::App& app, Action& action) {
   c_bench->add_option("--robot", bench->robot, "Robot model (folder or robot.yaml)")->required();
   c_bench->add_option("--json", bench->json, "Write the results as JSON");
   c_bench->add_option("--samples", bench->samples, "Timed calls per row (default 20000)");
-  c_bench->add_option("--seed", bench->seed, "Seed of the postures and targets");
+  c_bench->add_option("--seed", bench->seed, "Seed of the postures and targets")
+      ->check(CLI::NonNegativeNumber);  // CLI11 would wrap -1 to 2^64-1
   c_bench->callback([bench, &action] { action = [bench] { return benchCommand(*bench, std::cout); }; });
 }
 
@@ -205,7 +207,10 @@ int main(int argc, char** argv) {
     std::cerr << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {
-    std::cerr << "sca: " << oneLine(e.what()) << "\n";
+    std::cerr << "sca: " << errorText(e) << "\n";
+    return 2;
+  } catch (...) {
+    std::cerr << "sca: internal error (an unknown exception)\n";
     return 2;
   }
 }

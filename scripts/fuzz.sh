@@ -41,7 +41,8 @@ for h in "${harnesses[@]}"; do
   work=build-fuzz/corpus/$h art=build-fuzz/artifacts/$h
   mkdir -p "$work" "$art"
   cp -n tests/fuzz/corpus/$h/* "$work"/ 2>/dev/null || true
-  ./build-fuzz/tests/fuzz/fuzz_$h "$work" -max_total_time="$seconds" -max_len=16384 -timeout=10 \
+  dict=(); [ -f tests/fuzz/$h.dict ] && dict=(-dict=tests/fuzz/$h.dict)
+  ./build-fuzz/tests/fuzz/fuzz_$h "$work" "${dict[@]}" -max_total_time="$seconds" -max_len=16384 -timeout=10 \
     -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$art/" > build-fuzz/fuzz_$h.log 2>&1 &
   pids+=($!)
 done

@@ -170,6 +170,8 @@ BatchPlan planBatch(const BatchOptions& o, BatchCache* cache) {
     if (!robot) {
       control::RobotDescription loaded = loadRobotOrThrow(o.robot, "--robot");
       plan.chosen = selectEffectorsAndChains(loaded, o.effectors, o.chains);
+      if (const std::string why = noPairsProblem(loaded); !why.empty())
+        throw InputError(oneLine("--robot: '" + o.robot + "': " + why));
       robot = std::make_shared<const control::RobotDescription>(std::move(loaded));
       if (cache) cache->robots[robot_key] = robot;
     }

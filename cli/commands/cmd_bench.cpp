@@ -124,6 +124,8 @@ int benchCommand(const BenchOptions& o, std::ostream& out) {
     if (!fs::is_directory(parent)) throw InputError("--json: folder '" + parent.string() + "' does not exist");
   }
   const control::RobotDescription robot = loadRobotOrThrow(o.robot, "--robot");
+  if (const std::string why = noPairsProblem(robot); !why.empty())
+    throw InputError(oneLine("--robot: '" + o.robot + "': " + why));
   // The two backends proper: the first two of collision::backendNames(), ssl
   // (at the widest SIMD level) and fcl; the other names are ssl at a forced width.
   const std::vector<std::string> backend_names = collision::backendNames();

@@ -216,6 +216,8 @@ void writeJsonSummary(const CompareOptions& o, const control::RobotDescription& 
 int compareDistanceCommand(const CompareOptions& o, std::ostream& out) {
   checkOptions(o);
   const control::RobotDescription robot = loadRobotOrThrow(o.robot, "--robot");
+  if (const std::string why = noPairsProblem(robot); !why.empty())
+    throw InputError(oneLine("--robot: '" + o.robot + "': " + why));
 
   // Postures: the trace's, then random ones within limits.
   std::vector<control::VecX> postures;

@@ -49,7 +49,7 @@ int fitCommand(const FitOptions& o, std::ostream& out) {
     uo.floating_root_as_fixed = true;
     kin = control::loadUrdf(o.urdf, uo, &notes);
   } catch (const std::exception& e) {
-    throw InputError(oneLine(std::string("fit: ") + e.what()));
+    throw InputError(oneLine(std::string("fit: ") + errorText(e)));
   }
   // The hands first: a bad --hands is an input error before anything is written.
   modeling::ArmGuess arms;
@@ -62,13 +62,13 @@ int fitCommand(const FitOptions& o, std::ostream& out) {
         arms = modeling::armsFromHands(kin, hands[0], hands[1]);
       }
     } catch (const std::exception& e) {
-      throw InputError(oneLine(std::string("fit --manifest: ") + e.what()));
+      throw InputError(oneLine(std::string("fit --manifest: ") + errorText(e)));
     }
   }
   try {
     fit = modeling::fitUrdf(o.urdf, kin, fo);
   } catch (const std::exception& e) {
-    throw InputError(oneLine(std::string("fit: ") + e.what()));
+    throw InputError(oneLine(std::string("fit: ") + errorText(e)));
   }
   if (notes.empty())
     notes.push_back("root link '" + kin.link_names[0] + "' has no floating joint: its pose is the world frame (fixed base)");
@@ -80,7 +80,7 @@ int fitCommand(const FitOptions& o, std::ostream& out) {
   try {
     modeling::writeSidecar(out_path.string(), fit);
   } catch (const std::exception& e) {
-    throw InputError(oneLine(e.what()));
+    throw InputError(errorText(e));
   }
   out << "wrote " << out_path.string() << "\n";
   if (o.manifest || o.pairs) {
@@ -96,7 +96,7 @@ int fitCommand(const FitOptions& o, std::ostream& out) {
       out << "wrote " << manifest.string() << " (" << robot.collision.allowed_pairs.size()
           << " allowed pairs before `sca pairs`)\n";
     } catch (const std::exception& e) {
-      throw InputError(oneLine(std::string("fit --manifest: ") + e.what()));
+      throw InputError(oneLine(std::string("fit --manifest: ") + errorText(e)));
     }
     if (o.pairs) {
       // `sca pairs MODEL -o MODEL/<name>.srdf` with its defaults: one command

@@ -35,7 +35,7 @@ int pairsCommand(const PairsOptions& o, std::ostream& out) {
   try {
     enabled = modeling::writeSrdf(out_path.string(), robot, verdicts, o.drop_never);
   } catch (const std::exception& e) {
-    throw InputError(oneLine(e.what()));
+    throw InputError(errorText(e));
   }
   std::map<std::string, int> count;
   for (const auto& v : verdicts) ++count[v.reason.empty() ? "checked" : v.reason];

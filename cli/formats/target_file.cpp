@@ -330,8 +330,14 @@ control::RobotDescription loadRobotOrThrow(const std::string& path, const std::s
   try {
     return control::loadRobot(path);
   } catch (const std::exception& e) {
-    throw InputError(oneLine(what + ": cannot load robot '" + path + "': " + e.what()));
+    throw InputError(oneLine(what + ": cannot load robot '" + path + "': " + errorText(e)));
   }
+}
+
+std::string noPairsProblem(const control::RobotDescription& robot) {
+  if (!robot.collision.allowed_pairs.empty()) return "";
+  return "no link pair to measure (every pair of links with geometry is excluded or rigid): "
+         "a run would report a distance it never measured";
 }
 
 TargetFile parseTargetFile(const std::string& yaml, const std::string& source, const std::string& base_dir) {
@@ -412,8 +418,9 @@ TargetFile parseTargetFile(const std::string& yaml, const std::string& source, c
   try {
     tf.robot = control::loadRobot(tf.robot_path, tf.srdf_path);
   } catch (const std::exception& e) {
-    fail(c, rf.value.Mark(), std::string("robot: cannot load: ") + e.what());
+    fail(c, rf.value.Mark(), "robot: cannot load: " + errorText(e));
   }
+  if (const std::string why = noPairsProblem(tf.robot); !why.empty()) fail(c, rf.value.Mark(), "robot: " + why);
 
   if (episodes) {
     std::map<std::string, std::size_t> names;  // name -> first episode index

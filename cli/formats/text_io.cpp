@@ -1,7 +1,10 @@
 #include <sca/runner/input_error.hpp>
 #include <sca/runner/text_io.hpp>
 
+#include <yaml-cpp/exceptions.h>
+
 #include <cerrno>
+#include <new>
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
@@ -25,6 +28,18 @@ std::string oneLine(const std::string& message) {
   }
   while (!out.empty() && out.back() == ' ') out.pop_back();
   return out;
+}
+
+std::string errorText(const std::exception& e) {
+  if (dynamic_cast<const std::bad_alloc*>(&e) != nullptr || dynamic_cast<const std::length_error*>(&e) != nullptr)
+    return "out of memory (the input asks for more than this machine has)";
+  if (const auto* y = dynamic_cast<const YAML::Exception*>(&e)) {
+    const std::string where = y->mark.is_null() ? std::string() : "line " + std::to_string(y->mark.line + 1) + ": ";
+    return oneLine("YAML: " + where + y->msg);
+  }
+  if (dynamic_cast<const std::logic_error*>(&e) != nullptr && dynamic_cast<const std::invalid_argument*>(&e) == nullptr)
+    return "internal error (" + oneLine(e.what()) + ")";
+  return oneLine(e.what());
 }
 
 void appendNumber(std::string& out, double v) {

@@ -6,6 +6,7 @@
 #include <mujoco/mujoco.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -42,6 +43,49 @@ std::vector<std::pair<int, int>> finePairs(const collision::CollisionModel& c) {
 }
 
 bool isSphere(const collision::Primitive& p) { return (p.p1_L - p.p0_L).norm() < 1e-9; }
+
+// MuJoCo's default handlers print to stdout and append to MUJOCO_LOG.TXT in
+// the current folder (and exit on an error). Ours: warnings are silent (each
+// one is counted from mjData::warning into SimStats::warnings, which marks
+// the run), an error becomes an exception with our own wording.
+void silentWarning(const char*) {}
+[[noreturn]] void throwingError(const char*) {
+  throw std::runtime_error("mujoco: the simulation failed (an internal MuJoCo error)");
+}
+void installMujocoHandlers() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    mju_user_warning = silentWarning;
+    mju_user_error = throwingError;
+  });
+}
+
+/// One line in our words for MuJoCo's refusal of the generated model: the
+/// generated names (b<link>, g<primitive>, j<q>) mapped back to the robot's.
+std::string mujocoLoadProblem(const control::RobotDescription& robot, const std::string& error) {
+  std::string where;
+  for (const char* prefix : {"'b", "'g", "'j"}) {
+    const std::size_t at = error.find(prefix);
+    if (at == std::string::npos) continue;
+    std::size_t k = at + 2, id = 0;
+    bool digits = false;
+    while (k < error.size() && std::isdigit(static_cast<unsigned char>(error[k]))) id = id * 10 + static_cast<std::size_t>(error[k++] - '0'), digits = true;
+    if (!digits || k >= error.size() || error[k] != '\'') continue;
+    if (prefix[1] == 'b' && id < robot.kin.link_names.size()) where = "link '" + robot.kin.link_names[id] + "': ";
+    else if (prefix[1] == 'g' && id < robot.collision.fine.size())
+      where = "link '" + robot.kin.link_names[static_cast<std::size_t>(robot.collision.fine[id].link)] + "' (fine primitive " +
+              std::to_string(id) + "): ";
+    else if (prefix[1] == 'j' && id < robot.kin.q_names.size()) where = "joint '" + robot.kin.q_names[id] + "': ";
+    if (!where.empty()) break;
+  }
+  std::string why = "the simulation model built from it is invalid";
+  if (error.find("A + B") != std::string::npos || error.find("inertia") != std::string::npos ||
+      error.find("mass") != std::string::npos)
+    why = "its mass or inertia cannot be simulated (principal moments must be positive and satisfy the triangle inequality)";
+  else if (error.find("size") != std::string::npos)
+    why = "a geometry size MuJoCo cannot simulate";
+  return "mujoco: robot '" + robot.folder + "': " + where + why;
+}
 
 }  // namespace
 
@@ -202,7 +246,7 @@ struct MujocoSim::Impl {
     for (std::size_t k = 0; k < r.collision.fine.size(); ++k) {
       const std::string name = "g" + std::to_string(k);
       const int g = mj_name2id(m, mjOBJ_GEOM, name.c_str());
-      if (g < 0) throw std::runtime_error("mujoco: geom " + name + " missing from the compiled model");
+      if (g < 0) throw std::runtime_error("mujoco: fine primitive " + std::to_string(k) + " missing from the compiled model");
       prim_of_geom[static_cast<std::size_t>(g)] = static_cast<int>(k);
     }
     const std::size_t nf = r.collision.fine.size();
@@ -224,14 +268,14 @@ struct MujocoSim::Impl {
       const std::string name = "j" + std::to_string(i);
       const int jid = mj_name2id(m, mjOBJ_JOINT, name.c_str());
       const int aid = mj_name2id(m, mjOBJ_ACTUATOR, ("a" + std::to_string(i)).c_str());
-      if (jid < 0 || aid != i) throw std::runtime_error("mujoco: joint/actuator " + name + " missing from the compiled model");
+      if (jid < 0 || aid != i) throw std::runtime_error("mujoco: joint '" + kin.q_names[static_cast<std::size_t>(i)] + "' missing from the compiled model");
       qadr[static_cast<std::size_t>(i)] = m->jnt_qposadr[jid];
       dadr[static_cast<std::size_t>(i)] = m->jnt_dofadr[jid];
     }
     for (std::size_t k = 0; k < robot.kin.followers.size(); ++k) {
       const std::string name = "m" + std::to_string(k);
       const int jid = mj_name2id(m, mjOBJ_JOINT, name.c_str());
-      if (jid < 0) throw std::runtime_error("mujoco: joint " + name + " missing from the compiled model");
+      if (jid < 0) throw std::runtime_error("mujoco: mimic joint " + std::to_string(k) + " missing from the compiled model");
       follower_qadr.push_back(m->jnt_qposadr[jid]);
     }
     mass = m->body_subtreemass[0];
@@ -320,14 +364,11 @@ struct MujocoSim::Impl {
       throw std::runtime_error("mujoco: cannot create the in-memory model file");
     const int f = mj_findFileVFS(vfs.get(), name);
     std::copy(text.begin(), text.end(), static_cast<char*>(vfs->filedata[f]));
+    installMujocoHandlers();
     char error[1000] = "";
     m = mj_loadXML(name, vfs.get(), error, sizeof error);
     mj_deleteVFS(vfs.get());
-    if (!m) {
-      std::string e(error);
-      std::replace(e.begin(), e.end(), '\n', ' ');
-      throw std::runtime_error("mujoco: the generated model does not load: " + e);
-    }
+    if (!m) throw std::runtime_error(mujocoLoadProblem(robot, error));
     d = mj_makeData(m);
     if (!d) throw std::runtime_error("mujoco: cannot allocate mjData");
   }

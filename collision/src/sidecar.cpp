@@ -15,6 +15,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -75,7 +76,9 @@ class Reader {
 
   Vec3 point(const YAML::Node& n, const std::string& what) const {
     if (!n.IsSequence() || n.size() != 3) fail(n, what + " must be a list of 3 numbers [x, y, z]");
-    return Vec3(number(n[0], what + "[0]"), number(n[1], what + "[1]"), number(n[2], what + "[2]"));
+    const Vec3 p(number(n[0], what + "[0]"), number(n[1], what + "[1]"), number(n[2], what + "[2]"));
+    if (p.norm() > kMaxPrimitiveSize) fail(n, what + " lies beyond 100 m of the link origin");
+    return p;
   }
 
   Primitive primitive(const YAML::Node& n, int link, Layer layer, const std::string& what) const {
@@ -98,6 +101,7 @@ class Reader {
     const YAML::Node r = require(n, "radius", what);
     p.radius = number(r, what + ".radius");
     if (p.radius < 0.0) fail(r, what + ".radius must be >= 0, got " + r.Scalar());
+    if (p.radius > kMaxPrimitiveSize) fail(r, what + ".radius beyond 100 m, got " + r.Scalar());
     if (const YAML::Node name = n["name"]) {
       if (!name.IsScalar()) fail(name, what + ".name must be a string");
       p.name = name.Scalar();
@@ -119,7 +123,21 @@ class Reader {
   std::string path_;
 };
 
+/// Distance from `p` to the segment [a, b].
+double pointSegmentDistance(const Vec3& p, const Vec3& a, const Vec3& b) {
+  const Vec3 d = b - a;
+  const double dd = d.squaredNorm();
+  const double t = dd > 0.0 ? std::clamp((p - a).dot(d) / dd, 0.0, 1.0) : 0.0;
+  return (p - (a + t * d)).norm();
+}
+
 }  // namespace
+
+double enclosureExcess(const Primitive& inner, const Primitive& outer) {
+  const double e0 = pointSegmentDistance(inner.p0_L, outer.p0_L, outer.p1_L);
+  const double e1 = pointSegmentDistance(inner.p1_L, outer.p0_L, outer.p1_L);
+  return std::max(e0, e1) + inner.radius - outer.radius;
+}
 
 CollisionModel readSidecar(const std::string& path, const std::vector<std::string>& link_names,
                            PairExclusions& exclusions) {
@@ -160,7 +178,18 @@ CollisionModel readSidecar(const std::string& path, const std::vector<std::strin
     if (const YAML::Node fine = body["fine"]) {
       if (!fine.IsSequence() || fine.size() == 0) rd.fail(fine, name + ".fine must be a non-empty list of primitives");
       for (std::size_t i = 0; i < fine.size(); ++i) {
-        model.fine.push_back(rd.primitive(fine[i], id, Layer::Fine, name + ".fine[" + std::to_string(i) + "]"));
+        const std::string what = name + ".fine[" + std::to_string(i) + "]";
+        model.fine.push_back(rd.primitive(fine[i], id, Layer::Fine, what));
+        // The coarse pass stands in for the fine one only when it encloses it.
+        const double excess = enclosureExcess(model.fine.back(), coarse);
+        if (excess > kEnclosureTolerance) {
+          std::ostringstream os;
+          os.precision(3);
+          os << "link '" << name << "': " << what
+             << (model.fine.back().name.empty() ? std::string() : " ('" + model.fine.back().name + "')")
+             << " reaches " << std::fixed << excess * 1e3 << " mm outside the coarse primitive";
+          rd.fail(fine[i], os.str());
+        }
       }
     } else {
       // No fine list: the fine layer of this link is its coarse primitive.

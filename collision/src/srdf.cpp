@@ -3,6 +3,7 @@
 // because an SRDF routinely names links that carry no collision geometry here.
 #include <sca/collision/sidecar.hpp>
 #include <sca/collision/utf8.hpp>
+#include <sca/collision/xml_depth.hpp>
 
 #include <tinyxml2.h>
 
@@ -22,11 +23,12 @@ void readSrdfExclusions(const std::string& path, PairExclusions& exclusions) {
   const std::string xml = text.str();
   if (const std::size_t bad = invalidUtf8Offset(xml); bad != std::string::npos)
     throw LoadError(path + ":" + std::to_string(lineOf(xml, bad)) + ": " + invalidUtf8Problem(xml, bad));
+  if (const int deep = xmlDepthExceededLine(xml)) throw LoadError(path + ":" + std::to_string(deep) + ": " + xmlDepthProblem());
   tinyxml2::XMLDocument doc;
   const tinyxml2::XMLError err = doc.Parse(xml.data(), xml.size());
   if (err != tinyxml2::XML_SUCCESS) {
     const int line = doc.ErrorLineNum() > 0 ? doc.ErrorLineNum() : 1;
-    throw LoadError(path + ":" + std::to_string(line) + ": malformed XML: " + tinyxml2::XMLDocument::ErrorIDToName(err));
+    throw LoadError(path + ":" + std::to_string(line) + ": " + xmlErrorProblem(tinyxml2::XMLDocument::ErrorIDToName(err)));
   }
   const tinyxml2::XMLElement* robot = doc.RootElement();
   if (robot == nullptr || std::strcmp(robot->Name(), "robot") != 0) {

@@ -2,6 +2,7 @@
 // we add the checks it lacks (joint types we support, zero axes, limits, NaN)
 // and keep the document's order of children, which urdfdom loses.
 #include <sca/collision/utf8.hpp>
+#include <sca/collision/xml_depth.hpp>
 #include <sca/control/kinematic_model.hpp>
 
 #include "urdf_scan.hpp"
@@ -97,6 +98,23 @@ urdf::ModelInterfaceSharedPtr parseCaptured(const std::string& xml, std::string&
   console_bridge::useOutputHandler(previous);
   error = handler.first_error;
   return model;
+}
+
+/// urdfdom's message in our words where it passes on its XML parser's
+/// ("Error parsing Element.", "Error document empty.") or its number
+/// parser's ("Unable to parse component [x] to a double ..."); its own
+/// messages about the robot (which name the link or joint) are kept.
+std::string urdfdomProblem(const std::string& error) {
+  const auto has = [&](const char* s) { return error.find(s) != std::string::npos; };
+  if (has("document empty") || has("Could not find the 'robot' element") || has("Could not find the robot element"))
+    return "not a URDF: no <robot> element";
+  if (error.rfind("Error", 0) == 0 && !has("[")) return "malformed XML (an element or attribute is broken or not closed)";
+  const std::size_t c = error.find("Unable to parse component [");
+  if (c != std::string::npos) {
+    const std::size_t b = c + 27, e = error.find(']', b);
+    return "'" + error.substr(b, e == std::string::npos ? std::string::npos : e - b) + "' is not a finite number";
+  }
+  return error;
 }
 
 class Builder {
@@ -324,7 +342,9 @@ class Builder {
     const Vec3 axis(u.axis.x, u.axis.y, u.axis.z);
     if (!finite3(u.axis)) fail(line, "joint '" + u.name + "': axis is not finite");
     if (axis.norm() < 1e-9) fail(line, "joint '" + u.name + "': axis is zero");
-    j.axis_J = axis.normalized();
+    // Scaled by its largest component first: the norm of (1e308, 1e308, 0)
+    // overflows to inf, and normalizing by it would give a zero axis.
+    j.axis_J = (axis / axis.cwiseAbs().maxCoeff()).normalized();
 
     double lo = -kInf, hi = kInf, vel = kInf, effort = kInf, damping = 0.0;
     if (u.dynamics && std::isfinite(u.dynamics->damping) && u.dynamics->damping > 0.0) damping = u.dynamics->damping;
@@ -456,13 +476,16 @@ KinematicModel parseUrdf(const std::string& xml, const std::string& source) {
   Builder builder(xml, source);
   if (const std::size_t bad = collision::invalidUtf8Offset(xml); bad != std::string::npos)
     builder.fail(collision::lineOf(xml, bad), collision::invalidUtf8Problem(xml, bad));
+  // Before urdfdom: its XML parser recurses per element.
+  if (const int deep = collision::xmlDepthExceededLine(xml)) builder.fail(deep, collision::xmlDepthProblem());
   std::string error;
   const urdf::ModelInterfaceSharedPtr urdf = parseCaptured(xml, error);
   if (!urdf) {
     if (error.empty()) error = "not a valid URDF";
     // Keep the message on one line.
     std::replace(error.begin(), error.end(), '\n', ' ');
-    builder.fail(builder.lineOfMessage(error), error);
+    const int line = builder.lineOfMessage(error);
+    builder.fail(line, urdfdomProblem(error));
   }
   return builder.build(*urdf);
 }

@@ -239,6 +239,11 @@ void readEffectors(const Manifest& mf, const YAML::Node& root, RobotDescription&
     }
     if (std::find(robot.effector_links.begin(), robot.effector_links.end(), link) != robot.effector_links.end())
       mf.fail(e, "effector '" + name + "' listed twice");
+    // A target for a link no joint moves can never be tracked.
+    const auto& movers = robot.kin.supports[static_cast<std::size_t>(link)];
+    if (std::find(movers.begin(), movers.end(), char{1}) == movers.end())
+      mf.fail(e, "effector '" + name + "': no joint moves link '" +
+                     robot.kin.link_names[static_cast<std::size_t>(link)] + "' (the fixed root or rigidly attached to it)");
     robot.effector_names.push_back(name);
     robot.effector_links.push_back(link);
   }
@@ -264,6 +269,21 @@ void readMovableJoints(const Manifest& mf, const YAML::Node& root, RobotDescript
   for (int i : robot.walking_q) movable[static_cast<std::size_t>(i)] = 1;
   for (int i = 0; i < kin.nq; ++i)
     if (!movable[static_cast<std::size_t>(i)]) robot.locked_q.push_back(i);
+}
+
+/// Every effector is moved by at least one joint the manifest leaves movable.
+void checkEffectorsMovable(const Manifest& mf, const YAML::Node& root, const RobotDescription& robot) {
+  if (robot.locked_q.empty()) return;
+  const std::vector<YAML::Node> entries = mf.list(root["effectors"], "effectors");
+  for (std::size_t k = 0; k < robot.effector_links.size() && k < entries.size(); ++k) {
+    bool moved = false;
+    for (int i = 0; i < robot.kin.nq && !moved; ++i)
+      moved = robot.kin.moves(i, robot.effector_links[k]) &&
+              std::find(robot.locked_q.begin(), robot.locked_q.end(), i) == robot.locked_q.end();
+    if (!moved)
+      mf.fail(entries[k], "effector '" + robot.effector_names[k] +
+                              "': every joint that moves it is locked (not in chains, movable_joints or walking_joints)");
+  }
 }
 
 // Rest posture = default joint centre. Joints not named: 0 when within the
@@ -460,6 +480,7 @@ RobotDescription loadRobot(const std::string& path, const std::string& srdf) {
     for (const std::string& j : virtualBaseJoints()) robot.walking_q.push_back(kin.qIndex(j));
 
   readMovableJoints(mf, root, robot);
+  checkEffectorsMovable(mf, root, robot);
   if (root["upper_body_joints"])
     robot.upper_body_q = jointList(mf, kin, root["upper_body_joints"], "upper_body_joints");
 

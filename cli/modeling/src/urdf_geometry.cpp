@@ -3,6 +3,8 @@
 // cross-checked against urdfdom's count; meshes through assimp.
 #include <sca/modeling/urdf_geometry.hpp>
 
+#include <sca/collision/xml_depth.hpp>
+
 #include <assimp/Importer.hpp>
 #include <assimp/config.h>
 #include <assimp/postprocess.h>
@@ -78,6 +80,7 @@ std::vector<double> numbers(const tinyxml2::XMLElement* e, const char* attr, std
 double positive(const tinyxml2::XMLElement* e, const char* attr, const Fail& fail, const std::string& what) {
   const double v = numbers(e, attr, 1, fail, what)[0];
   if (!(v > 0)) fail(e->GetLineNum(), what + ": " + attr + " must be > 0");
+  if (v > kMaxGeometrySize) fail(e->GetLineNum(), what + ": " + attr + " beyond 100 m");
   return v;
 }
 
@@ -137,15 +140,53 @@ std::string colladaUpAxis(const std::string& path) {
   return v;
 }
 
+/// Refuses a scene sca cannot bound: too many vertices or faces, a face
+/// index outside its mesh's vertex array, a vertex beyond kMaxMeshCoordinate.
+/// Runs before anything walks the faces.
+void checkScene(const aiScene* scene, const std::string& path) {
+  std::size_t vertices = 0, faces = 0;
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+    const aiMesh* mesh = scene->mMeshes[m];
+    if (!mesh) throw GeometryError(path + ": mesh " + std::to_string(m) + " is empty");
+    vertices += mesh->mNumVertices;
+    faces += mesh->mNumFaces;
+    if (vertices > kMaxMeshVertices || faces > kMaxMeshFaces)
+      throw GeometryError(path + ": mesh has more than " + std::to_string(kMaxMeshVertices) + " vertices or " +
+                          std::to_string(kMaxMeshFaces) + " faces (the cap; decimate it)");
+    if (mesh->mNumVertices > 0 && !mesh->mVertices) throw GeometryError(path + ": mesh " + std::to_string(m) + " has no vertex array");
+    for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
+      const aiFace& face = mesh->mFaces[f];
+      for (unsigned k = 0; k < face.mNumIndices; ++k)
+        if (face.mIndices[k] >= mesh->mNumVertices)
+          throw GeometryError(path + ": face " + std::to_string(f) + " uses vertex " + std::to_string(face.mIndices[k]) +
+                              " but the mesh has " + std::to_string(mesh->mNumVertices) + " vertices");
+    }
+    for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
+      const aiVector3D& p = mesh->mVertices[v];
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+        throw GeometryError(path + ": mesh has a vertex that is not finite");
+      if (std::abs(p.x) > kMaxMeshCoordinate || std::abs(p.y) > kMaxMeshCoordinate || std::abs(p.z) > kMaxMeshCoordinate)
+        throw GeometryError(path + ": mesh vertex " + std::to_string(v) + " lies beyond 1e6 units of the origin");
+    }
+  }
+}
+
 void collectNode(const aiScene* scene, const aiNode* node, const aiMatrix4x4& parent, std::vector<Vec3>& out,
-                 std::vector<Vec3>* surface, double spacing) {
+                 std::vector<Vec3>* surface, double spacing, const std::string& path, int depth = 0) {
+  if (depth > collision::kMaxXmlDepth) throw GeometryError(path + ": mesh scene graph nested deeper than 64 levels");
   const aiMatrix4x4 X = parent * node->mTransformation;
   for (unsigned m = 0; m < node->mNumMeshes; ++m) {
+    if (node->mMeshes[m] >= scene->mNumMeshes) throw GeometryError(path + ": a scene node names a mesh that does not exist");
     const aiMesh* mesh = scene->mMeshes[node->mMeshes[m]];
     const std::size_t first = out.size();
+    if (out.size() + mesh->mNumVertices > kMaxMeshVertices)  // instanced sub-meshes count once per use
+      throw GeometryError(path + ": mesh has more than " + std::to_string(kMaxMeshVertices) +
+                          " vertices (the cap; decimate it)");
     for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
       const aiVector3D p = X * mesh->mVertices[v];
       out.emplace_back(p.x, p.y, p.z);
+      if (!out.back().allFinite() || out.back().cwiseAbs().maxCoeff() > kMaxMeshCoordinate)
+        throw GeometryError(path + ": mesh vertex " + std::to_string(v) + " lies beyond 1e6 units of the origin once its node transform is applied");
     }
     if (!surface) continue;
     // Large triangles get points on a barycentric grid: the fine layer splits
@@ -181,7 +222,8 @@ void collectNode(const aiScene* scene, const aiNode* node, const aiMatrix4x4& pa
         }
     }
   }
-  for (unsigned c = 0; c < node->mNumChildren; ++c) collectNode(scene, node->mChildren[c], X, out, surface, spacing);
+  for (unsigned c = 0; c < node->mNumChildren; ++c)
+    collectNode(scene, node->mChildren[c], X, out, surface, spacing, path, depth + 1);
 }
 
 /// Sampled surface of a capsule (hemispheres and side) or cylinder for the hull.
@@ -206,10 +248,20 @@ void sampleSurface(const Vec3& p0, const Vec3& p1, double r, bool caps, std::vec
   if (caps) out.push_back(p0 - r * d), out.push_back(p1 + r * d);
 }
 
-std::string oneLineOf(std::string s) {
-  for (char& c : s)
-    if (c == '\n' || c == '\r') c = ' ';
-  return s;
+/// Our wording for why assimp gave no scene; its own messages (format
+/// internals, member names) are not passed through.
+std::string meshProblem(const std::string& assimp_error) {
+  std::string e = assimp_error;
+  for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (e.find("no suitable reader") != std::string::npos || e.find("unsupported") != std::string::npos)
+    return "not a mesh format sca reads";
+  if (e.find("validation") != std::string::npos || e.find("out of range") != std::string::npos ||
+      e.find("index") != std::string::npos)
+    return "its faces name vertices it does not have";
+  if (e.find("empty") != std::string::npos || e.find("too small") != std::string::npos ||
+      e.find("no data") != std::string::npos || e.find("no meshes") != std::string::npos)
+    return "the file holds no mesh";
+  return "corrupt or truncated mesh data";
 }
 
 struct MeshRef {
@@ -260,11 +312,15 @@ std::vector<Vec3> loadMeshVertices(const std::string& path, std::string* up_axis
                                    double spacing) {
   Assimp::Importer importer;
   importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
-  const aiScene* scene = importer.ReadFile(path, aiProcess_JoinIdenticalVertices | aiProcess_Triangulate);
+  // ValidateDataStructure: assimp itself refuses indices outside a mesh's
+  // vertex array (checkScene repeats the check, and bounds the counts).
+  const aiScene* scene =
+      importer.ReadFile(path, aiProcess_ValidateDataStructure | aiProcess_JoinIdenticalVertices | aiProcess_Triangulate);
   if (!scene || !scene->mRootNode)
-    throw GeometryError(path + ": cannot read mesh: " + oneLineOf(importer.GetErrorString()));
+    throw GeometryError(path + ": cannot read mesh (" + meshProblem(importer.GetErrorString()) + ")");
+  checkScene(scene, path);
   std::vector<Vec3> out;
-  collectNode(scene, scene->mRootNode, aiMatrix4x4(), out, surface, spacing);
+  collectNode(scene, scene->mRootNode, aiMatrix4x4(), out, surface, spacing, path);
   if (out.empty()) throw GeometryError(path + ": mesh has no vertices");
   // assimp keeps a vertex per face where normals differ (STL): drop exact duplicates.
   auto less = [](const Vec3& a, const Vec3& b) {
@@ -293,8 +349,9 @@ std::string readFileText(const std::string& urdf_path, const Fail& fail) {
 
 /// `xml` parsed into `doc`; its root element, which must be <robot>.
 const tinyxml2::XMLElement* parseRobot(tinyxml2::XMLDocument& doc, const std::string& xml, const Fail& fail) {
+  if (const int deep = collision::xmlDepthExceededLine(xml)) fail(deep, collision::xmlDepthProblem());
   if (doc.Parse(xml.c_str(), xml.size()) != tinyxml2::XML_SUCCESS)
-    fail(doc.ErrorLineNum(), std::string("malformed XML: ") + tinyxml2::XMLDocument::ErrorIDToName(doc.ErrorID()));
+    fail(doc.ErrorLineNum(), collision::xmlErrorProblem(tinyxml2::XMLDocument::ErrorIDToName(doc.ErrorID())));
   const tinyxml2::XMLElement* robot = doc.RootElement();
   if (!robot || std::strcmp(robot->Name(), "robot") != 0) fail(1, "root element must be <robot>");
   return robot;
@@ -390,6 +447,7 @@ void readBox(const tinyxml2::XMLElement* s, const std::string& what, const Fail&
   el.type = GeometryType::Box;
   const auto sz = numbers(s, "size", 3, fail, what + " box");
   el.size = Vec3(sz[0], sz[1], sz[2]);
+  if (el.size.cwiseAbs().maxCoeff() > kMaxGeometrySize) fail(s->GetLineNum(), what + " box: size beyond 100 m");
   // Corners (the coarse capsule encloses the box through them) and a
   // grid on the faces (the fine capsules, which split the box, need it).
   const int n = 6;
@@ -415,6 +473,8 @@ void readMesh(const tinyxml2::XMLElement* s, const std::string& what, const Elem
     const auto sc = numbers(s, "scale", 3, fail, what + " mesh", true);
     el.scale = Vec3(sc[0], sc[1], sc[2]);
     if (el.scale.cwiseAbs().minCoeff() == 0) fail(s->GetLineNum(), what + ": mesh scale has a zero component");
+    if (el.scale.cwiseAbs().minCoeff() < kMinMeshScale || el.scale.cwiseAbs().maxCoeff() > kMaxMeshScale)
+      fail(s->GetLineNum(), what + ": mesh scale '" + s->Attribute("scale") + "' outside [1e-6, 1e3] per axis");
   }
   std::vector<std::string> tried;
   el.path = resolveMeshUri(el.uri, r.dir, r.roots, &tried);
@@ -430,6 +490,13 @@ void readMesh(const tinyxml2::XMLElement* s, const std::string& what, const Elem
     ref.vertices_M = loadMeshVertices(el.path, &el.up_axis, &ref.surface_M, 0.01);
   } catch (const GeometryError& e) {
     fail(s->GetLineNum(), "link '" + lg.link + "': " + e.what());
+  }
+  double reach = 0.0;  // farthest scaled vertex from the link origin
+  for (const Vec3& p : ref.vertices_M) reach = std::max(reach, (el.X_LG * el.scale.cwiseProduct(p)).norm());
+  if (reach > kMaxGeometrySize) {
+    std::ostringstream os;
+    os << "link '" << lg.link << "': mesh '" << el.uri << "' reaches " << reach << " m from the link origin once scaled: beyond 100 m";
+    fail(s->GetLineNum(), os.str());
   }
   el.vertex_count = ref.vertices_M.size();
   r.meshes.push_back(std::move(ref));

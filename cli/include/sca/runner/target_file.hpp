@@ -59,6 +59,12 @@ void applyParamOverrides(const std::string& preset, const std::vector<std::strin
 /// Loads a robot for commands that take --robot; errors become InputError.
 control::RobotDescription loadRobotOrThrow(const std::string& path, const std::string& what);
 
+/// "" when the robot has at least one link pair to measure; otherwise why
+/// not. A model in which every pair is excluded (neighbours, the sidecar's
+/// exclude_pairs, the SRDF) or rigid would report a minimum distance it never
+/// measured: the commands that run or time episodes refuse it.
+std::string noPairsProblem(const control::RobotDescription& robot);
+
 /// What a batch over target file `file` records in summary.json["input"]:
 /// the file, its robot and SRDF, and its random set.
 void recordTargetFile(RunInfo& info, const TargetFile& tf, const std::string& file);

@@ -32,6 +32,19 @@ struct GeometryError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// Bounds on what a collision geometry may be (README, "Bounds"): a mesh
+/// holds at most kMaxMeshVertices vertices and kMaxMeshFaces faces (all its
+/// sub-meshes together), every vertex within kMaxMeshCoordinate of the mesh
+/// origin in the mesh's own units; a <mesh scale> component lies within
+/// [kMinMeshScale, kMaxMeshScale] in magnitude; primitive sizes and scaled
+/// mesh points lie within kMaxGeometrySize [m].
+constexpr std::size_t kMaxMeshVertices = 2000000;
+constexpr std::size_t kMaxMeshFaces = 2000000;
+constexpr double kMaxMeshCoordinate = 1e6;
+constexpr double kMinMeshScale = 1e-6;
+constexpr double kMaxMeshScale = 1e3;
+constexpr double kMaxGeometrySize = 100.0;
+
 enum class GeometryType { Sphere, Cylinder, Box, Mesh };
 enum class UpAxis { Auto, Honour, Ignore };
 
