@@ -31,6 +31,19 @@ std::string backendHelp() {
   return "distance backend (" + backend_names + "; ssl-LEVEL forces ssl's SIMD width)";
 }
 
+/// --seed: a whole number in [0, 2^64 - 1], digits only. CLI11 alone would
+/// wrap -1 to 2^64 - 1 and saturate 2^64 and above to 2^64 - 1.
+CLI::Validator seedValidator() {
+  return CLI::Validator(
+      [](std::string& v) -> std::string {
+        const std::string why = "must be a whole number in [0, 18446744073709551615], got '" + oneLine(v) + "'";
+        if (v.empty() || v.size() > 20 || v.find_first_not_of("0123456789") != std::string::npos) return why;
+        if (v.size() == 20 && v > "18446744073709551615") return why;
+        return "";
+      },
+      "SEED");
+}
+
 void addRunCommand(CLI::App& app, Action& action, const std::string& backend_help) {
   struct Options {
     RunOptions run;
@@ -85,7 +98,7 @@ void addBatchCommand(CLI::App& app, Action& action, const std::string& backend_h
   c_batch->add_option("--robot", batch.robot, "Robot model (folder or robot.yaml) for a random set");
   c_batch->add_option("--random", batch.random, "Number of random episodes (with --robot)");
   c_batch->add_option("--seed", batch.seed, "Seed of the random set (with --robot)")
-      ->check(CLI::NonNegativeNumber);  // CLI11 would wrap -1 to 2^64-1
+      ->check(seedValidator());
   c_batch->add_option("--clearance", batch.clearance, "Minimum distance of random target postures [m] (default: yellow zone)");
   c_batch->add_option("--duration", batch.duration, "Episode duration [s] (with --robot)");
   c_batch->add_option("--controller", batch.controller, "Override the controller");
@@ -102,6 +115,8 @@ void addBatchCommand(CLI::App& app, Action& action, const std::string& backend_h
   c_batch->add_option("--out", batch.out, "Output folder")->required();
   c_batch->callback([o, c_batch, &action] {
     o->seed_given = c_batch->count("--seed") > 0;
+    o->clearance_given = c_batch->count("--clearance") > 0;
+    o->duration_given = c_batch->count("--duration") > 0;
     action = [o] { return batchCommand(*o, std::cout); };
   });
 }
@@ -137,7 +152,7 @@ void addCompareCommand(CLI::App& app, Action& action) {
   c_cmp->add_option("--robot", cmp->robot, "Robot model (folder or robot.yaml)")->required();
   c_cmp->add_option("--samples", cmp->samples, "Random configurations within the joint limits");
   c_cmp->add_option("--seed", cmp->seed, "Seed of the random configurations")
-      ->check(CLI::NonNegativeNumber);  // CLI11 would wrap -1 to 2^64-1
+      ->check(seedValidator());
   c_cmp->add_option("--trace", cmp->trace, "Also compare the postures of a run's trace.csv");
   c_cmp->add_option("--json", cmp->json, "Write the results as JSON");
   c_cmp->add_option("--radius", cmp->query_radius, "Query radius [m]");
@@ -169,7 +184,7 @@ void addBenchCommand(CLI::App& app, Action& action) {
   c_bench->add_option("--json", bench->json, "Write the results as JSON");
   c_bench->add_option("--samples", bench->samples, "Timed calls per row (default 20000)");
   c_bench->add_option("--seed", bench->seed, "Seed of the postures and targets")
-      ->check(CLI::NonNegativeNumber);  // CLI11 would wrap -1 to 2^64-1
+      ->check(seedValidator());
   c_bench->callback([bench, &action] { action = [bench] { return benchCommand(*bench, std::cout); }; });
 }
 

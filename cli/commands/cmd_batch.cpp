@@ -133,7 +133,7 @@ BatchPlan planBatch(const BatchOptions& o, BatchCache* cache) {
   if (!o.file.empty()) {
     if (o.random > 0 || o.seed_given)
       throw InputError("--random/--seed: only with --robot (a target file has its own 'random' key)");
-    if (o.duration > 0.0 || o.clearance >= 0.0)
+    if (o.duration > 0.0 || o.clearance >= 0.0 || o.duration_given || o.clearance_given)
       throw InputError("--duration/--clearance: only with --robot (set them in the target file)");
     if (!o.effectors.empty() || !o.chains.empty())
       throw InputError("--effectors/--chains: only with --robot (the target file's robot.yaml names them)");
@@ -158,8 +158,10 @@ BatchPlan planBatch(const BatchOptions& o, BatchCache* cache) {
     plan.episodes = cached->episodes;
   } else {
     if (o.random < 1 || o.random > 10'000'000) throw InputError("--random: must be in [1, 10000000]");
-    if (!std::isfinite(o.clearance) || o.clearance > 1.0) throw InputError("--clearance: must be in [0, 1] m");
-    if (!std::isfinite(o.duration) || o.duration < 0.0 || o.duration > 3600.0)
+    // Given on the command line, 0 and negative values are refused (unset, they mean "the default").
+    if (!std::isfinite(o.clearance) || o.clearance > 1.0 || (o.clearance_given && !(o.clearance >= 0.0)))
+      throw InputError("--clearance: must be in [0, 1] m");
+    if (!std::isfinite(o.duration) || o.duration < 0.0 || o.duration > 3600.0 || (o.duration_given && !(o.duration > 0.0)))
       throw InputError("--duration: must be in (0, 3600] s");
     const std::string robot_key = o.robot + "\n" + o.effectors + "\n" + o.chains;
     std::shared_ptr<const control::RobotDescription> robot;

@@ -63,25 +63,26 @@ void installMujocoHandlers() {
 /// One line in our words for MuJoCo's refusal of the generated model: the
 /// generated names (b<link>, g<primitive>, j<q>) mapped back to the robot's.
 std::string mujocoLoadProblem(const control::RobotDescription& robot, const std::string& error) {
+  // MuJoCo names the element as "Object name = b12, id = 12, ...".
   std::string where;
-  for (const char* prefix : {"'b", "'g", "'j"}) {
-    const std::size_t at = error.find(prefix);
-    if (at == std::string::npos) continue;
-    std::size_t k = at + 2, id = 0;
+  const std::size_t at = error.find("name = ");
+  if (at != std::string::npos && at + 8 < error.size()) {
+    const char kind = error[at + 7];
+    std::size_t k = at + 8, id = 0;
     bool digits = false;
-    while (k < error.size() && std::isdigit(static_cast<unsigned char>(error[k]))) id = id * 10 + static_cast<std::size_t>(error[k++] - '0'), digits = true;
-    if (!digits || k >= error.size() || error[k] != '\'') continue;
-    if (prefix[1] == 'b' && id < robot.kin.link_names.size()) where = "link '" + robot.kin.link_names[id] + "': ";
-    else if (prefix[1] == 'g' && id < robot.collision.fine.size())
+    while (k < error.size() && std::isdigit(static_cast<unsigned char>(error[k])) && id < 1000000000)
+      id = id * 10 + static_cast<std::size_t>(error[k++] - '0'), digits = true;
+    if (digits && kind == 'b' && id < robot.kin.link_names.size()) where = "link '" + robot.kin.link_names[id] + "': ";
+    else if (digits && kind == 'g' && id < robot.collision.fine.size())
       where = "link '" + robot.kin.link_names[static_cast<std::size_t>(robot.collision.fine[id].link)] + "' (fine primitive " +
               std::to_string(id) + "): ";
-    else if (prefix[1] == 'j' && id < robot.kin.q_names.size()) where = "joint '" + robot.kin.q_names[id] + "': ";
-    if (!where.empty()) break;
+    else if (digits && kind == 'j' && id < robot.kin.q_names.size()) where = "joint '" + robot.kin.q_names[id] + "': ";
   }
   std::string why = "the simulation model built from it is invalid";
-  if (error.find("A + B") != std::string::npos || error.find("inertia") != std::string::npos ||
-      error.find("mass") != std::string::npos)
-    why = "its mass or inertia cannot be simulated (principal moments must be positive and satisfy the triangle inequality)";
+  if (error.find("A + B") != std::string::npos)
+    why = "its mass or inertia cannot be simulated (principal moments must satisfy the triangle inequality)";
+  else if (error.find("inertia") != std::string::npos || error.find("mass") != std::string::npos)
+    why = "its mass or inertia cannot be simulated (too small, or not positive)";
   else if (error.find("size") != std::string::npos)
     why = "a geometry size MuJoCo cannot simulate";
   return "mujoco: robot '" + robot.folder + "': " + where + why;

@@ -241,9 +241,11 @@ void readEffectors(const Manifest& mf, const YAML::Node& root, RobotDescription&
       mf.fail(e, "effector '" + name + "' listed twice");
     // A target for a link no joint moves can never be tracked.
     const auto& movers = robot.kin.supports[static_cast<std::size_t>(link)];
-    if (std::find(movers.begin(), movers.end(), char{1}) == movers.end())
-      mf.fail(e, "effector '" + name + "': no joint moves link '" +
-                     robot.kin.link_names[static_cast<std::size_t>(link)] + "' (the fixed root or rigidly attached to it)");
+    if (std::find(movers.begin(), movers.end(), char{1}) == movers.end()) {
+      const int on = e.IsMap() ? robot.kin.parent_link[static_cast<std::size_t>(link)] : link;  // a point: its link
+      mf.fail(e, "effector '" + name + "': no joint moves link '" + robot.kin.link_names[static_cast<std::size_t>(on)] +
+                     "' (the fixed root or rigidly attached to it)");
+    }
     robot.effector_names.push_back(name);
     robot.effector_links.push_back(link);
   }

@@ -241,7 +241,7 @@ std::vector<Row> rows() {
   r.push_back({"mesh_obj_no_faces_no_vertices", "parsers", fitMesh("part.obj", "# nothing here\n"), kFit, "part.obj", "", "part.obj"});
   r.push_back({"mesh_scale_huge", "parsers", fitMesh("part.obj", kObjTetra, "1e30 1e30 1e30"), kFit, "two.urdf", "<mesh",
                "outside [1e-6, 1e3] per axis"});
-  r.push_back({"mesh_scale_tiny", "parsers", fitMesh("part.obj", kObjTetra, "1e-30"), kFit, "two.urdf", "<mesh", "outside [1e-6, 1e3] per axis"});
+  r.push_back({"mesh_scale_tiny", "parsers", fitMesh("part.obj", kObjTetra, "1e-30 1e-30 1e-30"), kFit, "two.urdf", "<mesh", "outside [1e-6, 1e3] per axis"});
   r.push_back({"mesh_scale_reach_beyond_100m", "parsers", fitMesh("part.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "500 500 500"), kFit,
                "two.urdf", "<mesh", "beyond 100 m"});
   r.push_back({"mesh_too_many_faces", "parsers",
@@ -371,6 +371,11 @@ std::vector<Row> rows() {
                         "<link name=\"l_hand\"><inertial><mass value=\"1\"/><inertia ixx=\"0.001\" ixy=\"0\" ixz=\"0\" iyy=\"0.001\" iyz=\"0\" "
                         "izz=\"1\"/></inertial></link>"),
                {"run", "TARGET", "--sim", "mujoco", "--out", "OUT"}, "model", "", "link 'l_hand': its mass or inertia cannot be simulated"});
+  r.push_back({"mujoco_mass_tiny", "messages",
+               urdfEdit("<link name=\"r_hand\"/>",
+                        "<link name=\"r_hand\"><inertial><mass value=\"1e-9\"/><inertia ixx=\"1e-15\" ixy=\"0\" ixz=\"0\" iyy=\"1e-15\" "
+                        "iyz=\"0\" izz=\"1e-15\"/></inertial></link>"),
+               {"run", "TARGET", "--sim", "mujoco", "--out", "OUT"}, "model", "", "link 'r_hand': its mass or inertia cannot be simulated"});
   return r;
 }
 
@@ -416,6 +421,20 @@ TEST(ParserCatalogueSize, AtLeastSixtyRowsOverTheThreeCategories) {
 
 // ---- documented behaviour where sca accepts ----
 
+// The bound on a 10 MB mesh is 1 GB of resident memory; AddressSanitizer's
+// shadow memory and quarantine roughly triple any process's footprint.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr long kPeakRssLimitMb = 3072;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr long kPeakRssLimitMb = 3072;
+#else
+constexpr long kPeakRssLimitMb = 1024;
+#endif
+#else
+constexpr long kPeakRssLimitMb = 1024;
+#endif
+
 /// Peak resident memory of the children waited for so far [MB].
 long childPeakRssMb() {
   struct rusage u {};
@@ -439,7 +458,7 @@ TEST(ParserCatalogueAccepted, TenMegabyteBinaryStlFitsInBoundedMemory) {
   const Result r = s.sca({"fit", s.path("two.urdf").string(), "-o", s.path("two.collision.yaml").string()});
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(fs::exists(s.path("two.collision.yaml")));
-  EXPECT_LT(childPeakRssMb(), 1024) << "peak RSS of sca fit on a 10 MB STL";
+  EXPECT_LT(childPeakRssMb(), kPeakRssLimitMb) << "peak RSS of sca fit on a 10 MB STL";
 }
 
 TEST(ParserCatalogueAccepted, TenMegabyteObjOfDegenerateFacesFitsInBoundedMemory) {
@@ -454,7 +473,7 @@ TEST(ParserCatalogueAccepted, TenMegabyteObjOfDegenerateFacesFitsInBoundedMemory
     EXPECT_EQ(r.code, 2) << r.err;
     EXPECT_NE(r.err.find("the cap; decimate it"), std::string::npos) << r.err;
   }
-  EXPECT_LT(childPeakRssMb(), 1024) << "peak RSS of sca fit on a 10 MB OBJ";
+  EXPECT_LT(childPeakRssMb(), kPeakRssLimitMb) << "peak RSS of sca fit on a 10 MB OBJ";
 }
 
 TEST(ParserCatalogueAccepted, NestingUpToTheBoundLoads) {
@@ -493,12 +512,12 @@ TEST(ParserCatalogueAccepted, HostileMeshesAreNotReadByRunOrModel) {
 
 TEST(ParserCatalogueAccepted, MujocoRunLeavesNoLogInTheCurrentFolder) {
   Scratch s;
-  // A hand with a tiny mass on a strong servo: MuJoCo's own warnings fire
-  // (counted in the summary), and its default handler would write
-  // MUJOCO_LOG.TXT into the current folder.
+  // A hand of 1000 t on 100 N m servos: the simulation warns (the run's
+  // nan_count counts it), and MuJoCo's default handler would append the
+  // warning to MUJOCO_LOG.TXT in the current folder.
   ASSERT_TRUE(s.replace("model/asimo.urdf", "<link name=\"l_hand\"/>",
-                        "<link name=\"l_hand\"><inertial><mass value=\"1e-9\"/><inertia ixx=\"1e-15\" ixy=\"0\" ixz=\"0\" "
-                        "iyy=\"1e-15\" iyz=\"0\" izz=\"1e-15\"/></inertial></link>"));
+                        "<link name=\"l_hand\"><inertial><mass value=\"1e6\"/><inertia ixx=\"1e6\" ixy=\"0\" ixz=\"0\" "
+                        "iyy=\"1e6\" iyz=\"0\" izz=\"1e6\"/></inertial></link>"));
   const fs::path cwd = s.path("cwd");
   fs::create_directories(cwd);
   const std::string cmd = "cd " + sca::testing::shellQuote(cwd.string()) + " && " + sca::testing::shellQuote(SCA_BINARY) + " run " +

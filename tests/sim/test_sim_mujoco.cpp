@@ -12,7 +12,10 @@
 #include <sca/runner/parallel_runner.hpp>
 #include <sca/runner/sim_mujoco.hpp>
 
+#include <mujoco/mujoco.h>
 #include <yaml-cpp/yaml.h>
+
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 
@@ -20,6 +23,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <stdexcept>
 #include <limits>
 #include <random>
 #include <string>
@@ -98,6 +103,28 @@ Totals runSet(const std::string& controller, const std::string& sim, int n, doub
 }
 
 }  // namespace
+
+TEST(MujocoHandlers, WarningsAndErrorsNeverReachTheCurrentFolder) {
+  // MuJoCo's default handlers print and append to MUJOCO_LOG.TXT in the
+  // current folder (an error also exits); a simulation installs ours.
+  const runner::MujocoSim sim(asimo());
+  namespace fs = std::filesystem;
+  const fs::path here = fs::current_path();
+  const fs::path dir = fs::temp_directory_path() / ("sca-mujoco-cwd-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  fs::current_path(dir);
+  mju_warning("a warning from the test");
+  std::string error;
+  try {
+    mju_error("an error from the test");
+  } catch (const std::runtime_error& e) {
+    error = e.what();
+  }
+  fs::current_path(here);
+  EXPECT_TRUE(fs::is_empty(dir)) << "MuJoCo wrote into the current folder";
+  fs::remove_all(dir);
+  EXPECT_EQ(error, "mujoco: the simulation failed (an internal MuJoCo error)");
+}
 
 TEST(MujocoModel, LoadsWithTheFineLayerAsGeomsAndOnePairPerAllowedFinePair) {
   const auto& robot = asimo();

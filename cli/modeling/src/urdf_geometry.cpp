@@ -5,7 +5,9 @@
 
 #include <sca/collision/xml_depth.hpp>
 
+#include <assimp/DefaultLogger.hpp>
 #include <assimp/Importer.hpp>
+#include <assimp/LogStream.hpp>
 #include <assimp/config.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
@@ -248,6 +250,31 @@ void sampleSurface(const Vec3& p0, const Vec3& p1, double r, bool caps, std::vec
   if (caps) out.push_back(p0 - r * d), out.push_back(p1 + r * d);
 }
 
+/// Counts the errors assimp logs while it imports. Some of its readers log an
+/// error and repair the data themselves (the OFF reader moves a face index
+/// beyond the vertex array onto the last vertex): a mesh that needed repair
+/// is refused rather than fitted as something else.
+class ErrorCount : public Assimp::LogStream {
+ public:
+  void write(const char*) override { ++count; }
+  int count = 0;
+};
+
+/// assimp's logger, created once without a log file or console output, with
+/// `errors` attached; imports are serialised (the logger is global).
+std::mutex& importMutex(ErrorCount*& errors) {
+  static std::mutex mutex;
+  static ErrorCount* stream = [] {
+    if (!Assimp::DefaultLogger::isNullLogger()) return static_cast<ErrorCount*>(nullptr);
+    Assimp::DefaultLogger::create("", Assimp::Logger::NORMAL, 0);
+    auto* s = new ErrorCount;  // owned by the logger
+    Assimp::DefaultLogger::get()->attachStream(s, Assimp::Logger::Err);
+    return s;
+  }();
+  errors = stream;
+  return mutex;
+}
+
 /// Our wording for why assimp gave no scene; its own messages (format
 /// internals, member names) are not passed through.
 std::string meshProblem(const std::string& assimp_error) {
@@ -310,6 +337,9 @@ std::string resolveMeshUri(const std::string& uri, const std::string& urdf_dir,
 
 std::vector<Vec3> loadMeshVertices(const std::string& path, std::string* up_axis, std::vector<Vec3>* surface,
                                    double spacing) {
+  ErrorCount* errors = nullptr;
+  std::lock_guard<std::mutex> lock(importMutex(errors));
+  const int errors_before = errors ? errors->count : 0;
   Assimp::Importer importer;
   importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
   // ValidateDataStructure: assimp itself refuses indices outside a mesh's
@@ -318,6 +348,9 @@ std::vector<Vec3> loadMeshVertices(const std::string& path, std::string* up_axis
       importer.ReadFile(path, aiProcess_ValidateDataStructure | aiProcess_JoinIdenticalVertices | aiProcess_Triangulate);
   if (!scene || !scene->mRootNode)
     throw GeometryError(path + ": cannot read mesh (" + meshProblem(importer.GetErrorString()) + ")");
+  if (errors && errors->count != errors_before)
+    throw GeometryError(path + ": cannot read mesh (the file has errors the reader would have to repair, e.g. a face "
+                               "index beyond the vertex array)");
   checkScene(scene, path);
   std::vector<Vec3> out;
   collectNode(scene, scene->mRootNode, aiMatrix4x4(), out, surface, spacing, path);

@@ -28,6 +28,8 @@ struct BatchOptions {
   bool seed_given = false;          ///< --seed was on the command line
   double clearance = -1.0;          ///< < 0: the yellow zone
   double duration = 0.0;            ///< <= 0: the default
+  bool clearance_given = false;     ///< --clearance was on the command line (then it must be in [0, 1])
+  bool duration_given = false;      ///< --duration was on the command line (then it must be in (0, 3600])
   std::string controller, backend;
   std::string sim;                  ///< empty: kinematic; "mujoco": physics simulation
   std::string effectors;            ///< "A,B": effector links (with --robot); empty: the manifest's

@@ -38,8 +38,8 @@ struct GeometryError : std::runtime_error {
 /// origin in the mesh's own units; a <mesh scale> component lies within
 /// [kMinMeshScale, kMaxMeshScale] in magnitude; primitive sizes and scaled
 /// mesh points lie within kMaxGeometrySize [m].
-constexpr std::size_t kMaxMeshVertices = 2000000;
-constexpr std::size_t kMaxMeshFaces = 2000000;
+constexpr std::size_t kMaxMeshVertices = 1000000;
+constexpr std::size_t kMaxMeshFaces = 1000000;
 constexpr double kMaxMeshCoordinate = 1e6;
 constexpr double kMinMeshScale = 1e-6;
 constexpr double kMaxMeshScale = 1e3;
