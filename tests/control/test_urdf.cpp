@@ -130,10 +130,10 @@ TEST(UrdfBadInput, MissingFile) {
 
 TEST(UrdfBadInput, MalformedXml) {
   expectError(robot(kTwoLinks + "  <joint name=\"j\" type=\"fixed\">\n    <parent link=\"a\"/>\n"),
-              "Error", 5);
+              "malformed XML", 5);
 }
 
-TEST(UrdfBadInput, EmptyFile) { expectError("", "empty"); }
+TEST(UrdfBadInput, EmptyFile) { expectError("", "not a URDF: no <robot> element"); }
 
 TEST(UrdfBadInput, SeveralRoots) { expectError(robot(kTwoLinks), "root"); }
 

@@ -28,10 +28,10 @@ std::string binaryStl() {
   std::string s(80, '\0');
   const std::uint32_t n = 4;
   s.append(reinterpret_cast<const char*>(&n), 4);
-  for (const auto& t : tri) {
+  for (int t = 0; t < 4; ++t) {
     const float normal[3] = {0, 0, 0};
     s.append(reinterpret_cast<const char*>(normal), 12);
-    for (int k : t) s.append(reinterpret_cast<const char*>(v[k]), 12);
+    for (int k = 0; k < 3; ++k) s.append(reinterpret_cast<const char*>(v[tri[t][k]]), 12);
     s.append(2, '\0');
   }
   return s;
