@@ -67,7 +67,7 @@ const BadFile kBadFiles[] = {
     {"urdf_mimic_joint", "asimo.urdf", Op::Replace, "<axis xyz=\"1 0 0\"/>", "<axis xyz=\"1 0 0\"/><mimic joint=\"no_such_joint\"/>", "<joint name=\"base_x\"", "mimics 'no_such_joint': no joint of that name", ""},
     {"urdf_non_utf8", "asimo.urdf", Op::Replace, "<robot name=\"asimo\">", "<robot name=\"as\xff" "\xfe" "imo\">", "<robot name=\"as", "invalid UTF-8 byte 0xff", ""},
     {"urdf_huge_origin", "asimo.urdf", Op::Replace, "<origin xyz=\"0 0 0.69\" rpy=\"0 0 0\"/>", "<origin xyz=\"0 0 1e400\" rpy=\"0 0 0\"/>", "1e400", "'1e400' is not a finite number", ""},
-    {"urdf_nan_axis", "asimo.urdf", Op::Replace, "<axis xyz=\"1 0 0\"/>", "<axis xyz=\"nan 0 0\"/>", "<joint name=\"base_x\"", "Malformed axis element for joint [base_x]", ""},
+    {"urdf_nan_axis", "asimo.urdf", Op::Replace, "<axis xyz=\"1 0 0\"/>", "<axis xyz=\"nan 0 0\"/>", "<joint name=\"base_x\"", "'nan' is not a finite number", ""},
     {"urdf_zero_axis", "asimo.urdf", Op::Replace, "<axis xyz=\"1 0 0\"/>", "<axis xyz=\"0 0 0\"/>", "<joint name=\"base_x\"", "joint 'base_x': axis is zero", ""},
     {"urdf_empty", "asimo.urdf", Op::Whole, "", "", "", "not a URDF: no <robot> element", ""},
     {"urdf_not_xml", "asimo.urdf", Op::Whole, "", "this is not xml\n", "", "not a URDF: no <robot> element", ""},
