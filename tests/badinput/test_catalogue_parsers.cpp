@@ -486,16 +486,25 @@ TEST(ParserCatalogueAccepted, NestingUpToTheBoundLoads) {
 
 TEST(ParserCatalogueAccepted, AxisWhoseNormOverflowsIsItsDirection) {
   Scratch s;
-  // base_x's axis (1 0 0) -> (1e308 1e308 0): the direction (1, 1, 0) / sqrt(2), as if written so.
-  ASSERT_TRUE(s.replace("model/asimo.urdf", "<axis xyz=\"1 0 0\"/>", "<axis xyz=\"1e308 1e308 0\"/>"));
-  const Result huge = s.sca({"run", s.subst("TARGET"), "--out", s.subst("OUT")});
-  ASSERT_TRUE(huge.code == 0 || huge.code == 1) << huge.err;
-  const std::string trace_huge = s.text("out/trace.csv");
-  fs::remove_all(s.path("out"));
-  ASSERT_TRUE(s.replace("model/asimo.urdf", "<axis xyz=\"1e308 1e308 0\"/>", "<axis xyz=\"1 1 0\"/>"));
-  const Result unit = s.sca({"run", s.subst("TARGET"), "--out", s.subst("OUT")});
-  ASSERT_TRUE(unit.code == 0 || unit.code == 1) << unit.err;
-  EXPECT_EQ(trace_huge, s.text("out/trace.csv"));
+  // l_elbow_pitch's axis (0 1 0) -> (0 1e308 1e308): the direction (0, 1, 1) / sqrt(2), as if written so.
+  const std::string original = s.text("model/asimo.urdf");
+  auto traceWithElbowAxis = [&](const std::string& axis) {
+    std::string t = original;
+    const std::string elbow = "<origin xyz=\"0 0 -0.23\" rpy=\"0 0 0\"/>\n    <axis xyz=\"0 1 0\"/>";
+    const auto at = t.find(elbow);
+    if (at == std::string::npos) return std::string("no elbow");
+    t.replace(at, elbow.size(), "<origin xyz=\"0 0 -0.23\" rpy=\"0 0 0\"/>\n    <axis xyz=\"" + axis + "\"/>");
+    s.write("model/asimo.urdf", t);
+    fs::remove_all(s.path("out"));
+    const Result r = s.sca({"run", s.subst("TARGET"), "--out", s.subst("OUT")});
+    if (r.code != 0 && r.code != 1) return "failed: " + r.err;
+    return s.text("out/trace.csv");
+  };
+  const std::string huge = traceWithElbowAxis("0 1e308 1e308"), unit = traceWithElbowAxis("0 1 1"),
+                    plain = traceWithElbowAxis("0 1 0");
+  EXPECT_EQ(huge.rfind("t,", 0), 0u) << huge;
+  EXPECT_EQ(huge, unit);
+  EXPECT_NE(huge, plain) << "the elbow axis must matter in this episode";
 }
 
 TEST(ParserCatalogueAccepted, HostileMeshesAreNotReadByRunOrModel) {
