@@ -289,6 +289,8 @@ int benchCommand(const BenchOptions& o, std::ostream& out) {
   }
   const control::RobotDescription robot = loadRobotOrThrow(o.robot, "--robot");
   if (o.obstacles > 0) return obstacleBench(o, robot, out);
+  if (const std::string why = noPairsProblem(robot); !why.empty())
+    throw InputError(oneLine("--robot: '" + o.robot + "': " + why));
   // The two backends proper: the first two of collision::backendNames(), ssl
   // (at the widest SIMD level) and fcl; the other names are ssl at a forced width.
   const std::vector<std::string> backend_names = collision::backendNames();

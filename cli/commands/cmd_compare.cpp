@@ -222,6 +222,8 @@ int compareDistanceCommand(const CompareOptions& o, std::ostream& out) {
   if (const double bytes = static_cast<double>(o.samples) * posture_bytes; bytes > kMemoryBudgetBytes)
     throw InputError("--samples: " + std::to_string(o.samples) + " postures of " + robot.name + " need " +
                      memoryText(bytes));
+  if (const std::string why = noPairsProblem(robot); !why.empty())
+    throw InputError(oneLine("--robot: '" + o.robot + "': " + why));
 
   // Postures: the trace's, then random ones within limits.
   std::vector<control::VecX> postures;

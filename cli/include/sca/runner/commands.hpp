@@ -30,6 +30,8 @@ struct BatchOptions {
   double clearance = -1.0;          ///< < 0: the yellow zone
   double duration = 0.0;            ///< <= 0: the default
   std::string retarget_every;       ///< "MIN,MAX" or "S" [s]: re-targeting of the random set (empty: off)
+  bool clearance_given = false;     ///< --clearance was on the command line (then it must be in [0, 1])
+  bool duration_given = false;      ///< --duration was on the command line (then it must be in (0, 3600])
   std::string controller, backend;
   std::string sim;                  ///< empty: kinematic; "mujoco": physics simulation
   std::string effectors;            ///< "A,B": effector links (with --robot); empty: the manifest's
