@@ -1,16 +1,20 @@
 // sca: the command-line driver. Only flag parsing lives here; the commands are
 // in sca_runner (cli/commands/cmd_*.cpp). Exit codes: 0 success, 1 the run finished
-// with safety failures, 2 bad input (one line on stderr, nothing written).
+// with safety failures, 2 bad input (one line on stderr, nothing written), 3 a
+// write failed (one line on stderr, nothing left under the output's name),
+// 130 / 143 stopped by SIGINT / SIGTERM (the finished part kept, marked interrupted).
 #include <sca/collision/backend.hpp>
 #include <sca/runner/bench_command.hpp>
 #include <sca/runner/cmd_realrobot.hpp>
 #include <sca/runner/commands.hpp>
 #include <sca/runner/input_error.hpp>
 #include <sca/runner/sweep.hpp>
+#include <sca/runner/text_io.hpp>
 #include <sca/runner/view.hpp>
 
 #include <CLI/CLI.hpp>
 
+#include <csignal>
 #include <functional>
 #include <iostream>
 #include <memory>
@@ -199,8 +203,14 @@ int main(int argc, char** argv) {
     std::cerr << "sca: " << oneLine(e.what()) << " (see --help)\n";
     return 2;
   }
+  // A file-size limit (ulimit -f) makes write() fail with EFBIG, reported as a
+  // failed write, instead of killing the process mid-file.
+  std::signal(SIGXFSZ, SIG_IGN);
   try {
     return action ? action() : 2;
+  } catch (const WriteError& e) {
+    std::cerr << oneLine(e.what()) << "\n";
+    return 3;
   } catch (const InputError& e) {
     std::cerr << e.what() << "\n";
     return 2;

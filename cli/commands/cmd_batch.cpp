@@ -6,6 +6,7 @@
 #include <sca/runner/batch_plan.hpp>
 #include <sca/runner/commands.hpp>
 #include <sca/runner/input_error.hpp>
+#include <sca/runner/output_folder.hpp>
 #include <sca/runner/parallel_runner.hpp>
 #include <sca/runner/summary.hpp>
 #include <sca/runner/target_file.hpp>
@@ -216,6 +217,12 @@ BatchPlan planBatch(const BatchOptions& o, BatchCache* cache) {
     }
   }
   { EpisodeRunner probe(*plan.robot, config); }  // constructor errors surface before DIR exists
+  {
+    std::vector<std::string> inputs = plan.robot->files;
+    inputs.push_back(o.file);
+    inputs.push_back(o.robot);
+    refuseInputAsOutputDir("--out", o.out, {"episodes.csv", "summary.json", kLockFile, kIncompleteMarker}, inputs);
+  }
 
   info.sweep_episodes = static_cast<long>(plan.episodes->size());
   for (long i = info.shard_k; i < info.sweep_episodes; i += info.shard_n) plan.indices.push_back(i);
@@ -231,14 +238,14 @@ int runBatchPlan(const BatchPlan& plan, const BatchOptions& o, std::ostream& out
   int threads = o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency());
   if (threads < 1) threads = 1;
 
-  createOutputDir(o.out);
+  OutputFolder folder(o.out, {"summary.json", "episodes.csv"});
   const auto t0 = std::chrono::steady_clock::now();
   AtomicFile csv((fs::path(o.out) / "episodes.csv").string());
   csv.stream() << episodesCsvHeader() << '\n';
   SummaryTotals totals;
   ProgressBar bar(static_cast<long>(indices.size()), !o.quiet);
   {
-    // SIGINT: finish the episodes under way, keep their rows, say so in the summary.
+    // SIGINT, SIGTERM: finish the episodes under way, keep their rows, say so in the summary.
     std::unique_ptr<StopOnSigint> on_sigint;
     if (control.handle_sigint) {
       clearStopRequest();
@@ -254,6 +261,7 @@ int runBatchPlan(const BatchPlan& plan, const BatchOptions& o, std::ostream& out
   csv.commit();
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   writeFileAtomic((fs::path(o.out) / "summary.json").string(), summaryJson(totals, config, info, wall_s));
+  folder.finish();
   if (info.interrupted)
     std::fprintf(stderr, "sca batch: interrupted after %ld of %zu episodes; %s holds their rows\n", totals.episodes,
                  indices.size(), (fs::path(o.out) / "episodes.csv").string().c_str());
@@ -262,7 +270,7 @@ int runBatchPlan(const BatchPlan& plan, const BatchOptions& o, std::ostream& out
     out << "wrote " << (fs::path(o.out) / "episodes.csv").string() << ", "
         << (fs::path(o.out) / "summary.json").string() << " (" << threads << " threads)\n";
   }
-  if (info.interrupted) return 130;  // 128 + SIGINT, the shell's convention
+  if (info.interrupted) return 128 + (stopSignal() > 0 ? stopSignal() : 2);  // the shell's convention: 130 SIGINT, 143 SIGTERM
   return totals.safetyFailure() ? 1 : 0;
 }
 
@@ -323,7 +331,8 @@ int mergeCommand(const MergeOptions& o, std::ostream& out) {
   for (const auto& d : o.dirs) {
     const std::string s = (fs::path(d) / "summary.json").string();
     const std::string e = (fs::path(d) / "episodes.csv").string();
-    if (!fs::is_regular_file(s) || !fs::is_regular_file(e))
+    checkFolderComplete(d);
+    if (!fs::exists(s) || !fs::exists(e))
       throw InputError(d + ": not a batch output folder (needs summary.json and episodes.csv)");
     heads.push_back(readSummaryHeader(s));
     if (heads.back().info.command != "batch") throw InputError(s + ":1:1: not a batch summary");
@@ -342,12 +351,21 @@ int mergeCommand(const MergeOptions& o, std::ostream& out) {
   for (const auto& d : o.dirs)
     if (fs::exists(o.out) && fs::equivalent(d, o.out)) throw InputError("--out: must differ from the shard folders");
   checkOutputDir(o.out);
+  {
+    std::vector<std::string> inputs;
+    for (const auto& d : o.dirs) {
+      inputs.push_back((fs::path(d) / "summary.json").string());
+      inputs.push_back((fs::path(d) / "episodes.csv").string());
+    }
+    refuseInputAsOutputDir("--out", o.out, {"episodes.csv", "summary.json", kLockFile, kIncompleteMarker}, inputs);
+  }
 
   std::vector<std::unique_ptr<ShardReader>> readers;
   double wall_s = 0.0;
   for (std::size_t i = 0; i < o.dirs.size(); ++i) {
     auto r = std::make_unique<ShardReader>();
     r->path = (fs::path(o.dirs[i]) / "episodes.csv").string();
+    checkInput(r->path, collision::InputKind::episodes, r->path + ":1:1: cannot read episodes.csv");
     r->in.open(r->path);
     std::string header;
     if (!std::getline(r->in, header) || header != episodesCsvHeader())
@@ -384,7 +402,7 @@ int mergeCommand(const MergeOptions& o, std::ostream& out) {
     r->index = -1;
     r->advance();
   }
-  createOutputDir(o.out);
+  OutputFolder folder(o.out, {"summary.json", "episodes.csv"});
   AtomicFile csv((fs::path(o.out) / "episodes.csv").string());
   csv.stream() << episodesCsvHeader() << '\n';
   SummaryTotals totals;
@@ -403,6 +421,7 @@ int mergeCommand(const MergeOptions& o, std::ostream& out) {
   info.shard_n = 1;
   const RunConfig& config = heads.front().config;
   writeFileAtomic((fs::path(o.out) / "summary.json").string(), summaryJson(totals, config, info, wall_s));
+  folder.finish();
   out << summaryTable(totals, config, wall_s) << "merged " << o.dirs.size() << " shards into " << o.out << "\n";
   return totals.safetyFailure() ? 1 : 0;
 }

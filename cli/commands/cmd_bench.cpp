@@ -8,6 +8,7 @@
 #include <sca/loop/loop.hpp>
 #include <sca/runner/episode.hpp>
 #include <sca/runner/input_error.hpp>
+#include <sca/runner/text_io.hpp>
 #include <sca/runner/json_writer.hpp>
 #include <sca/runner/target_file.hpp>
 
@@ -185,9 +186,7 @@ int benchCommand(const BenchOptions& o, std::ostream& out) {
     }
     j.endObject();
     j.endObject();
-    std::ofstream f(o.json, std::ios::binary);
-    f << j.str();
-    if (!f) throw InputError("--json: cannot write '" + o.json + "'");
+    writeFileAtomic(o.json, j.str());
   }
   return 0;
 }

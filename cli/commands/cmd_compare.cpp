@@ -4,6 +4,7 @@
 #include <sca/control/kinematics.hpp>
 #include <sca/runner/commands.hpp>
 #include <sca/runner/input_error.hpp>
+#include <sca/runner/output_folder.hpp>
 #include <sca/runner/json_writer.hpp>
 #include <sca/runner/target_file.hpp>
 #include <sca/runner/text_io.hpp>
@@ -216,6 +217,11 @@ void writeJsonSummary(const CompareOptions& o, const control::RobotDescription& 
 int compareDistanceCommand(const CompareOptions& o, std::ostream& out) {
   checkOptions(o);
   const control::RobotDescription robot = loadRobotOrThrow(o.robot, "--robot");
+  {
+    std::vector<std::string> inputs = robot.files;
+    inputs.insert(inputs.end(), {o.robot, o.trace});
+    refuseInputAsOutput("--json", o.json, inputs);
+  }
 
   // Postures: the trace's, then random ones within limits.
   std::vector<control::VecX> postures;

@@ -6,6 +6,8 @@
 #include <sca/modeling/fit_model.hpp>
 #include <sca/runner/cmd_realrobot.hpp>
 #include <sca/runner/input_error.hpp>
+#include <sca/runner/output_folder.hpp>
+#include <sca/runner/text_io.hpp>
 
 #include <CLI/CLI.hpp>
 
@@ -18,13 +20,15 @@ namespace sca::runner {
 namespace fs = std::filesystem;
 
 int fitCommand(const FitOptions& o, std::ostream& out) {
-  if (!fs::is_regular_file(o.urdf)) throw InputError("fit: URDF '" + o.urdf + "' does not exist");
+  if (!fs::exists(o.urdf)) throw InputError("fit: URDF '" + o.urdf + "' does not exist");
   if (o.max_fine < 1 || o.max_fine > 16) throw InputError("-K: must be in [1, 16]");
   const fs::path out_path = fs::absolute(o.out);
   if (!fs::is_directory(out_path.parent_path()))
     throw InputError("-o: folder '" + out_path.parent_path().string() + "' does not exist");
   for (const std::string& p : o.package_paths)
     if (!fs::is_directory(p)) throw InputError("--package-path: '" + p + "' is not a folder");
+  refuseInputAsOutput("-o", out_path.string(), {o.urdf});
+  if (o.manifest || o.pairs) refuseInputAsOutput("--manifest", (out_path.parent_path() / "robot.yaml").string(), {o.urdf});
   std::vector<std::string> hands;  // --hands LEFT,RIGHT
   if (!o.hands.empty()) {
     const std::size_t comma = o.hands.find(',');
@@ -61,6 +65,8 @@ int fitCommand(const FitOptions& o, std::ostream& out) {
       } else {
         arms = modeling::armsFromHands(kin, hands[0], hands[1]);
       }
+    } catch (const WriteError&) {
+      throw;
     } catch (const std::exception& e) {
       throw InputError(oneLine(std::string("fit --manifest: ") + e.what()));
     }
@@ -79,6 +85,8 @@ int fitCommand(const FitOptions& o, std::ostream& out) {
   out << "fit time: " << fit.seconds << " s\n";
   try {
     modeling::writeSidecar(out_path.string(), fit);
+  } catch (const WriteError&) {
+    throw;
   } catch (const std::exception& e) {
     throw InputError(oneLine(e.what()));
   }

@@ -2,6 +2,7 @@
 #include <sca/modeling/model_svg.hpp>
 #include <sca/runner/commands.hpp>
 #include <sca/runner/input_error.hpp>
+#include <sca/runner/output_folder.hpp>
 #include <sca/runner/target_file.hpp>
 #include <sca/runner/text_io.hpp>
 
@@ -68,6 +69,7 @@ int modelCommand(const ModelOptions& o, std::ostream& out) {
   out << "allowed pairs: " << cm.allowed_pairs.size() << "\n";
   for (const auto& p : cm.allowed_pairs) out << "  " << cm.link_names[p.first] << " - " << cm.link_names[p.second] << "\n";
   if (!o.svg.empty()) {
+    refuseInputAsOutput("--svg", o.svg, robot.files);
     writeFileAtomic(o.svg, modeling::modelSvg(robot, robot.q_rest, robot.name + " rest posture"));
     out << "wrote " << o.svg << "\n";
   }

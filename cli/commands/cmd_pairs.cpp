@@ -2,6 +2,8 @@
 #include <sca/modeling/collision_pairs.hpp>
 #include <sca/runner/cmd_realrobot.hpp>
 #include <sca/runner/input_error.hpp>
+#include <sca/runner/output_folder.hpp>
+#include <sca/runner/text_io.hpp>
 #include <sca/runner/target_file.hpp>
 
 #include <CLI/CLI.hpp>
@@ -26,6 +28,13 @@ int pairsCommand(const PairsOptions& o, std::ostream& out) {
   if (!fs::is_directory(out_path.parent_path()))
     throw InputError("-o: folder '" + out_path.parent_path().string() + "' does not exist");
   const control::RobotDescription robot = loadRobotOrThrow(o.model, "pairs");
+  {
+    // The SRDF the model names may be rewritten; robot.yaml, the URDF and the sidecar never.
+    std::vector<std::string> inputs;
+    for (const std::string& f : robot.files)
+      if (f.size() < 5 || f.compare(f.size() - 5, 5, ".srdf") != 0) inputs.push_back(f);
+    refuseInputAsOutput("-o", out_path.string(), inputs);
+  }
   modeling::PairOptions po;
   po.samples = static_cast<int>(o.samples);
   po.seed = o.seed;
@@ -34,6 +43,8 @@ int pairsCommand(const PairsOptions& o, std::ostream& out) {
   int enabled = 0;
   try {
     enabled = modeling::writeSrdf(out_path.string(), robot, verdicts, o.drop_never);
+  } catch (const WriteError&) {
+    throw;
   } catch (const std::exception& e) {
     throw InputError(oneLine(e.what()));
   }
@@ -46,11 +57,15 @@ int pairsCommand(const PairsOptions& o, std::ostream& out) {
 
   // Point the manifest at the SRDF when it names none yet.
   const std::string manifest = fs::is_directory(o.model) ? (fs::path(o.model) / "robot.yaml").string() : o.model;
-  const YAML::Node root = YAML::LoadFile(manifest);
+  const std::string manifest_text = readInput(manifest, collision::InputKind::manifest, manifest + ": cannot open file");
+  const YAML::Node root = YAML::Load(manifest_text);
+  // The additions go to the manifest (through a symlink to its file) as a whole new file renamed into place.
+  const std::string manifest_file = fs::canonical(manifest).string();
+  std::string manifest_new = manifest_text;
   if (!root["srdf"]) {
     const std::string rel = fs::relative(out_path, fs::absolute(manifest).parent_path()).string();
-    std::ofstream app(manifest, std::ios::app);
-    app << "# Pair exclusions written by `sca pairs`.\nsrdf: " << rel << "\n";
+    manifest_new += "# Pair exclusions written by `sca pairs`.\nsrdf: " + rel + "\n";
+    writeFileAtomic(manifest_file, manifest_new);
     out << "added 'srdf: " << rel << "' to " << manifest << "\n";
   }
   control::RobotDescription check = loadRobotOrThrow(o.model, "pairs");  // read back
@@ -78,10 +93,12 @@ int pairsCommand(const PairsOptions& o, std::ostream& out) {
       if (q_clear[i] == check.q_rest[i]) continue;
       map << (changed++ ? ", " : "") << check.kin.q_names[static_cast<std::size_t>(i)] << ": " << q_clear[i];
     }
-    std::ofstream app(manifest, std::ios::app);
+    std::ostringstream app;
     app << "# Rest posture written by `sca pairs`: the nearest posture to the URDF's zero whose checked pairs\n"
            "# clear the yellow zone (" << clearance << " m)" << (found ? "" : "; NOT reached, closest pair " + worst) << ".\n"
         << "rest_posture: {" << map.str() << "}\n";
+    manifest_new += app.str();
+    writeFileAtomic(manifest_file, manifest_new);
     out << (found ? "" : "warning: ") << "wrote a rest posture to " << manifest << " (" << changed << " joints moved; closest pair "
         << worst << ")\n";
   }

@@ -9,6 +9,7 @@
 // deterministic, and the rerun's minimum is checked against the trace.
 #include <sca/runner/commands.hpp>
 #include <sca/runner/input_error.hpp>
+#include <sca/runner/output_folder.hpp>
 #include <sca/runner/summary.hpp>
 #include <sca/runner/svg.hpp>
 #include <sca/runner/target_file.hpp>
@@ -185,7 +186,8 @@ void markYellowZone(const std::vector<std::string>& z, const std::vector<double>
 int plotCommand(const PlotOptions& o, std::ostream& out) {
   const fs::path dir(o.dir);
   const std::string summary_path = (dir / "summary.json").string(), trace_path = (dir / "trace.csv").string();
-  if (!fs::is_regular_file(summary_path) || !fs::is_regular_file(trace_path))
+  checkFolderComplete(o.dir);
+  if (!fs::exists(summary_path) || !fs::exists(trace_path))
     throw InputError(o.dir + ": not a run folder (needs trace.csv and summary.json from `sca run`)");
   const SummaryHeader head = readSummaryHeader(summary_path);
   if (head.info.command != "run") throw InputError(summary_path + ":1:1: plot needs the output of `sca run`");
@@ -199,6 +201,11 @@ int plotCommand(const PlotOptions& o, std::ostream& out) {
   const std::string effn = robot.effector_names[static_cast<std::size_t>(eff)];
   const std::string out_dir = o.out_dir.empty() ? o.dir : o.out_dir;
   checkOutputDir(out_dir, "-o");
+  {
+    std::vector<std::string> inputs = robot.files;
+    inputs.insert(inputs.end(), {summary_path, trace_path, head.info.target_file});
+    refuseInputAsOutputDir("-o", out_dir, {"fig6a_xy.svg", "fig6b_time.svg"}, inputs);
+  }
   const TraceTable trace = readTrace(trace_path);
   const auto& t = column(trace, "t", trace_path);
   const auto& hx = column(trace, effn + "_x", trace_path);

@@ -2,6 +2,7 @@
 // (cli/runner/sweep_runs.cpp) or as Slurm job arrays (cli/runner/sweep_slurm.cpp).
 #include <sca/runner/batch_plan.hpp>
 #include <sca/runner/input_error.hpp>
+#include <sca/runner/output_folder.hpp>
 #include <sca/runner/sweep.hpp>
 #include <sca/runner/text_io.hpp>
 
@@ -25,14 +26,31 @@ int sweepCommand(const SweepOptions& o, std::ostream& out) {
         throw InputError(oneLine("--partition/--time: unexpected character in '" + *s + "'"));
   const SweepStudy st = planSweep(o);
   checkOutputDir(o.out);
+  {
+    std::vector<std::string> inputs{st.spec.path};
+    for (const BatchPlan& p : st.plans) {
+      inputs.insert(inputs.end(), p.robot->files.begin(), p.robot->files.end());
+      inputs.push_back(p.info.target_file);
+      inputs.push_back(p.info.robot);
+    }
+    refuseInputAsOutputDir("--out", o.out,
+                           {"study.csv", "timings.csv", "plots", "runs", "shards", "slurm", kLockFile, kIncompleteMarker},
+                           inputs);
+  }
+  if (o.slurm && o.dry_run) return runSweepSlurm(st, o, out);  // writes nothing
+  OutputFolder folder(o.out, {});  // the lock: one sweep (or collect) into a folder at a time
+  int code = 0;
   if (o.collect) {
     std::ostringstream err;
-    const int code = writeStudy(st, o, out, err, true, 0.0, -1);
+    code = writeStudy(st, o, out, err, true, 0.0, -1);
     std::fputs(err.str().c_str(), stderr);
-    return code;
+  } else if (o.slurm) {
+    code = runSweepSlurm(st, o, out);
+  } else {
+    code = runSweepLocal(st, o, out);
   }
-  if (o.slurm) return runSweepSlurm(st, o, out);
-  return runSweepLocal(st, o, out);
+  folder.finish();
+  return code;
 }
 
 }  // namespace sca::runner

@@ -2,6 +2,7 @@
 // `sca run` folders (or one folder and its episode rerun with --compare C).
 #include <sca/runner/commands.hpp>
 #include <sca/runner/input_error.hpp>
+#include <sca/runner/output_folder.hpp>
 #include <sca/runner/summary.hpp>
 #include <sca/runner/target_file.hpp>
 #include <sca/runner/text_io.hpp>
@@ -9,7 +10,10 @@
 
 #include <unistd.h>
 
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <fstream>
@@ -31,7 +35,8 @@ RunSource readRunSource(const std::string& dir) {
   RunSource s;
   const std::string summary_path = (d / "summary.json").string();
   s.trace_path = (d / "trace.csv").string();
-  if (!fs::is_regular_file(summary_path) || !fs::is_regular_file(s.trace_path))
+  checkFolderComplete(dir);
+  if (!fs::exists(summary_path) || !fs::exists(s.trace_path))
     throw InputError(dir + ": not a run folder (needs trace.csv and summary.json from `sca run`)");
   s.head = readSummaryHeader(summary_path);
   if (s.head.info.command != "run") throw InputError(summary_path + ":1:1: view needs the output of `sca run`");
@@ -63,24 +68,28 @@ ViewRun rerunViewRun(const std::string& dir, const std::string& controller) {
   cfg.controller = controller;
   const Episode& episode = s.tf.episodes[static_cast<std::size_t>(s.head.info.episode)];
   // The rerun goes through the same trace writer and reader as `sca run`, via
-  // a temporary file, so both runs reach the page by one path.
-  const fs::path tmp =
-      fs::temp_directory_path() / ("sca-view-" + std::to_string(::getpid()) + "-" + controller + ".csv");
+  // a temporary file in a fresh private folder (mkdtemp in $TMPDIR), so both
+  // runs reach the page by one path.
+  std::string tmpl = (fs::temp_directory_path() / "sca-view-XXXXXX").string();
+  if (::mkdtemp(tmpl.data()) == nullptr)
+    throw WriteError(tmpl + ": write failed: " + std::strerror(errno));
+  struct RemoveAll {
+    std::string dir;
+    ~RemoveAll() {
+      std::error_code ec;
+      fs::remove_all(dir, ec);
+    }
+  } cleanup{tmpl};
+  const std::string tmp = (fs::path(tmpl) / "trace.csv").string();
   ViewRun r;
   {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) throw InputError(tmp.string() + ": cannot write the rerun's trace");
-    TraceCsvWriter sink(out, s.tf.robot);
+    AtomicFile out(tmp);
+    TraceCsvWriter sink(out.stream(), s.tf.robot);
     EpisodeRunner runner(s.tf.robot, cfg);
     runner.run(episode, &sink);
+    out.commit();
   }
-  try {
-    r.trace = readTrace(tmp.string());
-  } catch (...) {
-    fs::remove(tmp);
-    throw;
-  }
-  fs::remove(tmp);
+  r.trace = readTrace(tmp);
   r.label = controller + " (rerun)";
   r.episode_name = s.head.info.episode_name;
   r.robot = std::move(s.tf.robot);
@@ -96,6 +105,17 @@ int viewCommand(const ViewOptions& o, std::ostream& out) {
   if (o.max_frames < 2) throw InputError("--max-frames: must be at least 2");
   if (fs::is_directory(o.out)) throw InputError("-o: '" + o.out + "' is a folder");
   const std::string three = readThreeJs(o.three_js);  // before any work: a missing package fails fast
+  {
+    std::vector<std::string> inputs;
+    for (const auto& d : o.dirs) {
+      const RunSource s = readRunSource(d);
+      inputs.insert(inputs.end(), {d, (fs::path(d) / "summary.json").string(), s.trace_path, s.head.info.target_file});
+      inputs.insert(inputs.end(), s.tf.robot.files.begin(), s.tf.robot.files.end());
+    }
+    const char* env = std::getenv("SCA_THREE_JS");
+    inputs.push_back(!o.three_js.empty() ? o.three_js : env && *env ? std::string(env) : std::string(kDefaultThreeJs));
+    refuseInputAsOutput("-o", o.out, inputs);
+  }
 
   std::vector<ViewRun> runs;
   for (const auto& d : o.dirs) runs.push_back(loadViewRun(d));

@@ -35,7 +35,7 @@ std::string scalar(const YAML::Node& root, const char* key) {
 
 YAML::Node loadSummary(const std::string& path) {
   try {
-    return YAML::LoadFile(path);
+    return YAML::Load(readInput(path, collision::InputKind::summary, path + ":1:1: cannot read summary"));
   } catch (const YAML::Exception& e) {
     throw InputError(oneLine(path + ":1:1: cannot read summary: " + e.what()));
   }

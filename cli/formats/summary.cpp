@@ -279,9 +279,8 @@ std::string summaryTable(const SummaryTotals& t, const RunConfig& config, double
 SummaryHeader readSummaryHeader(const std::string& path) {
   YAML::Node root;
   try {
-    root = YAML::LoadFile(path);  // JSON is YAML flow syntax
-  } catch (const YAML::BadFile&) {
-    throw InputError(path + ":1:1: cannot read summary");
+    // JSON is YAML flow syntax
+    root = YAML::Load(readInput(path, collision::InputKind::summary, path + ":1:1: cannot read summary"));
   } catch (const YAML::Exception& e) {
     throw InputError(oneLine(path + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
                              ": not a summary: " + e.msg));

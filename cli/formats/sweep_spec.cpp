@@ -486,13 +486,10 @@ SweepSpec parseSweepSpec(const std::string& yaml, const std::string& source, con
 
 SweepSpec readSweepSpec(const std::string& path) {
   std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) throw InputError(path + ":1:1: cannot read study file (no such file)");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ":1:1: cannot open study file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
+  if (!fs::exists(path, ec)) throw InputError(path + ":1:1: cannot read study file (no such file)");
+  const std::string text = readInput(path, collision::InputKind::study, path + ":1:1: cannot open study file");
   const fs::path abs = fs::absolute(fs::path(path)).lexically_normal();
-  SweepSpec spec = parseSweepSpec(ss.str(), path, abs.parent_path().string());
+  SweepSpec spec = parseSweepSpec(text, path, abs.parent_path().string());
   spec.path = abs.string();
   return spec;
 }

@@ -465,13 +465,11 @@ TargetFile parseTargetFile(const std::string& yaml, const std::string& source, c
 
 TargetFile readTargetFile(const std::string& path) {
   std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) throw InputError(path + ":1:1: cannot read target file (no such file)");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ":1:1: cannot open target file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
+  if (!fs::exists(path, ec)) throw InputError(path + ":1:1: cannot read target file (no such file)");
+  const std::string text =
+      readInput(path, collision::InputKind::target_file, path + ":1:1: cannot open target file");
   const std::string base = fs::absolute(fs::path(path)).parent_path().string();
-  return parseTargetFile(ss.str(), path, base);
+  return parseTargetFile(text, path, base);
 }
 
 void recordTargetFile(RunInfo& info, const TargetFile& tf, const std::string& file) {

@@ -1,3 +1,4 @@
+#include <sca/collision/utf8.hpp>
 #include <sca/runner/input_error.hpp>
 #include <sca/runner/text_io.hpp>
 
@@ -108,36 +109,22 @@ bool parseLong(const std::string& s, long& v) {
   return r.ec == std::errc() && r.ptr == s.data() + s.size();
 }
 
-AtomicFile::AtomicFile(const std::string& path) : path_(path) {
-  const fs::path p(path);
-  tmp_ = (p.parent_path() / ("." + p.filename().string() + ".tmp")).string();
-  out_.open(tmp_, std::ios::binary | std::ios::trunc);
-  if (!out_) throw std::runtime_error(path + ": cannot open for writing");
+std::string readInput(const std::string& path, collision::InputKind kind, const std::string& cannot_open) {
+  std::string text;
+  const collision::InputCheck c = collision::readInputFile(path, kind, text);
+  if (c.status == collision::InputStatus::refused) throw InputError(c.problem);
+  if (c.status != collision::InputStatus::ok) throw InputError(cannot_open);
+  return text;
 }
 
-AtomicFile::~AtomicFile() {
-  if (!committed_) {
-    out_.close();
-    std::error_code ec;
-    fs::remove(tmp_, ec);
-  }
-}
-
-void AtomicFile::commit() {
-  out_.flush();
-  const bool ok = static_cast<bool>(out_);
-  out_.close();
-  if (!ok) throw std::runtime_error(path_ + ": write failed");
-  std::error_code ec;
-  fs::rename(tmp_, path_, ec);
-  if (ec) throw std::runtime_error(path_ + ": cannot rename from " + tmp_ + ": " + ec.message());
-  committed_ = true;
+void checkInput(const std::string& path, collision::InputKind kind, const std::string& cannot_open) {
+  const collision::InputCheck c = collision::checkInputFile(path, kind);
+  if (c.status == collision::InputStatus::refused) throw InputError(c.problem);
+  if (c.status != collision::InputStatus::ok) throw InputError(cannot_open);
 }
 
 void writeFileAtomic(const std::string& path, const std::string& text) {
-  AtomicFile f(path);
-  f.stream() << text;
-  f.commit();
+  collision::writeOutputFile(path, text);
 }
 
 void checkOutputDir(const std::string& dir, const std::string& option) {
@@ -156,7 +143,7 @@ void checkOutputDir(const std::string& dir, const std::string& option) {
 void createOutputDir(const std::string& dir) {
   std::error_code ec;
   fs::create_directories(dir, ec);
-  if (ec) throw std::runtime_error(dir + ": cannot create folder: " + ec.message());
+  if (ec) throw WriteError(collision::printable(dir) + ": write failed: " + ec.message());
 }
 
 }  // namespace sca::runner

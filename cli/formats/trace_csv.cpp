@@ -117,6 +117,7 @@ int TraceTable::column(const std::string& name) const {
 }
 
 TraceTable readTrace(const std::string& path) {
+  checkInput(path, collision::InputKind::trace, path + ":1:1: cannot read trace");
   std::ifstream in(path);
   if (!in) throw InputError(path + ":1:1: cannot read trace");
   TraceTable t;

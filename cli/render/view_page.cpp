@@ -2,6 +2,7 @@
 // by cli/assets/embed.cmake) with three.js and the scene JSON put in place of
 // its markers. Nothing is loaded from the network when the page opens.
 #include <sca/runner/input_error.hpp>
+#include <sca/runner/text_io.hpp>
 #include <sca/runner/view.hpp>
 
 #include <algorithm>
@@ -66,13 +67,9 @@ std::string readThreeJs(const std::string& path) {
   const char* env = std::getenv("SCA_THREE_JS");
   if (p.empty() && env && *env) p = env;
   if (p.empty()) p = kDefaultThreeJs;
-  std::ifstream in(p, std::ios::binary);
-  if (!in)
-    throw InputError(p + ": cannot read three.js (install Debian's libjs-three, see scripts/install-deps.sh, "
-                         "or pass --three FILE / set SCA_THREE_JS)");
-  std::ostringstream s;
-  s << in.rdbuf();
-  std::string js = s.str();
+  std::string js = readInput(p, collision::InputKind::three_js,
+                             p + ": cannot read three.js (install Debian's libjs-three, see scripts/install-deps.sh, "
+                                 "or pass --three FILE / set SCA_THREE_JS)");
   if (js.find("THREE") == std::string::npos || js.find("WebGLRenderer") == std::string::npos)
     throw InputError(p + ":1:1: does not look like three.js (no THREE.WebGLRenderer)");
   return js;

@@ -3,6 +3,7 @@
 #include <sca/control/kinematics.hpp>
 #include <sca/runner/episode.hpp>
 #include <sca/runner/motion_metrics.hpp>
+#include <sca/runner/parallel_runner.hpp>
 #include <sca/runner/sim_mujoco.hpp>
 
 #include <algorithm>
@@ -95,6 +96,7 @@ struct EpisodeRunner::Impl {
   loop::Loop loop;
   MotionMeter meter;
   std::vector<Vec3> x_eff;
+  bool stop_on_request = false;
 
   Impl(const control::RobotDescription& r, const RunConfig& c)
       : config(c), sim(makePlant(r, c)), loop(r, loopConfig(c), sim.get()) {
@@ -192,6 +194,8 @@ class EpisodeObserver final : public loop::StepObserver {
 
 }  // namespace
 
+void EpisodeRunner::stopOnRequest(bool on) { impl_->stop_on_request = on; }
+
 EpisodeResult EpisodeRunner::run(const Episode& episode, TraceSink* sink) {
   Impl& s = *impl_;
   loop::Loop& loop = s.loop;
@@ -215,6 +219,10 @@ EpisodeResult EpisodeRunner::run(const Episode& episode, TraceSink* sink) {
   double rest_time = 0.0;
   long& k = obs.k;
   for (; k < steps; ++k) {
+    if (s.stop_on_request && stopRequested()) {
+      res.interrupted = true;
+      break;
+    }
     loop.step(&obs);
     res.joint_limit_violations += loop.limitViolations();
     // Early stop once nothing can change any more.

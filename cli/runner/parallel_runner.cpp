@@ -22,26 +22,31 @@ namespace {
 std::atomic<int> g_stop{0};
 static_assert(std::atomic<int>::is_always_lock_free, "the SIGINT flag must be lock-free");
 
-struct sigaction g_previous_sigint;
+struct sigaction g_previous_sigint, g_previous_sigterm;
 
-extern "C" void onSigint(int) {
-  g_stop.store(1, std::memory_order_relaxed);
-  signal(SIGINT, SIG_DFL);  // a second Ctrl-C ends the process
+extern "C" void onStopSignal(int sig) {
+  g_stop.store(sig, std::memory_order_relaxed);
+  signal(sig, SIG_DFL);  // a second Ctrl-C (or SIGTERM) ends the process
 }
 }  // namespace
 
-void requestStop() noexcept { g_stop.store(1, std::memory_order_relaxed); }
+void requestStop() noexcept { g_stop.store(SIGINT, std::memory_order_relaxed); }
 bool stopRequested() noexcept { return g_stop.load(std::memory_order_relaxed) != 0; }
+int stopSignal() noexcept { return g_stop.load(std::memory_order_relaxed); }
 void clearStopRequest() noexcept { g_stop.store(0, std::memory_order_relaxed); }
 
 StopOnSigint::StopOnSigint() {
   struct sigaction sa {};
-  sa.sa_handler = onSigint;
+  sa.sa_handler = onStopSignal;
   sigemptyset(&sa.sa_mask);
   sa.sa_flags = 0;
   sigaction(SIGINT, &sa, &g_previous_sigint);
+  sigaction(SIGTERM, &sa, &g_previous_sigterm);
 }
-StopOnSigint::~StopOnSigint() { sigaction(SIGINT, &g_previous_sigint, nullptr); }
+StopOnSigint::~StopOnSigint() {
+  sigaction(SIGINT, &g_previous_sigint, nullptr);
+  sigaction(SIGTERM, &g_previous_sigterm, nullptr);
+}
 
 bool runEpisodesOrdered(const control::RobotDescription& robot, const RunConfig& config,
                         const std::vector<Episode>& episodes, const std::vector<long>& indices, int threads,

@@ -3,6 +3,7 @@
 // (resumable), and the study table with the missing runs named.
 #include <sca/runner/batch_plan.hpp>
 #include <sca/runner/input_error.hpp>
+#include <sca/runner/output_folder.hpp>
 #include <sca/runner/parallel_runner.hpp>
 #include <sca/runner/summary.hpp>
 #include <sca/runner/sweep.hpp>
@@ -32,6 +33,7 @@ FolderState batchFolderState(const std::string& dir, const BatchPlan& plan, long
   };
   const fs::path summary = fs::path(dir) / "summary.json";
   std::error_code ec;
+  if (folderIncomplete(dir)) return say(FolderState::Incomplete, std::string("incomplete (") + kIncompleteMarker + ")");
   if (!fs::is_regular_file(summary, ec))
     return fs::exists(dir, ec) ? say(FolderState::Incomplete, "started, no summary.json")
                                : say(FolderState::Absent, "not started");
@@ -157,10 +159,9 @@ bool mergeSweepShards(const std::string& out, const SweepRun& run, const BatchPl
 namespace {
 
 std::string readFile(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  std::string text;
+  collision::readInputFile(p.string(), collision::InputKind::text, text);  // empty when refused
+  return text;
 }
 
 /// What the Slurm logs say about the tasks of a run that is not complete.
@@ -187,7 +188,9 @@ int writeStudy(const SweepStudy& st, const SweepOptions& o, std::ostream& out, s
   std::vector<std::string> why(spec.runs.size());
   std::map<std::size_t, std::vector<long>> tasks_of_run;  // from slurm/tasks.tsv, when the study went through Slurm
   {
-    std::ifstream in(fs::path(o.out) / "slurm" / "tasks.tsv");
+    std::string tasks;
+    collision::readInputFile((fs::path(o.out) / "slurm" / "tasks.tsv").string(), collision::InputKind::text, tasks);
+    std::istringstream in(tasks);
     std::string line;
     std::map<std::string, std::size_t> index;
     for (std::size_t i = 0; i < spec.runs.size(); ++i) index[spec.runs[i].id] = i;
@@ -293,7 +296,7 @@ int runSweepLocal(const SweepStudy& st, const SweepOptions& o, std::ostream& out
         try {
           const int code = runBatchPlan(st.plans[i], b, sink, BatchRunControl{false});
           const long d = ++done;
-          if (!o.quiet && code != 130) {
+          if (!o.quiet && code < 128) {  // 128 + signal: interrupted
             std::lock_guard<std::mutex> lock(io);
             out << "[" << d << "/" << todo.size() << "] " << run.id << "\n";
           }
@@ -311,6 +314,7 @@ int runSweepLocal(const SweepStudy& st, const SweepOptions& o, std::ostream& out
   }
   if (error) std::rethrow_exception(error);
   const bool interrupted = stopRequested();
+  const int signal_number = stopSignal();
   clearStopRequest();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::ostringstream err;
@@ -318,7 +322,7 @@ int runSweepLocal(const SweepStudy& st, const SweepOptions& o, std::ostream& out
   std::fputs(err.str().c_str(), stderr);
   if (interrupted) {
     std::fprintf(stderr, "sca sweep: interrupted; the finished runs are kept, the same command continues\n");
-    return 130;
+    return 128 + (signal_number > 0 ? signal_number : 2);  // 130 SIGINT, 143 SIGTERM
   }
   return code;
 }

@@ -10,6 +10,7 @@
 //     - [l_thigh, r_thigh]
 //
 // Points are in the link frame [m]. Every error is one line "file:line: problem".
+#include <sca/collision/input_file.hpp>
 #include <sca/collision/sidecar.hpp>
 #include <sca/collision/utf8.hpp>
 
@@ -125,12 +126,10 @@ CollisionModel readSidecar(const std::string& path, const std::vector<std::strin
                            PairExclusions& exclusions) {
   Reader rd(path);
   YAML::Node root;
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw LoadError(printable(path) + ": cannot open file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw LoadError(path + ": cannot read file");
-  const std::string yaml = text.str();
+  std::string yaml;
+  const InputCheck c = readInputFile(path, InputKind::sidecar, yaml);
+  if (c.status == InputStatus::refused) throw LoadError(c.problem);
+  if (c.status != InputStatus::ok) throw LoadError(printable(path) + ": cannot open file");
   if (const std::size_t bad = invalidUtf8Offset(yaml); bad != std::string::npos)
     throw LoadError(path + ":" + std::to_string(lineOf(yaml, bad)) + ": " + invalidUtf8Problem(yaml, bad));
   try {

@@ -6,6 +6,8 @@
 
 #include <tinyxml2.h>
 
+#include <sca/collision/input_file.hpp>
+
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -14,12 +16,10 @@
 namespace sca::collision {
 
 void readSrdfExclusions(const std::string& path, PairExclusions& exclusions) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw LoadError(printable(path) + ": cannot open file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw LoadError(path + ": cannot read file");
-  const std::string xml = text.str();
+  std::string xml;
+  const InputCheck c = readInputFile(path, InputKind::srdf, xml);
+  if (c.status == InputStatus::refused) throw LoadError(c.problem);
+  if (c.status != InputStatus::ok) throw LoadError(printable(path) + ": cannot open file");
   if (const std::size_t bad = invalidUtf8Offset(xml); bad != std::string::npos)
     throw LoadError(path + ":" + std::to_string(lineOf(xml, bad)) + ": " + invalidUtf8Problem(xml, bad));
   tinyxml2::XMLDocument doc;

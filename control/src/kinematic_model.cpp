@@ -1,6 +1,7 @@
 // URDF -> KinematicModel with urdfdom. urdfdom checks the XML and the tree;
 // we add the checks it lacks (joint types we support, zero axes, limits, NaN)
 // and keep the document's order of children, which urdfdom loses.
+#include <sca/collision/input_file.hpp>
 #include <sca/collision/utf8.hpp>
 #include <sca/control/kinematic_model.hpp>
 
@@ -468,12 +469,11 @@ KinematicModel parseUrdf(const std::string& xml, const std::string& source) {
 }
 
 KinematicModel loadUrdf(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ModelError(collision::printable(path) + ": cannot open file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw ModelError(path + ": cannot read file");
-  return parseUrdf(ss.str(), path);
+  std::string xml;
+  const collision::InputCheck c = collision::readInputFile(path, collision::InputKind::urdf, xml);
+  if (c.status == collision::InputStatus::refused) throw ModelError(c.problem);
+  if (c.status != collision::InputStatus::ok) throw ModelError(collision::printable(path) + ": cannot open file");
+  return parseUrdf(xml, path);
 }
 
 }  // namespace sca::control

@@ -1,6 +1,7 @@
 // loadRobot: the model manifest robot.yaml -> RobotDescription. The manifest is
 // validated strictly (unknown keys, unknown names, NaN, limits); every error is
 // one line "file:line: problem".
+#include <sca/collision/input_file.hpp>
 #include <sca/collision/sidecar.hpp>
 #include <sca/collision/utf8.hpp>
 #include <sca/control/robot.hpp>
@@ -55,11 +56,10 @@ class Manifest {
   }
 
   YAML::Node load() const {
-    std::ifstream in(file_, std::ios::binary);
-    if (!in) fail("cannot open file");
-    std::ostringstream text;
-    text << in.rdbuf();
-    const std::string yaml = text.str();
+    std::string yaml;
+    const collision::InputCheck c = collision::readInputFile(file_, collision::InputKind::manifest, yaml);
+    if (c.status == collision::InputStatus::refused) throw ModelError(c.problem);
+    if (c.status != collision::InputStatus::ok) fail("cannot open file");
     if (const std::size_t bad = collision::invalidUtf8Offset(yaml); bad != std::string::npos)
       throw ModelError(file_ + ":" + std::to_string(collision::lineOf(yaml, bad)) + ": " +
                        collision::invalidUtf8Problem(yaml, bad));
@@ -396,13 +396,17 @@ void readCollisionModel(const Manifest& mf, const YAML::Node& root, const std::s
   const std::string sidecar = resolve(robot.folder, mf.str(root["collision"], "collision"));
   collision::PairExclusions exclusions;
   robot.collision = collision::readSidecar(sidecar, kin.link_names, exclusions);
+  robot.files.push_back(sidecar);
   std::string srdf_path;
   if (!srdf.empty())
     srdf_path = srdf;  // the caller's SRDF overrides the manifest's
   else if (root["srdf"])
     srdf_path = resolve(robot.folder, mf.str(root["srdf"], "srdf"));
   const std::size_t sidecar_exclusions = exclusions.named.size();
-  if (!srdf_path.empty()) collision::readSrdfExclusions(srdf_path, exclusions);
+  if (!srdf_path.empty()) {
+    collision::readSrdfExclusions(srdf_path, exclusions);
+    robot.files.push_back(srdf_path);
+  }
   try {
     collision::finalizeModel(robot.collision, kin.parent_link, exclusions);
   } catch (const std::invalid_argument& e) {
@@ -410,10 +414,9 @@ void readCollisionModel(const Manifest& mf, const YAML::Node& root, const std::s
     for (std::size_t i = sidecar_exclusions; i < exclusions.named.size(); ++i) {
       for (const std::string& link : {exclusions.named[i].first, exclusions.named[i].second}) {
         if (kin.linkIndex(link) >= 0) continue;
-        std::ifstream in(srdf_path, std::ios::binary);
-        std::ostringstream text;
-        text << in.rdbuf();
-        const int line = detail::lineOfAttributeValue(text.str(), link);
+        std::string text;
+        collision::readInputFile(srdf_path, collision::InputKind::srdf, text);  // read and checked just before
+        const int line = detail::lineOfAttributeValue(text, link);
         throw ModelError(srdf_path + (line > 0 ? ":" + std::to_string(line) : std::string()) +
                          ": <disable_collisions> names unknown link '" + link + "'");
       }
@@ -444,11 +447,14 @@ RobotDescription loadRobot(const std::string& path, const std::string& srdf) {
 
   RobotDescription robot;
   robot.folder = folderOf(file);
+  robot.files.push_back(file);
   const UrdfOptions urdf_options = readUrdfOptions(mf, root);
+  const std::string urdf = resolve(robot.folder, mf.str(root["urdf"], "urdf"));
   if (urdf_options.floating_root_as_fixed || urdf_options.virtual_base)
-    robot.kin = loadUrdf(resolve(robot.folder, mf.str(root["urdf"], "urdf")), urdf_options, &robot.notes);
+    robot.kin = loadUrdf(urdf, urdf_options, &robot.notes);
   else
-    robot.kin = loadUrdf(resolve(robot.folder, mf.str(root["urdf"], "urdf")));
+    robot.kin = loadUrdf(urdf);
+  robot.files.push_back(urdf);
   robot.name = root["name"] ? mf.str(root["name"], "name") : robot.kin.name;
   robot.notes.insert(robot.notes.end(), robot.kin.notes.begin(), robot.kin.notes.end());
 

@@ -1,6 +1,7 @@
 // Text-level edits before parseUrdf (see urdf_options.hpp): the floating root
 // joint's type becomes "fixed" in place, the virtual base is appended before
 // </robot>; both keep the file's line numbers for error messages.
+#include <sca/collision/input_file.hpp>
 #include <sca/control/urdf_options.hpp>
 
 #include <tinyxml2.h>
@@ -80,11 +81,11 @@ KinematicModel parseUrdf(const std::string& xml_in, const std::string& source, c
 }
 
 KinematicModel loadUrdf(const std::string& path, const UrdfOptions& options, std::vector<std::string>* notes) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ModelError(path + ": cannot open file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parseUrdf(ss.str(), path, options, notes);
+  std::string xml;
+  const collision::InputCheck c = collision::readInputFile(path, collision::InputKind::urdf, xml);
+  if (c.status == collision::InputStatus::refused) throw ModelError(c.problem);
+  if (c.status != collision::InputStatus::ok) throw ModelError(path + ": cannot open file");
+  return parseUrdf(xml, path, options, notes);
 }
 
 }  // namespace sca::control

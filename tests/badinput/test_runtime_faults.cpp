@@ -190,12 +190,18 @@ TEST(RuntimeFaults, SigintDuringBatchKeepsFinishedRowsAndMarksSummaryInterrupted
           "--duration", "1.0", "--threads", "2", "--out", out.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
-  // Wait until rows are being written (the temporary CSV has grown), then interrupt.
-  const fs::path tmp = out / ".episodes.csv.tmp";
+  // Wait until rows are being written (the temporary CSV, .episodes.csv.XXXXXX, has grown), then interrupt.
+  auto temporary = [&]() {
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(out, ec))
+      if (e.path().filename().string().rfind(".episodes.csv.", 0) == 0) return e.path();
+    return fs::path();
+  };
   const auto t0 = std::chrono::steady_clock::now();
   std::error_code ec;
   while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(240)) {
-    if (fs::exists(tmp, ec) && fs::file_size(tmp, ec) > 4096) break;
+    const fs::path tmp = temporary();
+    if (!tmp.empty() && fs::file_size(tmp, ec) > 4096) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   ASSERT_EQ(kill(pid, SIGINT), 0);
@@ -220,7 +226,7 @@ TEST(RuntimeFaults, SigintDuringBatchKeepsFinishedRowsAndMarksSummaryInterrupted
   EXPECT_LT(rows, 100000);
   EXPECT_NE(summary.find("\"episodes\": " + std::to_string(rows) + ","), std::string::npos)
       << "summary must count exactly the rows written (" << rows << ")\n" << summary;
-  EXPECT_FALSE(fs::exists(tmp)) << "temporary file left behind";
+  EXPECT_TRUE(temporary().empty()) << "temporary file left behind";
   fs::remove_all(dir, ec);
 }
 

@@ -84,7 +84,9 @@ TEST(Run, WritesTraceWithEveryColumnAndSummaryWithEveryContractKey) {
   EXPECT_EQ(sum["targets_total"].as<long>(), 2);
   EXPECT_EQ(sum["input"]["episode"].as<long>(), 1);
   EXPECT_EQ(sum["input"]["episode_name"].as<std::string>(), "across");
-  EXPECT_FALSE(fs::exists(s / "run/.trace.csv.tmp"));
+  for (const auto& e : fs::directory_iterator(s / "run"))
+    EXPECT_NE(e.path().filename().string().rfind(".trace.csv.", 0), 0u) << "temporary file left: " << e.path();
+  EXPECT_FALSE(fs::exists(s / "run/.sca-incomplete")) << "a finished run leaves no incomplete marker";
 
   const control::RobotDescription robot = control::loadRobot(asimoDir());
   const runner::TraceTable t = runner::readTrace((s / "run/trace.csv").string());

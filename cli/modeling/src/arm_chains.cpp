@@ -1,4 +1,5 @@
 // guessArms / writeManifest (see arm_chains.hpp).
+#include <sca/collision/output_file.hpp>
 #include <sca/modeling/arm_chains.hpp>
 #include <sca/control/kinematics.hpp>
 
@@ -299,8 +300,7 @@ void placeHandPoints(ArmGuess& arms, const KinematicModel& kin, const ModelFit& 
 
 void writeManifest(const std::string& path, const std::string& name, const std::string& urdf,
                    const std::string& collision, const KinematicModel& kin, const ArmGuess& arms, bool virtual_base) {
-  std::ofstream os(path);
-  if (!os) throw ModelError(path + ": cannot write file");
+  std::ostringstream os;
   auto list = [&](const std::vector<int>& q) {
     std::string s = "[";
     for (std::size_t i = 0; i < q.size(); ++i) s += (i ? ", " : "") + kin.q_names[static_cast<std::size_t>(q[i])];
@@ -332,7 +332,7 @@ void writeManifest(const std::string& path, const std::string& name, const std::
   os << "  left_arm: " << list(arms.arm_q[0]) << "\n"
      << "  right_arm: " << list(arms.arm_q[1]) << "\n"
      << "upper_body_joints: " << list(upper) << "\n";
-  if (!os) throw ModelError(path + ": write failed");
+  collision::writeOutputFile(path, os.str());  // a temporary renamed into place; WriteError on failure
 }
 
 }  // namespace sca::modeling

@@ -1,4 +1,5 @@
 // analysePairs / writeSrdf (see collision_pairs.hpp).
+#include <sca/collision/output_file.hpp>
 #include <sca/collision/backend.hpp>
 #include <sca/collision/segment_distance.hpp>
 #include <sca/control/kinematics.hpp>
@@ -7,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <sstream>
 #include <limits>
 #include <random>
 
@@ -162,8 +164,7 @@ bool clearRestPosture(const RobotDescription& robot, double clearance, VecX& q_o
 
 int writeSrdf(const std::string& path, const RobotDescription& robot, const std::vector<PairVerdict>& verdicts,
               bool drop_never) {
-  std::ofstream os(path);
-  if (!os) throw ModelError(path + ": cannot write file");
+  std::ostringstream os;
   os << "<?xml version=\"1.0\"?>\n<!-- Written by `sca pairs`: pairs never checked, with the reason (MoveIt setup "
         "assistant convention). " << (drop_never ? "Pairs never close in the samples are disabled too."
                                                   : "Pairs never close in the samples stay enabled (a sample is no proof).")
@@ -178,7 +179,7 @@ int writeSrdf(const std::string& path, const RobotDescription& robot, const std:
        << robot.kin.link_names[static_cast<std::size_t>(v.link_b)] << "\" reason=\"" << v.reason << "\"/>\n";
   }
   os << "</robot>\n";
-  if (!os) throw ModelError(path + ": write failed");
+  collision::writeOutputFile(path, os.str());  // a temporary renamed into place; WriteError on failure
   return enabled;
 }
 

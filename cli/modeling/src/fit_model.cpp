@@ -1,10 +1,12 @@
 // fitUrdf / writeSidecar (see fit_model.hpp).
+#include <sca/collision/output_file.hpp>
 #include <sca/modeling/fit_model.hpp>
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <sstream>
 #include <iomanip>
 #include <random>
 
@@ -87,8 +89,7 @@ ModelFit fitUrdf(const std::string& urdf_path, const KinematicModel& kin, const 
 }
 
 void writeSidecar(const std::string& path, const ModelFit& fit) {
-  std::ofstream os(path);
-  if (!os) throw GeometryError(path + ": cannot write file");
+  std::ostringstream os;
   os << "# Collision model fitted by `sca fit` from " << fit.urdf_path << "\n"
      << "# coarse: one capsule per link enclosing every collision vertex and the fine layer;\n"
      << "# fine: up to K capsules that together enclose every collision vertex.\n";
@@ -101,7 +102,7 @@ void writeSidecar(const std::string& path, const ModelFit& fit) {
     for (std::size_t i = 0; i < lf.layers.fine.size(); ++i)
       os << "      - " << primitive(lf.layers.fine[i], "f" + std::to_string(i)) << "\n";
   }
-  if (!os) throw GeometryError(path + ": write failed");
+  collision::writeOutputFile(path, os.str());  // a temporary renamed into place; WriteError on failure
 }
 
 void volumeRatioStats(const ModelFit& fit, double& median, double& max, bool fine) {

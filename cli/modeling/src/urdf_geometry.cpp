@@ -1,6 +1,7 @@
 // readUrdfGeometry (see urdf_geometry.hpp): the <collision> elements of every
 // link, read with tinyxml2 (line numbers, names, Pinocchio's annotation) and
 // cross-checked against urdfdom's count; meshes through assimp.
+#include <sca/collision/input_file.hpp>
 #include <sca/modeling/urdf_geometry.hpp>
 
 #include <assimp/Importer.hpp>
@@ -26,11 +27,6 @@
 namespace sca::modeling {
 using namespace control;  // the robot types (KinematicModel, Vec3, ...) of sca::control
 namespace {
-
-bool isFile(const std::string& p) {
-  struct stat st {};
-  return ::stat(p.c_str(), &st) == 0 && S_ISREG(st.st_mode);
-}
 
 std::string folderOf(const std::string& file) {
   const std::size_t slash = file.find_last_of('/');
@@ -124,10 +120,9 @@ std::map<std::string, std::size_t> urdfdomCollisionCounts(const std::string& xml
 }
 
 std::string colladaUpAxis(const std::string& path) {
-  std::ifstream in(path);
-  std::string head(8192, '\0');
-  in.read(&head[0], static_cast<std::streamsize>(head.size()));
-  head.resize(static_cast<std::size_t>(in.gcount()));
+  std::string head;
+  collision::readInputFile(path, collision::InputKind::mesh, head);  // checked by loadMeshVertices
+  head.resize(std::min<std::size_t>(head.size(), 8192));
   const std::size_t a = head.find("<up_axis>");
   if (a == std::string::npos) return "Y_UP";  // the COLLADA default
   const std::size_t b = head.find("</up_axis>", a);
@@ -231,7 +226,8 @@ std::string resolveMeshUri(const std::string& uri, const std::string& urdf_dir,
                            const std::vector<std::string>& roots, std::vector<std::string>* tried) {
   auto check = [&](const std::string& p) {
     if (tried) tried->push_back(p);
-    return isFile(p);
+    struct stat st {};
+    return ::stat(p.c_str(), &st) == 0;  // a FIFO or device found here is refused by name when loaded
   };
   if (uri.rfind("package://", 0) == 0) {
     const std::string rest = uri.substr(10);
@@ -258,6 +254,10 @@ std::string resolveMeshUri(const std::string& uri, const std::string& urdf_dir,
 
 std::vector<Vec3> loadMeshVertices(const std::string& path, std::string* up_axis, std::vector<Vec3>* surface,
                                    double spacing) {
+  // assimp opens the file by name: check it first (a regular file within the mesh cap).
+  const collision::InputCheck c = collision::checkInputFile(path, collision::InputKind::mesh);
+  if (c.status == collision::InputStatus::refused) throw GeometryError(c.problem);
+  if (c.status != collision::InputStatus::ok) throw GeometryError(path + ": cannot read mesh: cannot open file");
   Assimp::Importer importer;
   importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
   const aiScene* scene = importer.ReadFile(path, aiProcess_JoinIdenticalVertices | aiProcess_Triangulate);
@@ -284,11 +284,11 @@ namespace {
 
 /// The whole file, read as is.
 std::string readFileText(const std::string& urdf_path, const Fail& fail) {
-  std::ifstream in(urdf_path, std::ios::binary);
-  if (!in) fail(0, "cannot open file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  std::string text;
+  const collision::InputCheck c = collision::readInputFile(urdf_path, collision::InputKind::urdf, text);
+  if (c.status == collision::InputStatus::refused) throw GeometryError(c.problem);
+  if (c.status != collision::InputStatus::ok) fail(0, "cannot open file");
+  return text;
 }
 
 /// `xml` parsed into `doc`; its root element, which must be <robot>.

@@ -72,6 +72,7 @@ class TraceSink {
 struct EpisodeResult {
   std::string name;
   std::string status;               ///< "reached", "unreachable", "emergency_stop"
+  bool interrupted = false;         ///< ended early by a stop request (EpisodeRunner::stopOnRequest)
   long steps = 0;
   int targets_total = 0;
   int targets_reached = 0;          ///< error below reach_tolerance at the end of the target's window
@@ -105,6 +106,9 @@ class EpisodeRunner {
   EpisodeRunner(const control::RobotDescription& robot, const RunConfig& config);
   ~EpisodeRunner();
   EpisodeResult run(const Episode& episode, TraceSink* sink = nullptr);
+  /// With `on`, run() ends the episode at the step where stopRequested()
+  /// (parallel_runner.hpp) is first seen, and marks the result interrupted.
+  void stopOnRequest(bool on);
 
  private:
   struct Impl;

@@ -23,10 +23,12 @@ bool runEpisodesOrdered(const control::RobotDescription& robot, const RunConfig&
 /// atomic store, callable from a SIGINT handler).
 void requestStop() noexcept;
 bool stopRequested() noexcept;
+/// The signal that asked to stop (SIGINT for requestStop()), 0 when none did.
+int stopSignal() noexcept;
 void clearStopRequest() noexcept;
 
-/// While alive, SIGINT calls requestStop() instead of killing the process; a
-/// second SIGINT kills it as usual. The previous handler is restored on exit.
+/// While alive, SIGINT and SIGTERM call requestStop() instead of killing the
+/// process; a second one kills it as usual. The previous handlers are restored on exit.
 class StopOnSigint {
  public:
   StopOnSigint();

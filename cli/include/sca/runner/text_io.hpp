@@ -1,6 +1,9 @@
 #pragma once
 // Small text helpers shared by the writers: exact number formatting, CSV
 // fields, files written under a temporary name and renamed when complete.
+#include <sca/collision/input_file.hpp>
+#include <sca/collision/output_file.hpp>
+
 #include <fstream>
 #include <string>
 #include <vector>
@@ -21,22 +24,19 @@ std::vector<std::string> splitCsvLine(const std::string& line);
 bool parseDouble(const std::string& s, double& v);
 bool parseLong(const std::string& s, long& v);
 
-/// A file written as `<dir>/.<name>.tmp` and renamed to its name by commit(),
-/// so readers never see a half-written file. Removed when not committed.
-class AtomicFile {
- public:
-  explicit AtomicFile(const std::string& path);
-  ~AtomicFile();
-  AtomicFile(const AtomicFile&) = delete;
-  AtomicFile& operator=(const AtomicFile&) = delete;
-  std::ofstream& stream() { return out_; }
-  void commit();  ///< throws std::runtime_error on an I/O error
+/// A file written under a fresh temporary name in its folder and renamed to
+/// its name by commit(), so readers never see a half-written file; removed when
+/// not committed. A failed write throws WriteError (exit code 3).
+using AtomicFile = collision::AtomicOutput;
+using WriteError = collision::WriteError;
 
- private:
-  std::string path_, tmp_;
-  std::ofstream out_;
-  bool committed_ = false;
-};
+/// The whole input file `path`, read through collision::readInputFile (a regular
+/// file within the cap of `kind`, never blocking). Throws InputError: the
+/// helper's one-line message when it refuses the file, `cannot_open` when the
+/// file cannot be opened.
+std::string readInput(const std::string& path, collision::InputKind kind, const std::string& cannot_open);
+/// The same check without reading, for a file then opened by name.
+void checkInput(const std::string& path, collision::InputKind kind, const std::string& cannot_open);
 
 /// Writes the whole `text` to `path` atomically.
 void writeFileAtomic(const std::string& path, const std::string& text);

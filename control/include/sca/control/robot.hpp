@@ -14,6 +14,7 @@ namespace sca::control {
 struct RobotDescription {
   std::string name;
   std::string folder;                 ///< folder of robot.yaml (paths resolve against it)
+  std::vector<std::string> files;     ///< the files it was loaded from: robot.yaml, URDF, sidecar, SRDF
   KinematicModel kin;
   collision::CollisionModel collision;
   std::vector<std::string> effector_names;  ///< links whose origin tracks a target
