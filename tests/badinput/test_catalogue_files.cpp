@@ -250,7 +250,7 @@ struct Row {
   std::string group;  ///< special, folder, overlap, write
   Setup setup;
   std::vector<std::string> args;  ///< run in the row's folder (paths relative to it)
-  int code;
+  int code = 0;
   std::string message;             ///< substring of the one stderr line; empty: stderr must be empty
   std::vector<std::string> absent;  ///< paths that must not exist afterwards
   long fsize = -1;                  ///< RLIMIT_FSIZE for the child
@@ -259,6 +259,19 @@ struct Row {
 };
 
 std::ostream& operator<<(std::ostream& os, const Row& r) { return os << r.name; }
+
+Row mk(std::string name, std::string group, Setup setup, std::vector<std::string> args, int code, std::string message,
+       std::vector<std::string> absent) {
+  Row r;
+  r.name = std::move(name);
+  r.group = std::move(group);
+  r.setup = std::move(setup);
+  r.args = std::move(args);
+  r.code = code;
+  r.message = std::move(message);
+  r.absent = std::move(absent);
+  return r;
+}
 
 std::vector<Row> rows() {
   std::vector<Row> v;
@@ -276,7 +289,7 @@ std::vector<Row> rows() {
                     dir_msg = "not a regular file (folder)";
   auto special = [&](const std::string& name, Setup s, std::vector<std::string> args, const std::string& msg,
                      std::vector<std::string> absent) {
-    v.push_back({name, "special", std::move(s), std::move(args), 2, msg, std::move(absent)});
+    v.push_back(mk(name, "special", std::move(s), std::move(args), 2, msg, std::move(absent)));
   };
   const std::vector<std::string> no_out = {"out", "out.html", "out.json", "m.collision.yaml"};
 
@@ -326,7 +339,7 @@ std::vector<Row> rows() {
   // -- output folders: lock, incomplete marker, planted symlinks --
   auto folderRow = [&](const std::string& name, Setup s, std::vector<std::string> args, int code,
                        const std::string& msg, std::vector<std::string> absent, const std::string& locked = "") {
-    Row r{name, "folder", std::move(s), std::move(args), code, msg, std::move(absent)};
+    Row r = mk(name, "folder", std::move(s), std::move(args), code, msg, std::move(absent));
     r.locked = locked;
     v.push_back(r);
   };
@@ -353,7 +366,7 @@ std::vector<Row> rows() {
   // -- an output that is an input --
   auto overlap = [&](const std::string& name, Setup s, std::vector<std::string> args, const std::string& msg,
                      std::vector<std::string> absent) {
-    v.push_back({name, "overlap", std::move(s), std::move(args), 2, msg, std::move(absent)});
+    v.push_back(mk(name, "overlap", std::move(s), std::move(args), 2, msg, std::move(absent)));
   };
   const std::string is_input = "is an input of this command", overwrites = "an input of this command";
   auto none = [](const fs::path&) {};
@@ -390,7 +403,7 @@ std::vector<Row> rows() {
   // -- failed writes: exit 3, nothing under the final names --
   auto write = [&](const std::string& name, Setup s, std::vector<std::string> args, const std::string& msg,
                    std::vector<std::string> absent, long fsize) {
-    Row r{name, "write", std::move(s), std::move(args), 3, msg, std::move(absent)};
+    Row r = mk(name, "write", std::move(s), std::move(args), 3, msg, std::move(absent));
     r.fsize = fsize;
     v.push_back(r);
   };
@@ -412,10 +425,10 @@ std::vector<Row> rows() {
   write("fifo_output_without_reader", [](const fs::path& s) { replaceWithFifo(s / "out.svg"); },
         {"model", "in/model", "--svg", "out.svg"}, "out.svg: write failed: No such device or address", {}, -1);
   for (const char* cmd : {"run", "view"}) {
-    Row r{std::string("read_only_folder_") + cmd, "write", readOnly("ro"),
+    Row r = mk(std::string("read_only_folder_") + cmd, "write", readOnly("ro"),
           cmd == std::string("run") ? std::vector<std::string>{"run", "in/target.yaml", "--out", "ro/out"}
                                     : std::vector<std::string>{"view", "in/run0", "--three", "in/three.js", "-o", "ro/out.html"},
-          3, "write failed", {"ro/out/trace.csv", "ro/out.html"}};
+          3, "write failed", {"ro/out/trace.csv", "ro/out.html"});
     r.read_only = true;
     v.push_back(r);
   }
@@ -520,12 +533,15 @@ TEST_P(FilesCatalogue, RefusedOrWrittenWholeInputsUnchanged) {
   for (const std::string& a : row.absent) EXPECT_FALSE(fs::exists(fs::symlink_status(s_ / a))) << a << " was written";
   EXPECT_EQ(snapshot(s_ / "in"), before) << "an input changed";
   EXPECT_TRUE(leftovers(s_).empty()) << "temporary file left: " << leftovers(s_).front();
-  if (!row.locked.empty() && fs::exists(s_ / "out"))
+  if (!row.locked.empty() && fs::exists(s_ / "out")) {
     EXPECT_EQ(snapshot(s_ / "out"), outside_before) << "a refused command changed the locked folder";
+  }
   // A planted symlink under an output's name is replaced, never written through.
-  for (const char* name : {"out/summary.json", "out/trace.csv", "out.html"})
-    if (row.group == "folder" && row.code < 2 && fs::exists(s_ / name))
+  for (const char* name : {"out/summary.json", "out/trace.csv", "out.html"}) {
+    if (row.group == "folder" && row.code < 2 && fs::exists(s_ / name)) {
       EXPECT_FALSE(fs::is_symlink(s_ / name)) << name << " still a symlink";
+    }
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Catalogue, FilesCatalogue, ::testing::ValuesIn(rows()),
