@@ -177,9 +177,6 @@ class Golden {
       const Proc b = runSca(in, {"batch", "target.yaml", "--shard", std::string(k) + "/2", "-q", "--out", std::string("s") + k});
       if (b.code > 1) problem += "batch: " + b.err;
     }
-    const Proc f = runSca(dir_, {"fit", "in/mesh.urdf", "-o", "fit.collision.yaml"});
-    if (f.code != 0) problem += "fit: " + f.err + f.out;
-    fs::remove(dir_ / "fit.collision.yaml");
   }
   ~Golden() {
     std::error_code ec;
@@ -497,6 +494,10 @@ class FilesCatalogue : public ::testing::TestWithParam<Row> {
 
 TEST(FilesCatalogueSetup, InputsAreGoodAndRowsCoverEveryGroup) {
   ASSERT_TRUE(Golden::get().problem.empty()) << Golden::get().problem;
+  // The mesh URDF of the fit rows fits as it is.
+  const Proc f = runSca(Golden::get().dir(), {"fit", "in/mesh.urdf", "-o", "fit.collision.yaml"});
+  EXPECT_EQ(f.code, 0) << f.err << f.out;
+  fs::remove(Golden::get().dir() / "fit.collision.yaml");
   std::map<std::string, int> n;
   for (const Row& r : rows()) ++n[r.group];
   EXPECT_GE(n["special"], 30);
