@@ -8,6 +8,7 @@
 #include <sca/runner/commands.hpp>
 #include <sca/runner/input_error.hpp>
 #include <sca/runner/obstacle_file.hpp>
+#include <sca/runner/output_folder.hpp>
 #include <sca/runner/parallel_runner.hpp>
 #include <sca/runner/summary.hpp>
 #include <sca/runner/target_file.hpp>
@@ -161,7 +162,7 @@ BatchPlan planBatch(const BatchOptions& o, BatchCache* cache) {
       read.config = tf.config;
       read.info.command = "batch";
       recordTargetFile(read.info, tf, o.file);
-      std::vector<std::string> files = tf.robot.source_files;
+      std::vector<std::string> files = tf.robot.files;
       files.push_back(o.file);
       read.info.content_hash = contentHash(files);
       read.robot = std::make_shared<const control::RobotDescription>(std::move(tf.robot));
@@ -250,6 +251,13 @@ BatchPlan planBatch(const BatchOptions& o, BatchCache* cache) {
     plan.episodes = with;
   }
   { EpisodeRunner probe(*plan.robot, config); }  // constructor errors surface before DIR exists
+  {
+    std::vector<std::string> inputs = plan.robot->files;
+    inputs.push_back(o.file);
+    inputs.push_back(o.robot);
+    if (!o.obstacles.empty()) inputs.push_back(o.obstacles);
+    refuseInputAsOutputDir("--out", o.out, {"episodes.csv", "summary.json", kLockFile, kIncompleteMarker}, inputs);
+  }
 
   auto joined = [](const std::vector<std::string>& names) {
     std::string s;
@@ -261,7 +269,14 @@ BatchPlan planBatch(const BatchOptions& o, BatchCache* cache) {
   if (chains.empty())
     for (const auto& c : plan.robot->chains) chains.push_back(c.first);
   info.chains = joined(chains);
-  if (o.file.empty()) info.content_hash = contentHash(plan.robot->source_files);
+  if (o.file.empty()) info.content_hash = contentHash(plan.robot->files);
+  // Obstacles from the command line shape the results as much as the target file.
+  if (!o.obstacles.empty()) {
+    std::vector<std::string> files = plan.robot->files;
+    if (!o.file.empty()) files.push_back(o.file);
+    files.push_back(o.obstacles);
+    info.content_hash = contentHash(files);
+  }
 
   info.sweep_episodes = static_cast<long>(plan.episodes->size());
   if (info.sweep_episodes > kMaxEpisodes)
@@ -280,14 +295,14 @@ int runBatchPlan(const BatchPlan& plan, const BatchOptions& o, std::ostream& out
   int threads = o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency());
   if (threads < 1) threads = 1;
 
-  createOutputDir(o.out);
+  OutputFolder folder(o.out, {"summary.json", "episodes.csv"});
   const auto t0 = std::chrono::steady_clock::now();
   AtomicFile csv((fs::path(o.out) / "episodes.csv").string());
   csv.stream() << episodesCsvHeader() << '\n';
   SummaryTotals totals;
   ProgressBar bar(static_cast<long>(indices.size()), !o.quiet);
   {
-    // SIGINT: finish the episodes under way, keep their rows, say so in the summary.
+    // SIGINT, SIGTERM: finish the episodes under way, keep their rows, say so in the summary.
     std::unique_ptr<StopOnSigint> on_sigint;
     if (control.handle_sigint) {
       clearStopRequest();
@@ -303,6 +318,7 @@ int runBatchPlan(const BatchPlan& plan, const BatchOptions& o, std::ostream& out
   csv.commit();
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   writeFileAtomic((fs::path(o.out) / "summary.json").string(), summaryJson(totals, config, info, wall_s));
+  folder.finish();
   if (info.interrupted)
     std::fprintf(stderr, "sca batch: interrupted after %ld of %zu episodes; %s holds their rows\n", totals.episodes,
                  indices.size(), (fs::path(o.out) / "episodes.csv").string().c_str());
@@ -311,7 +327,7 @@ int runBatchPlan(const BatchPlan& plan, const BatchOptions& o, std::ostream& out
     out << "wrote " << (fs::path(o.out) / "episodes.csv").string() << ", "
         << (fs::path(o.out) / "summary.json").string() << " (" << threads << " threads)\n";
   }
-  if (info.interrupted) return 130;  // 128 + SIGINT, the shell's convention
+  if (info.interrupted) return 128 + (stopSignal() > 0 ? stopSignal() : 2);  // the shell's convention: 130 SIGINT, 143 SIGTERM
   return totals.safetyFailure() ? 1 : 0;
 }
 
@@ -410,7 +426,8 @@ int mergeCommand(const MergeOptions& o, std::ostream& out) {
     const std::string& d = o.dirs[i];
     const std::string s = (fs::path(d) / "summary.json").string();
     const std::string e = (fs::path(d) / "episodes.csv").string();
-    if (!fs::is_regular_file(s) || !fs::is_regular_file(e))
+    checkFolderComplete(d);
+    if (!fs::exists(s) || !fs::exists(e))
       throw InputError(d + ": not a batch output folder (needs summary.json and episodes.csv)");
     heads.push_back(readSummaryHeader(s));
     const SummaryHeader& h = heads.back();
@@ -433,6 +450,14 @@ int mergeCommand(const MergeOptions& o, std::ostream& out) {
   for (const auto& d : o.dirs)
     if (fs::exists(o.out) && fs::equivalent(d, o.out)) throw InputError("--out: must differ from the shard folders");
   checkOutputDir(o.out);
+  {
+    std::vector<std::string> inputs;
+    for (const auto& d : o.dirs) {
+      inputs.push_back((fs::path(d) / "summary.json").string());
+      inputs.push_back((fs::path(d) / "episodes.csv").string());
+    }
+    refuseInputAsOutputDir("--out", o.out, {"episodes.csv", "summary.json", kLockFile, kIncompleteMarker}, inputs);
+  }
 
   // Validate every row before creating anything: each shard holds exactly its
   // episodes k, k+n, ... of the sweep, once each and in order, every row one a run can write.
@@ -448,13 +473,14 @@ int mergeCommand(const MergeOptions& o, std::ostream& out) {
   for (std::size_t i = 0; i < o.dirs.size(); ++i) {
     auto r = std::make_unique<ShardReader>();
     r->path = (fs::path(o.dirs[i]) / "episodes.csv").string();
-    r->in.open(r->path, std::ios::binary);
+    checkInput(r->path, collision::InputKind::episodes, r->path + ":1:1: cannot read episodes.csv");
+    r->in.open(r->path);
     std::string header;
     if (!r->in || !std::getline(r->in, header)) throw InputError(r->path + ": cannot read file");
     r->advance();
     readers.push_back(std::move(r));
   }
-  createOutputDir(o.out);
+  OutputFolder folder(o.out, {"summary.json", "episodes.csv"});
   AtomicFile csv((fs::path(o.out) / "episodes.csv").string());
   csv.stream() << episodesCsvHeader() << '\n';
   // The merged summary is computed from the rows, in episode order (shard i%n holds episode i).
@@ -475,6 +501,7 @@ int mergeCommand(const MergeOptions& o, std::ostream& out) {
   info.shard_n = 1;
   const RunConfig& config = heads.front().config;
   writeFileAtomic((fs::path(o.out) / "summary.json").string(), summaryJson(totals, config, info, wall_s));
+  folder.finish();
   out << summaryTable(totals, config, wall_s) << "merged " << o.dirs.size() << " shards into " << o.out << "\n";
   return totals.safetyFailure() ? 1 : 0;
 }

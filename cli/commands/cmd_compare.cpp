@@ -5,6 +5,7 @@
 #include <sca/runner/commands.hpp>
 #include <sca/runner/episode.hpp>
 #include <sca/runner/input_error.hpp>
+#include <sca/runner/output_folder.hpp>
 #include <sca/runner/json_writer.hpp>
 #include <sca/runner/target_file.hpp>
 #include <sca/runner/text_io.hpp>
@@ -224,6 +225,11 @@ int compareDistanceCommand(const CompareOptions& o, std::ostream& out) {
                      memoryText(bytes));
   if (const std::string why = noPairsProblem(robot); !why.empty())
     throw InputError(oneLine("--robot: '" + o.robot + "': " + why));
+  {
+    std::vector<std::string> inputs = robot.files;
+    inputs.insert(inputs.end(), {o.robot, o.trace});
+    refuseInputAsOutput("--json", o.json, inputs);
+  }
 
   // Postures: the trace's, then random ones within limits.
   std::vector<control::VecX> postures;

@@ -14,6 +14,7 @@ namespace sca::control {
 struct RobotDescription {
   std::string name;
   std::string folder;                 ///< folder of robot.yaml (paths resolve against it)
+  std::vector<std::string> files;     ///< the files it was loaded from: robot.yaml, URDF, sidecar, SRDF
   KinematicModel kin;
   collision::CollisionModel collision;
   std::vector<std::string> effector_names;  ///< links whose origin tracks a target
@@ -27,9 +28,6 @@ struct RobotDescription {
   /// Named chains of the manifest (e.g. torso, left_arm): q indices in order.
   std::vector<std::pair<std::string, std::vector<int>>> chains;
   std::vector<std::string> notes;    ///< loading decisions (floating root treated as fixed, ...)
-  /// The files the description was read from, in order: robot.yaml, URDF,
-  /// collision sidecar, SRDF (when one is used).
-  std::vector<std::string> source_files;
   /// collision.allowed_pairs before dropRigidPairs: a caller that unlocks
   /// joints (`sca batch --effectors`) starts again from these.
   std::vector<std::pair<int, int>> pairs_before_locking;
