@@ -126,6 +126,23 @@ static std::string selectEffectorsAndChains(control::RobotDescription& robot, co
   return out.str();
 }
 
+void recordBatchInputs(RunInfo& info, const control::RobotDescription& robot, const std::string& chains,
+                       const std::string& target_file) {
+  auto joined = [](const std::vector<std::string>& names) {
+    std::string s;
+    for (const std::string& n : names) s += (s.empty() ? "" : ",") + n;
+    return s;
+  };
+  info.effectors = joined(robot.effector_names);
+  std::vector<std::string> moved = splitList(chains);
+  if (moved.empty())
+    for (const auto& c : robot.chains) moved.push_back(c.first);
+  info.chains = joined(moved);
+  std::vector<std::string> files = robot.source_files;
+  if (!target_file.empty()) files.push_back(target_file);
+  info.content_hash = contentHash(files);
+}
+
 BatchPlan planBatch(const BatchOptions& o, BatchCache* cache) {
   if (o.file.empty() == o.robot.empty())
     throw InputError("batch: give either a target FILE or --robot MODEL --random N (not both)");
@@ -151,9 +168,7 @@ BatchPlan planBatch(const BatchOptions& o, BatchCache* cache) {
       read.config = tf.config;
       read.info.command = "batch";
       recordTargetFile(read.info, tf, o.file);
-      std::vector<std::string> files = tf.robot.source_files;
-      files.push_back(o.file);
-      read.info.content_hash = contentHash(files);
+      recordBatchInputs(read.info, tf.robot, "", o.file);
       read.robot = std::make_shared<const control::RobotDescription>(std::move(tf.robot));
       read.episodes = std::make_shared<const std::vector<Episode>>(std::move(tf.episodes));
       cached = cache ? &(cache->target_files[o.file] = std::move(read)) : &read;
@@ -224,17 +239,7 @@ BatchPlan planBatch(const BatchOptions& o, BatchCache* cache) {
   }
   { EpisodeRunner probe(*plan.robot, config); }  // constructor errors surface before DIR exists
 
-  auto joined = [](const std::vector<std::string>& names) {
-    std::string s;
-    for (const std::string& n : names) s += (s.empty() ? "" : ",") + n;
-    return s;
-  };
-  info.effectors = joined(plan.robot->effector_names);
-  std::vector<std::string> chains = splitList(o.chains);
-  if (chains.empty())
-    for (const auto& c : plan.robot->chains) chains.push_back(c.first);
-  info.chains = joined(chains);
-  if (o.file.empty()) info.content_hash = contentHash(plan.robot->source_files);
+  if (o.file.empty()) recordBatchInputs(info, *plan.robot, o.chains, "");
 
   info.sweep_episodes = static_cast<long>(plan.episodes->size());
   if (info.sweep_episodes > kMaxEpisodes)

@@ -11,6 +11,7 @@
 #include <sca/control/kinematics.hpp>
 #include <sca/control/robot.hpp>
 #include <sca/loop/loop.hpp>
+#include <sca/runner/batch_plan.hpp>
 #include <sca/runner/cmd_realrobot.hpp>
 #include <sca/runner/input_error.hpp>
 #include <sca/runner/parallel_runner.hpp>
@@ -534,6 +535,7 @@ py::tuple runBatch(const std::string& file, int threads, const std::string& cont
   runner::RunInfo info;
   info.command = "batch";
   runner::recordTargetFile(info, tf, file);
+  runner::recordBatchInputs(info, tf.robot, "", file);
   return runEpisodes(tf.robot, tf.config, tf.episodes, info, threads);
 }
 
@@ -555,6 +557,7 @@ py::tuple runRandom(const std::string& robot_path, long n, std::uint64_t seed, i
   info.seed = seed;
   info.clearance = clearance >= 0.0 ? clearance : config.params.yellow_zone;
   info.random_duration = duration > 0.0 ? duration : 0.0;
+  runner::recordBatchInputs(info, robot, "", "");
   std::vector<runner::Episode> episodes;
   {
     py::gil_scoped_release nogil;

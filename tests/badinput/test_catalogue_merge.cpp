@@ -441,7 +441,7 @@ const BadCount kBadCounts[] = {
     {"sweep_plans_above_memory", {"sweep", "DIR/study.yaml", "--out", "OUT"}, "study.yaml",
      "robots: [model]\ngrid:\n  k: {from: 1, to: 700, count: 700}\nsets:\n  - {random: 200000}\n", "", "the plans of the study's 700 runs need about"},
     {"sweep_file_plans_above_memory", {"sweep", "DIR/study.yaml", "--out", "OUT"}, "study.yaml",
-     "robots: [model]\ngrid:\n  k: {from: 1, to: 7000, count: 7000}\nsets:\n  - {file: set.yaml}\n", "- {file",
+     "robots: [model]\ngrid:\n  k: {from: 1, to: 7000, count: 7000}\nsets:\n  - {file: set.yaml}\n", "k: {from",
      "the plans of the study's 7000 runs need about"},
     {"sweep_set_above_memory", {"sweep", "DIR/study.yaml", "--out", "OUT"}, "study.yaml",
      "robots: [model]\nsets:\n  - {random: 9000000}\n", "", "need about"},

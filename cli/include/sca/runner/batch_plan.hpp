@@ -58,6 +58,12 @@ struct BatchRunControl {
 /// `sca batch`: 0, 1 (safety failures), 130 (interrupted).
 int runBatchPlan(const BatchPlan& plan, const BatchOptions& o, std::ostream& out, const BatchRunControl& control = {});
 
+/// Records in `info` the effectors and chains a batch on `robot` uses
+/// (`chains`: the --chains list, empty: all of the manifest's) and the
+/// content hash of its model files and of `target_file` (may be empty).
+void recordBatchInputs(RunInfo& info, const control::RobotDescription& robot, const std::string& chains,
+                       const std::string& target_file);
+
 /// The inputs two batch summaries must share to be shards of one batch (or
 /// the same batch): config, parameters, robot, set and shard count.
 bool sameBatchInputs(const SummaryHeader& a, const SummaryHeader& b);
