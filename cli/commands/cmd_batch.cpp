@@ -137,6 +137,23 @@ static std::string selectEffectorsAndChains(control::RobotDescription& robot, co
   return out.str();
 }
 
+void recordBatchInputs(RunInfo& info, const control::RobotDescription& robot, const std::string& chains,
+                       const std::string& target_file) {
+  auto joined = [](const std::vector<std::string>& names) {
+    std::string s;
+    for (const std::string& n : names) s += (s.empty() ? "" : ",") + n;
+    return s;
+  };
+  info.effectors = joined(robot.effector_names);
+  std::vector<std::string> moved = splitList(chains);
+  if (moved.empty())
+    for (const auto& c : robot.chains) moved.push_back(c.first);
+  info.chains = joined(moved);
+  std::vector<std::string> files = robot.files;
+  if (!target_file.empty()) files.push_back(target_file);
+  info.content_hash = contentHash(files);
+}
+
 BatchPlan planBatch(const BatchOptions& o, BatchCache* cache) {
   if (o.file.empty() == o.robot.empty())
     throw InputError("batch: give either a target FILE or --robot MODEL --random N (not both)");
@@ -162,9 +179,7 @@ BatchPlan planBatch(const BatchOptions& o, BatchCache* cache) {
       read.config = tf.config;
       read.info.command = "batch";
       recordTargetFile(read.info, tf, o.file);
-      std::vector<std::string> files = tf.robot.files;
-      files.push_back(o.file);
-      read.info.content_hash = contentHash(files);
+      recordBatchInputs(read.info, tf.robot, "", o.file);
       read.robot = std::make_shared<const control::RobotDescription>(std::move(tf.robot));
       read.episodes = std::make_shared<const std::vector<Episode>>(std::move(tf.episodes));
       cached = cache ? &(cache->target_files[o.file] = std::move(read)) : &read;
@@ -259,17 +274,7 @@ BatchPlan planBatch(const BatchOptions& o, BatchCache* cache) {
     refuseInputAsOutputDir("--out", o.out, {"episodes.csv", "summary.json", kLockFile, kIncompleteMarker}, inputs);
   }
 
-  auto joined = [](const std::vector<std::string>& names) {
-    std::string s;
-    for (const std::string& n : names) s += (s.empty() ? "" : ",") + n;
-    return s;
-  };
-  info.effectors = joined(plan.robot->effector_names);
-  std::vector<std::string> chains = splitList(o.chains);
-  if (chains.empty())
-    for (const auto& c : plan.robot->chains) chains.push_back(c.first);
-  info.chains = joined(chains);
-  if (o.file.empty()) info.content_hash = contentHash(plan.robot->files);
+  if (o.file.empty()) recordBatchInputs(info, *plan.robot, o.chains, "");
   // Obstacles from the command line shape the results as much as the target file.
   if (!o.obstacles.empty()) {
     std::vector<std::string> files = plan.robot->files;
