@@ -469,6 +469,7 @@ int mergeCommand(const MergeOptions& o, std::ostream& out) {
   double wall_s = 0.0;
   for (std::size_t i = 0; i < o.dirs.size(); ++i) {
     const std::string path = (fs::path(o.dirs[i]) / "episodes.csv").string();
+    checkInput(path, collision::InputKind::episodes, path + ":1:1: cannot read episodes.csv");
     std::ifstream in(path, std::ios::binary);
     if (!in) throw InputError(path + ": cannot open file");
     checkShardEpisodes(in, path, heads[i].info.shard_k, heads[i].info.shard_n, heads[i].info.sweep_episodes);

@@ -12,6 +12,7 @@
 #include <sca/runner/text_io.hpp>
 #include <sca/runner/json_writer.hpp>
 #include <sca/runner/obstacle_scenes.hpp>
+#include <sca/runner/output_folder.hpp>
 #include <sca/runner/target_file.hpp>
 
 #include <algorithm>
@@ -267,9 +268,7 @@ int obstacleBench(const BenchOptions& o, const control::RobotDescription& robot,
     }
     j.endObject();
     j.endObject();
-    std::ofstream f(o.json, std::ios::binary);
-    f << j.str();
-    if (!f) throw InputError("--json: cannot write '" + o.json + "'");
+    writeFileAtomic(o.json, j.str());
   }
   return 0;
 }
@@ -289,6 +288,11 @@ int benchCommand(const BenchOptions& o, std::ostream& out) {
     if (!fs::is_directory(parent)) throw InputError("--json: folder '" + parent.string() + "' does not exist");
   }
   const control::RobotDescription robot = loadRobotOrThrow(o.robot, "--robot");
+  if (!o.json.empty()) {
+    std::vector<std::string> inputs = robot.files;
+    inputs.push_back(o.robot);
+    refuseInputAsOutput("--json", o.json, inputs);
+  }
   if (o.obstacles > 0) return obstacleBench(o, robot, out);
   if (const std::string why = noPairsProblem(robot); !why.empty())
     throw InputError(oneLine("--robot: '" + o.robot + "': " + why));

@@ -386,6 +386,9 @@ std::vector<Row> rows() {
   overlap("compare_json_is_trace", none, {"compare-distance", "--robot", "in/model", "--samples", "10", "--trace", "in/run0/trace.csv", "--json", "in/run0/trace.csv"}, is_input, {});
   overlap("compare_json_links_to_sidecar", [](const fs::path& s) { fs::create_symlink(s / "in/model/asimo.collision.yaml", s / "out.json"); },
           {"compare-distance", "--robot", "in/model", "--samples", "10", "--json", "out.json"}, is_input, {});
+  overlap("bench_json_is_manifest", none, {"bench", "--robot", "in/model", "--samples", "10", "--json", "in/model/robot.yaml"}, is_input, {});
+  overlap("bench_obstacles_json_links_to_urdf", [](const fs::path& s) { fs::create_symlink(s / "in/model/asimo.urdf", s / "out.json"); },
+          {"bench", "--robot", "in/model", "--obstacles", "100", "--no-scaling", "--moving", "0", "--samples", "20", "--json", "out.json"}, is_input, {});
   overlap("fit_out_is_urdf", none, {"fit", "in/mesh.urdf", "-o", "in/mesh.urdf"}, is_input, {});
   overlap("fit_out_hard_link_to_urdf", [](const fs::path& s) { fs::create_hard_link(s / "in/mesh.urdf", s / "hard.yaml"); },
           {"fit", "in/mesh.urdf", "-o", "hard.yaml"}, is_input, {});
@@ -417,6 +420,7 @@ std::vector<Row> rows() {
   write("fsize_model_svg", none, {"model", "in/model", "--svg", "out.svg"}, "out.svg: " + too_large, {"out.svg"}, 100);
   write("dev_full_view", none, {"view", "in/run0", "--three", "in/three.js", "-o", "/dev/full"}, "/dev/full: " + full, {}, -1);
   write("dev_full_compare_json", none, {"compare-distance", "--robot", "in/model", "--samples", "10", "--json", "/dev/full"}, "/dev/full: " + full, {}, -1);
+  write("dev_full_bench_obstacles_json", none, {"bench", "--robot", "in/model", "--obstacles", "100", "--no-scaling", "--moving", "0", "--samples", "20", "--json", "/dev/full"}, "/dev/full: " + full, {}, -1);
   write("dev_full_model_svg", none, {"model", "in/model", "--svg", "/dev/full"}, "/dev/full: " + full, {}, -1);
   write("dev_full_pairs", none, {"pairs", "in/model", "--samples", "10", "-o", "/dev/full"}, "/dev/full: " + full, {}, -1);
   write("fifo_output_without_reader", [](const fs::path& s) { replaceWithFifo(s / "out.svg"); },

@@ -337,7 +337,7 @@ const BadShard kBadShards[] = {
     {"row_missing_last", "s1/episodes.csv", Op::DropRow, "", "", 0, "", "episode 3 of shard 1/2 missing", {}},
     {"rows_swapped", "s1/episodes.csv", Op::SwapRows, "", "", 0, "", "episode 1 missing (found 3)", {}},
     {"row_missing_first", "s1/episodes.csv", Op::CsvField, "index", "3", 1, "", "episode 1 missing (found 3)", {}},
-    {"row_short", "s1/episodes.csv", Op::Replace, ",unreachable,", ",", 0, "", "expected 27 fields", {}},
+    {"row_short", "s1/episodes.csv", Op::Replace, ",unreachable,", ",", 0, "", "fields, got", {}},
     {"csv_header_wrong", "s1/episodes.csv", Op::Replace, "index,", "idx,", 0, "idx,", "not an episodes.csv header", {}},
     {"csv_empty", "s1/episodes.csv", Op::Whole, "", "", 0, "", "not an episodes.csv header", {}},
 };
