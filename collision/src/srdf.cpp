@@ -44,8 +44,8 @@ void readSrdfExclusions(const std::string& path, PairExclusions& exclusions) {
     if (l1 == nullptr || *l1 == '\0') throw LoadError(where + "<disable_collisions> without link1");
     if (l2 == nullptr || *l2 == '\0') throw LoadError(where + "<disable_collisions> without link2");
     for (const char* l : {l1, l2})
-      for (const char* c = l; *c != '\0'; ++c)
-        if (static_cast<unsigned char>(*c) < 0x20)
+      for (const char* ch = l; *ch != '\0'; ++ch)
+        if (static_cast<unsigned char>(*ch) < 0x20)
           throw LoadError(where + "<disable_collisions> link name '" + printable(l) + "' contains a control character");
     found.emplace_back(l1, l2);
   }

@@ -364,7 +364,7 @@ std::vector<Vec3> loadMeshVertices(const std::string& path, std::string* up_axis
   for (const Vec3& p : out)
     if (!p.allFinite()) throw GeometryError(path + ": mesh has a vertex that is not finite");
   std::string ext = path.substr(path.find_last_of('.') + 1);
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
   if (up_axis) *up_axis = ext == "dae" ? colladaUpAxis(path) : std::string();
   return out;
 }
