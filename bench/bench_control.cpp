@@ -167,10 +167,16 @@ void controlLoopObstacles(benchmark::State& state, const std::string& environmen
     loop.step();
   };
   for (int w = 0; w < 50; ++w) step();
+  double pairs = 0, entries = 0, calls = 0;
   for (auto _ : state) {
     step();
     benchmark::DoNotOptimize(loop.qdot().data());
+    pairs += static_cast<double>(loop.environmentReport().primitive_pairs_checked);
+    entries += static_cast<double>(loop.environmentReport().entries.size());
+    ++calls;
   }
+  state.counters["pairs"] = pairs / calls;
+  state.counters["entries"] = entries / calls;
   state.SetLabel("nullspace-task-interval/ssl/env " + environment_backend);
   state.counters["obstacles"] = static_cast<double>(state.range(0));
 }

@@ -107,6 +107,7 @@ class BvhEnvironment final : public EnvironmentBackend {
     root_.assign(static_cast<std::size_t>(group_count), -1);
     node_end_.assign(static_cast<std::size_t>(group_count), 0);
     dirty_.assign(static_cast<std::size_t>(group_count), 0);
+    near_.assign(static_cast<std::size_t>(group_count), -1);
     // obstacle indices sorted by group (ascending index within a group)
     order_.resize(obstacles_.size());
     std::iota(order_.begin(), order_.end(), 0);
@@ -151,13 +152,31 @@ class BvhEnvironment final : public EnvironmentBackend {
         dirty_[static_cast<std::size_t>(g)] = 0;
       }
     const double cut = std::max(options.query_radius, options.warning_zone);
+    // Groups within the cut of the robot as a whole (the box of every coarse
+    // axis, the largest coarse radius): a group beyond it is beyond the cut of
+    // every link, so it is skipped before the per-link descents. Ascending
+    // group order is kept, and with it brute's order of the entries.
+    Box robot_box;
+    double robot_radius = 0.0;
+    for (const RobotPrim& w : coarse_) {
+      robot_box.add(w.box);
+      robot_radius = std::max(robot_radius, w.radius);
+    }
+    int near_count = 0;
+    for (int g = 0; g < groups_; ++g) {
+      const int root = root_[static_cast<std::size_t>(g)];
+      if (root < 0) continue;
+      const Node& n = nodes_[static_cast<std::size_t>(root)];
+      if (boxBoxDistance(robot_box, n.box) - robot_radius - n.rmax - kBoundMargin > cut) continue;
+      near_[static_cast<std::size_t>(near_count++)] = g;
+    }
     for (int link = 0; link < model_.numLinks(); ++link) {
       const int c = model_.coarse_of_link[static_cast<std::size_t>(link)];
       if (c < 0) continue;
       const auto [fb, fe] = model_.fine_range_of_link[static_cast<std::size_t>(link)];
-      for (int g = 0; g < groups_; ++g) {
+      for (int k = 0; k < near_count; ++k) {
+        const int g = near_[static_cast<std::size_t>(k)];
         const int root = root_[static_cast<std::size_t>(g)];
-        if (root < 0) continue;
         ObstacleDistance best;
         best.distance = cut;
         descend(root, coarse_[static_cast<std::size_t>(c)], link, c, Layer::Coarse, best, report);
@@ -274,7 +293,13 @@ class BvhEnvironment final : public EnvironmentBackend {
   /// closer, or equally close with a smaller (prim, obstacle) index).
   void descend(int root, const RobotPrim& w, int link, int prim, Layer layer, ObstacleDistance& best,
                EnvironmentReport& report) const noexcept {
-    std::array<std::pair<int, double>, kMaxStack> stack;
+    // An array of a trivial type, left uninitialised (of std::pair it would
+    // zero all kMaxStack entries on every call, once per link and group).
+    struct Pending {
+      int id;
+      double lb;
+    };
+    std::array<Pending, kMaxStack> stack;
     int top = 0;
     stack[static_cast<std::size_t>(top++)] = {root, lowerBound(w, nodes_[static_cast<std::size_t>(root)], best.distance)};
     while (top > 0) {
@@ -326,6 +351,7 @@ class BvhEnvironment final : public EnvironmentBackend {
   std::vector<int> root_;      ///< group -> root node, -1 for a group without obstacles
   std::vector<int> node_end_;  ///< group -> one past its last node
   std::vector<char> dirty_;    ///< group -> moved since the last query
+  std::vector<int> near_;      ///< the groups within the cut of the robot's box, this query
   int groups_ = 0;
   int links_with_geometry_ = 0;
 };

@@ -301,6 +301,47 @@ TEST(EnvironmentBackends, ObstaclesInsideTheBodyGiveNegativeDistancesLikeBrute) 
   EXPECT_GT(entries, 100);
 }
 
+// Obstacles outside the box of the robot's own coarse axes, each in a group
+// of its own, from touching to 0.4 m beyond it: ssl skips whole groups by
+// that box (less the largest robot radius) before the per-link descents, and
+// the groups near the cut are where a wrong skip would show.
+TEST(EnvironmentBackends, GroupsBesideTheRobotsBoxAreSkippedExactly) {
+  const auto& robot = asimo();
+  Backends b(robot.collision);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const auto postures = sca::runner::randomPostures(robot, 12, 17);
+  FclStats st;
+  long entries = 0, beyond_yellow = 0;
+  for (std::size_t k = 0; k < postures.size(); ++k) {
+    const auto& X = postures[k];
+    Vec3 lo = Vec3::Constant(1e9), hi = Vec3::Constant(-1e9);
+    for (const auto& p : robot.collision.coarse) {
+      const auto& T = X[static_cast<std::size_t>(p.link)];
+      for (const auto& e : {T * p.p0_L, T * p.p1_L}) lo = lo.cwiseMin(e), hi = hi.cwiseMax(e);
+    }
+    std::vector<Obstacle> obs;
+    while (obs.size() < 300) {
+      const Vec3 c(lo.x() - 0.4 + u(rng) * (hi.x() - lo.x() + 0.8), lo.y() - 0.4 + u(rng) * (hi.y() - lo.y() + 0.8),
+                   lo.z() - 0.4 + u(rng) * (hi.z() - lo.z() + 0.8));
+      if ((c.array() >= lo.array()).all() && (c.array() <= hi.array()).all()) continue;  // outside the box only
+      Obstacle o;
+      o.p0_W = o.p1_W = c;
+      o.radius = 0.12 * u(rng);
+      o.group = static_cast<int>(obs.size());
+      obs.push_back(o);
+    }
+    b.set(obs);
+    b.update(X);
+    EnvironmentReport r;
+    b.brute->query({0.2, 0.1}, r);
+    for (const auto& e : r.entries) beyond_yellow += e.distance > 0.05 ? 1 : 0;
+    entries += compareAll(b, "beside the box, posture " + std::to_string(k), st);
+  }
+  EXPECT_GT(entries, 200);
+  EXPECT_GT(beyond_yellow, 50);
+}
+
 TEST(EnvironmentBackends, NoObstaclesAndGroupsWithoutObstacles) {
   const auto& robot = asimo();
   Backends b(robot.collision);
