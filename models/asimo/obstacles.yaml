@@ -30,30 +30,35 @@ episodes:
       - name: forearm
         capsule: {p0: [0.30, 0.7, 0.97], p1: [0.58, 0.7, 0.97], radius: 0.04}
         waypoints: [{t: 1.5, offset: [0, 0, 0]}, {t: 4.3, offset: [0, -1.4, 0]}]
-  # A table top under the hands: a row of capsules, 4 cm thick, at 0.5 m.
+  # A table top in front of the hips (a row of capsules, 4 cm thick, its near
+  # edge 2 cm from the resting hands) and targets above it: the hands must
+  # rise over the near edge. The straight way there runs through the edge.
   - name: table
     targets:
-      - {t: 0.0, effector: l_hand, position: [0.42, 0.20, 0.66]}
-      - {t: 0.0, effector: r_hand, position: [0.42, -0.20, 0.66]}
+      - {t: 0.0, effector: l_hand, position: [0.48, 0.20, 0.78]}
+      - {t: 0.0, effector: r_hand, position: [0.48, -0.20, 0.78]}
     obstacles:
       - name: table
-        capsule: {p0: [0.36, -0.5, 0.50], p1: [0.36, 0.5, 0.50], radius: 0.02}
+        capsule: {p0: [0.36, -0.5, 0.62], p1: [0.36, 0.5, 0.62], radius: 0.02}
       - name: table-2
-        capsule: {p0: [0.40, -0.5, 0.50], p1: [0.40, 0.5, 0.50], radius: 0.02}
+        capsule: {p0: [0.40, -0.5, 0.62], p1: [0.40, 0.5, 0.62], radius: 0.02}
       - name: table-3
-        capsule: {p0: [0.44, -0.5, 0.50], p1: [0.44, 0.5, 0.50], radius: 0.02}
+        capsule: {p0: [0.44, -0.5, 0.62], p1: [0.44, 0.5, 0.62], radius: 0.02}
       - name: table-4
-        capsule: {p0: [0.48, -0.5, 0.50], p1: [0.48, 0.5, 0.50], radius: 0.02}
+        capsule: {p0: [0.48, -0.5, 0.62], p1: [0.48, 0.5, 0.62], radius: 0.02}
       - name: table-5
-        capsule: {p0: [0.52, -0.5, 0.50], p1: [0.52, 0.5, 0.50], radius: 0.02}
+        capsule: {p0: [0.52, -0.5, 0.62], p1: [0.52, 0.5, 0.62], radius: 0.02}
       - name: table-6
-        capsule: {p0: [0.56, -0.5, 0.50], p1: [0.56, 0.5, 0.50], radius: 0.02}
-  # A box as a depth sensor sees it: 3,202 points on its surface (box-points.ply),
-  # each a sphere of 1 cm; the hands hold targets beside it.
+        capsule: {p0: [0.56, -0.5, 0.62], p1: [0.56, 0.5, 0.62], radius: 0.02}
+      - name: table-7
+        capsule: {p0: [0.60, -0.5, 0.62], p1: [0.60, 0.5, 0.62], radius: 0.02}
+  # A box as a depth sensor sees it: 3,202 points on its surface (box-points.ply,
+  # a 0.2 x 0.3 x 0.2 m box in front of the chest), each a sphere of 1 cm; the
+  # hands reach over its front edge to targets above its top.
   - name: box-points
     targets:
-      - {t: 0.0, effector: l_hand, position: [0.45, 0.33, 0.95]}
-      - {t: 0.0, effector: r_hand, position: [0.45, -0.33, 0.95]}
+      - {t: 0.0, effector: l_hand, position: [0.52, 0.10, 1.18]}
+      - {t: 0.0, effector: r_hand, position: [0.52, -0.10, 1.18]}
     obstacles:
       - name: box
         points: {file: box-points.ply, radius: 0.01}

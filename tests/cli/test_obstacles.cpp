@@ -257,14 +257,15 @@ TEST(ObstacleFloors, BundledScenarios) {
     }
   }
   // The objects came close: into the obstacle yellow zone (0.08 m) in the
-  // ball, forearm and table scenarios.
-  for (int i : {0, 1, 2}) EXPECT_LT(std::stod(ours[static_cast<std::size_t>(i)].at("obstacle_min_distance_m")), 0.08);
-  // Without avoidance the ball and the forearm hit the hands.
+  // ball, forearm, table and box scenarios.
+  for (int i : {0, 1, 2, 3}) EXPECT_LT(std::stod(ours[static_cast<std::size_t>(i)].at("obstacle_min_distance_m")), 0.08);
+  // Without avoidance the ball and the forearm hit the hands, and the hands
+  // cut through the table's near edge and the box's top edge.
   const Result n = s.sca({"batch", file, "--controller", "none", "--quiet", "--out", (s / "none").string()});
   ASSERT_TRUE(n.code == 0 || n.code == 1) << n.err;
   const auto none = rows(s / "none" / "episodes.csv");
   ASSERT_EQ(none.size(), 5u);
-  for (int i : {0, 1}) {
+  for (int i : {0, 1, 2, 3}) {
     SCOPED_TRACE(none[static_cast<std::size_t>(i)].at("name"));
     EXPECT_LT(std::stod(none[static_cast<std::size_t>(i)].at("obstacle_min_distance_m")), 0.0);
     EXPECT_GT(std::stol(none[static_cast<std::size_t>(i)].at("obstacle_red_zone_steps")), 0);
