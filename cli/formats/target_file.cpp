@@ -513,7 +513,7 @@ TargetFile parseTargetFile(const std::string& yaml, const std::string& source, c
   }
   tf.listed_episodes = static_cast<int>(tf.episodes.size());
   if (random) {
-    const MapView rm(c, random->value, "random", {"n", "seed", "clearance", "duration", "retarget_every"});
+    const MapView rm(c, random->value, "random", {"n", "seed", "clearance", "duration", "retarget_every", "retarget_until"});
     RandomSpec& rs = tf.random;
     rs.enabled = true;
     const Field& nf = rm.require("n");
@@ -553,11 +553,21 @@ TargetFile parseTargetFile(const std::string& yaml, const std::string& source, c
         fail(c, f->value.Mark(), w + ": " + e.what());
       }
     }
+    const double episode_end = rs.duration > 0.0 ? rs.duration : cfg.duration;
+    if (const Field* f = rm.get("retarget_until")) {
+      // The stream stops changing here; the last targets are held to the end.
+      const std::string w = "random.retarget_until";
+      if (!(rs.retarget_min > 0.0)) fail(c, f->value.Mark(), w + ": only with random.retarget_every");
+      rs.retarget_until = positive(c, f->value, w, kMaxDuration);
+      if (rs.retarget_until > episode_end)
+        fail(c, f->value.Mark(), w + ": after the end of the episode (" + f->value.Scalar() + " s > " +
+                                     numberText(episode_end) + " s)");
+    }
     try {
       Retarget rt;
       rt.min = rs.retarget_min;
       rt.max = rs.retarget_max;
-      rt.horizon = rs.duration > 0.0 ? rs.duration : cfg.duration;
+      rt.horizon = rs.retarget_until > 0.0 ? rs.retarget_until : episode_end;
       auto more = randomEpisodes(tf.robot, rs.n, rs.seed, rs.clearance, rs.duration, rt);
       for (auto& e : more) tf.episodes.push_back(std::move(e));
     } catch (const std::exception& e) {

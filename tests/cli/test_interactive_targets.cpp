@@ -203,6 +203,37 @@ TEST(InteractiveTargets, RetargetStreamStartsWithThePapersSetAndChangesInTheInte
   EXPECT_EQ(tf.random.retarget_max, 2.0);
 }
 
+// retarget_until ends the stream early: no change at or after it, the last
+// targets held to the end, and the same draws as the open-ended stream up
+// to it (the same seed).
+TEST(InteractiveTargets, RetargetUntilStopsTheStreamAndHoldsTheLastTargets) {
+  const std::string open = "robot: asimo\nduration: 8.0\nrandom: {n: 10, seed: 9, retarget_every: [0.5, 1.5]}\n";
+  const std::string until =
+      "robot: asimo\nduration: 8.0\nrandom: {n: 10, seed: 9, retarget_every: [0.5, 1.5], retarget_until: 4.0}\n";
+  const auto a = sca::runner::parseTargetFile(open, "a.yaml", kModels);
+  const auto b = sca::runner::parseTargetFile(until, "b.yaml", kModels);
+  ASSERT_EQ(a.episodes.size(), 10u);
+  ASSERT_EQ(b.episodes.size(), 10u);
+  EXPECT_EQ(b.random.retarget_until, 4.0);
+  const std::size_t ne = asimo().effector_links.size();
+  std::size_t later = 0;
+  for (std::size_t i = 0; i < b.episodes.size(); ++i) {
+    const auto& tb = b.episodes[i].targets;
+    ASSERT_GE(tb.size(), ne);
+    EXPECT_LT(tb.back().t, 4.0) << "episode " << i;
+    for (const auto& t : a.episodes[i].targets) later += t.t >= 4.0 ? 1 : 0;
+    // The first episode is drawn from the same sequence until the stream stops.
+    if (i == 0) {
+      ASSERT_LE(tb.size(), a.episodes[0].targets.size());
+      for (std::size_t k = 0; k < tb.size(); ++k) {
+        EXPECT_EQ(tb[k].t, a.episodes[0].targets[k].t);
+        EXPECT_EQ(tb[k].x_W, a.episodes[0].targets[k].x_W);
+      }
+    }
+  }
+  EXPECT_GT(later, 0u) << "the open stream changes after 4 s, so the bound is what stops it";
+}
+
 TEST(InteractiveTargets, BatchRetargetEveryRecordsTheStreamAndRunsIt) {
   Scratch s;
   const auto r = s.sca({"batch", "--robot", sca::testing::asimoDir(), "--random", "4", "--seed", "3", "--duration",
@@ -319,6 +350,12 @@ const BadRow kBad[] = {
      "at least dt"},
     {"retarget_three", "robot: asimo\nrandom: {n: 2, retarget_every: [1, 2, 3]}\n", "[1, 2, 3]",
      "expected [min, max]"},
+    {"retarget_until_alone", "robot: asimo\nrandom: {n: 2, retarget_until: 3}\n", "3}",
+     "only with random.retarget_every"},
+    {"retarget_until_after_end", "robot: asimo\nduration: 6\nrandom: {n: 2, retarget_every: 1, retarget_until: 7}\n",
+     "7}", "after the end of the episode"},
+    {"retarget_until_zero", "robot: asimo\nrandom: {n: 2, retarget_every: 1, retarget_until: 0}\n", "0}",
+     "must be > 0"},
     {"retarget_too_many", "robot: asimo\nduration: 3600\nrandom: {n: 10000000, retarget_every: 0.1}\n", "0.1",
      "targets in all is too many"},
 };

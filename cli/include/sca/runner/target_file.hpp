@@ -20,6 +20,7 @@ struct RandomSpec {
   double duration = 0.0;    ///< [s] 0: RunConfig::duration
   double retarget_min = 0.0;  ///< [s] interactive re-targeting interval (0: off; Retarget in episode.hpp)
   double retarget_max = 0.0;  ///< [s]
+  double retarget_until = 0.0;  ///< [s] no new target from this time on (0: the episode's end)
 };
 
 struct TargetFile {
