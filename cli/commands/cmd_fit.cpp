@@ -97,8 +97,16 @@ int fitCommand(const FitOptions& o, std::ostream& out) {
     try {
       modeling::placeHandPoints(arms, kin, fit);
       out << "chains: " << arms.explanation << "\n";
-      const std::string urdf_rel = fs::relative(fs::absolute(o.urdf), dir).string();
-      modeling::writeManifest(manifest.string(), kin.name, urdf_rel, out_path.filename().string(), kin, arms,
+      // The URDF path in robot.yaml: relative when the URDF lies inside the
+      // model folder (the folder moves with it), absolute otherwise (the
+      // folder can be copied or moved anywhere on this machine); never a
+      // chain of "../" that breaks when the folder moves.
+      const fs::path urdf_abs = fs::weakly_canonical(fs::absolute(o.urdf));
+      const fs::path dir_abs = fs::weakly_canonical(fs::absolute(dir.empty() ? fs::path(".") : dir));
+      const fs::path inside = urdf_abs.lexically_relative(dir_abs);
+      const bool below = !inside.empty() && *inside.begin() != "..";
+      const std::string urdf_path = below ? inside.generic_string() : urdf_abs.generic_string();
+      modeling::writeManifest(manifest.string(), kin.name, urdf_path, out_path.filename().string(), kin, arms,
                               o.virtual_base);
       const control::RobotDescription robot = control::loadRobot(manifest.string());  // read back
       out << "wrote " << manifest.string() << " (" << robot.collision.allowed_pairs.size()

@@ -117,3 +117,43 @@ INSTANTIATE_TEST_SUITE_P(
                                 "example-robot-data", 0.55},
                       BatchCase{"dexmate_vega", "dexmate-urdf/robots/humanoid/vega_1/vega.urdf", "dexmate-urdf", 0.8}),
     [](const auto& info) { return std::string(info.param.folder); });
+
+// A fitted folder is portable: `sca fit --pairs` writes the URDF's path
+// absolute when the URDF lies outside the folder and relative when it lies
+// inside, so the folder still runs after it is moved to another place and
+// depth (a relative chain of "../" would point elsewhere then).
+TEST(FittedFolder, RunsAfterItIsMovedWithTheUrdfOutsideOrInside) {
+  const fs::path folder = fs::path(SCA_SHARED_DIR) / "robots" / "unitree_g1" / "g1_description";
+  const fs::path urdf = folder / "g1_29dof_rev_1_0.urdf";
+  if (!fs::exists(urdf)) GTEST_SKIP() << "robot not available: " << urdf << " is absent (../shared/robots)";
+  Scratch s;
+  auto urdfLine = [](const fs::path& model) {
+    const std::string y = sca::testing::readText(model / "robot.yaml");
+    const std::size_t a = y.find("\nurdf: ");
+    return a == std::string::npos ? std::string() : y.substr(a + 7, y.find('\n', a + 1) - a - 7);
+  };
+  auto runs = [&](const fs::path& model, const std::string& out) {
+    const auto r = s.sca({"batch", "--robot", model.string(), "--random", "2", "--duration", "1", "--quiet", "--out",
+                          (s / out).string()});
+    EXPECT_TRUE(r.code == 0 || r.code == 1) << r.err;
+    EXPECT_TRUE(fs::exists(s / out / "summary.json")) << r.err;
+  };
+  // The URDF outside the folder: an absolute path.
+  fs::create_directories(s / "a" / "model");
+  auto r = s.sca({"fit", urdf.string(), "-o", (s / "a" / "model" / "g.collision.yaml").string(), "--pairs"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(fs::path(urdfLine(s / "a" / "model")), fs::weakly_canonical(urdf));
+  fs::create_directories(s / "b" / "c");
+  fs::rename(s / "a" / "model", s / "b" / "c" / "moved");
+  runs(s / "b" / "c" / "moved", "out1");
+  // The URDF inside the folder (its meshes beside it): a relative path.
+  fs::create_directories(s / "p" / "model");
+  fs::copy_file(urdf, s / "p" / "model" / "g1.urdf");
+  fs::create_directory_symlink(folder / "meshes", s / "p" / "model" / "meshes");
+  r = s.sca({"fit", (s / "p" / "model" / "g1.urdf").string(), "-o", (s / "p" / "model" / "g.collision.yaml").string(),
+             "--pairs"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(urdfLine(s / "p" / "model"), "g1.urdf");
+  fs::rename(s / "p" / "model", s / "moved-too");
+  runs(s / "moved-too", "out2");
+}
