@@ -35,6 +35,7 @@ const std::vector<ControllerParamField>& controllerParamFields() {
   const char* shaping = "jerk-limited output stage";
   const char* stepdamp = "step-stable damping";
   const char* obstacle = "obstacle zones";
+  const char* escape = "obstacle escape";
   static const std::vector<ControllerParamField> fields = {
       {"warning_zone", &P::warning_zone, true},      {"yellow_zone", &P::yellow_zone, true},
       {"red_zone", &P::red_zone, true},              {"k", &P::k, false},
@@ -92,6 +93,7 @@ const std::vector<ControllerParamField>& controllerParamFields() {
       {"obstacle_warning_zone", &P::obstacle_warning_zone, true, F::Real, obstacle, 0.100},
       {"obstacle_yellow_zone", &P::obstacle_yellow_zone, true, F::Real, obstacle, 0.050},
       {"obstacle_red_zone", &P::obstacle_red_zone, true, F::Real, obstacle, 0.003},
+      {"obstacle_escape", &P::obstacle_escape, false, F::Real, escape, 0.0},
   };
   return fields;
 }

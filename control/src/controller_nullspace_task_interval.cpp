@@ -314,7 +314,7 @@ void NullspaceTaskIntervalController::guardApproach(const StepInput& in, const C
   guard_.solve(core_.w(), guard_lo_, guard_hi_, qdot, static_cast<int>(P.guard_sweeps));
 }
 
-void NullspaceTaskIntervalController::computeObstaclePair(const StepInput& in) noexcept {
+void NullspaceTaskIntervalController::computeObstaclePair(const StepInput& in, const ControllerParams& P) noexcept {
   const collision::EnvironmentReport* env = in.environment;
   obstacle_.valid = env != nullptr && env->has_min && std::isfinite(env->min.distance) && env->min.link >= 0;
   if (!obstacle_.valid) {
@@ -328,6 +328,27 @@ void NullspaceTaskIntervalController::computeObstaclePair(const StepInput& in) n
   obstacle_.obstacle = m.obstacle;
   obstacle_.d = m.distance;
   obstacle_.n = m.normal_W;
+  // Beyond the paper (obstacle_escape = 0: the paper's direction, n): the
+  // virtual force on an approaching object's pair acts along n less the part
+  // of n along the object's path, u = v / |v|, by the fraction
+  // obstacle_escape. Pushed along n alone, a point in the object's path flees
+  // in the object's direction of travel and keeps ahead of it (measured: an
+  // upper arm chased for a second at the object's 0.37 m/s until a second
+  // object pinned it); turned off the path, it steps out of the way.
+  obstacle_.push = m.normal_W;
+  const std::vector<Vec3>* vel = in.obstacle_velocity;
+  if (P.obstacle_escape > 0.0 && vel != nullptr && m.obstacle >= 0 && static_cast<std::size_t>(m.obstacle) < vel->size()) {
+    const Vec3& v = (*vel)[static_cast<std::size_t>(m.obstacle)];
+    const double speed = v.norm();
+    if (speed > 1e-9) {
+      const Vec3 u = v / speed;
+      const double c = m.normal_W.dot(u);  // < 0: the object comes towards the robot point
+      if (c < 0.0) {
+        const Vec3 p = m.normal_W - std::min(P.obstacle_escape, 1.0) * c * u;
+        if (p.norm() > 1e-6) obstacle_.push = p.normalized();
+      }
+    }
+  }
   // Eq. (7) for a robot-obstacle pair: p runs from the robot point to the
   // obstacle point, and only the robot point depends on q.
   pointJacobian(*in.model, *in.data, m.link, m.p_robot_W, obstacle_.Jp);
@@ -577,7 +598,7 @@ void NullspaceTaskIntervalController::step(const StepInput& in, VecX& qdot, Diag
   const Zone zone = pair_.valid ? classifyZone(pair_.d, P) : Zone::Free;
   const bool avoid = zone == Zone::Yellow || zone == Zone::Red;
   // Robot-obstacle pairs: their own zones (docs/method.md, "Obstacles").
-  computeObstaclePair(in);
+  computeObstaclePair(in, P);
   Zone obstacle_zone = Zone::Free;
   if (obstacle_.valid) {
     const double d = obstacle_.d;
@@ -588,7 +609,7 @@ void NullspaceTaskIntervalController::step(const StepInput& in, VecX& qdot, Diag
   }
   const bool avoid_obstacle = obstacle_zone == Zone::Yellow || obstacle_zone == Zone::Red;
   const Vec3 dx_obstacle =
-      avoid_obstacle ? Vec3((P.obstacle_yellow_zone - obstacle_.d) * obstacle_.n) : Vec3(Vec3::Zero());
+      avoid_obstacle ? Vec3((P.obstacle_yellow_zone - obstacle_.d) * obstacle_.push) : Vec3(Vec3::Zero());
   if (in.environment != nullptr) {
     // Guard rows: the robot's own pairs and every (link, group) of the report.
     const int need = self_rows_ + 2 * static_cast<int>(in.environment->entries.capacity());

@@ -9,6 +9,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
 #include "../counting_new.hpp"
 
 namespace {
@@ -77,3 +81,60 @@ TEST(ObstacleStep, IsBitIdenticalForTheSameInput) {
 }
 
 }  // namespace
+
+namespace {
+
+struct Escape {
+  double along = 0.0;  ///< the hand's largest displacement along the object's path [m]
+  double aside = 0.0;  ///< its largest displacement across it [m]
+  double min_obstacle = 1e9;
+};
+
+// The left hand holds a target; a ball of 5 cm comes at it along -x at
+// 0.3 m/s, 3 cm off its axis, and stops 4 cm in front of the target.
+Escape giveWay(double escape) {
+  const auto& robot = asimo();
+  sca::loop::LoopConfig config;
+  config.params.obstacle_escape = escape;
+  sca::loop::Loop loop(robot, config);
+  sca::loop::WorldObstacle ball;
+  ball.name = "ball";
+  sca::collision::Obstacle s;
+  s.p0_W = s.p1_W = Vec3(0.85, 0.18, 0.95);
+  s.radius = 0.05;
+  ball.prims.push_back(s);
+  ball.waypoints = {{1.5, Vec3::Zero()}, {3.0, Vec3(-0.45, 0.0, 0.0)}};
+  loop.setObstacles({ball});
+  loop.reset(robot.q_rest);
+  const Vec3 target(0.35, 0.15, 0.95);
+  loop.setTarget(0, target);
+  loop.setTarget(1, Vec3(0.35, -0.15, 0.95));
+  Escape r;
+  for (int k = 0; k < 1000; ++k) {
+    loop.step();
+    const Vec3 x = loop.effectorPosition(0);
+    if (loop.time() > 1.5 && loop.time() <= 3.0) {  // while the ball moves
+      r.along = std::max(r.along, target.x() - x.x());
+      r.aside = std::max(r.aside, std::abs(x.y() - target.y()));
+    }
+    if (loop.environmentReport().has_min) r.min_obstacle = std::min(r.min_obstacle, loop.environmentReport().min.distance);
+  }
+  return r;
+}
+
+}  // namespace
+
+// obstacle_escape: pushed along n alone the hand flees ahead of the ball in
+// its direction of travel; with the ball's path taken out of the push it
+// steps aside and retreats less along the path. Both keep the distance.
+TEST(ObstacleEscape, TheHandStepsAsideInsteadOfFleeingAheadOfTheObject) {
+  const Escape paper = giveWay(0.0), aside = giveWay(0.9);
+  std::printf("[ escape ] along the path %.4f -> %.4f m, across %.4f -> %.4f m, min distance %.4f / %.4f m\n",
+              paper.along, aside.along, paper.aside, aside.aside, paper.min_obstacle, aside.min_obstacle);
+  EXPECT_GT(paper.along, 0.02) << "the ball must really drive the hand back";
+  EXPECT_LT(aside.along, 0.8 * paper.along);
+  EXPECT_GT(aside.aside, paper.aside + 0.005);
+  const double red = sca::control::ControllerParams{}.obstacle_red_zone;
+  EXPECT_GT(paper.min_obstacle, red);
+  EXPECT_GT(aside.min_obstacle, red);
+}

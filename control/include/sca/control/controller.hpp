@@ -100,6 +100,7 @@ struct ControllerParams {
   double obstacle_warning_zone = 0.15; ///< [m] coarse -> fine model, and the approach guard's rows, for obstacle pairs
   double obstacle_yellow_zone = 0.08;  ///< [m] d_yz of eq. 5 for obstacle pairs
   double obstacle_red_zone = 0.01;     ///< [m] emergency freeze for obstacle pairs
+  double obstacle_escape = 0.9;        ///< [0, 1] share of the object's path taken out of the virtual force's direction (0: n, the paper's)
 };
 
 /// Every ControllerParams field by the name target files and summary.json use

@@ -30,7 +30,7 @@ class NullspaceTaskIntervalController final : public Controller {
   void shiftJointCentre(const StepInput& in, const ControllerParams& P, bool avoid_self, const Vec3& dx_virtual,
                         bool avoid_obstacle, const Vec3& dx_obstacle) noexcept;
   /// The closest robot-obstacle pair of in.environment (obstacle_).
-  void computeObstaclePair(const StepInput& in) noexcept;
+  void computeObstaclePair(const StepInput& in, const ControllerParams& P) noexcept;
   /// The approach guard's rows of the robot-obstacle pairs (relative closing speed).
   void addObstacleRows(const StepInput& in, const ControllerParams& P, VecX& qdot, bool braking) noexcept;
   /// Eq. (10): the task intervals and the effector references inside them.
@@ -57,6 +57,7 @@ class NullspaceTaskIntervalController final : public Controller {
     int link = -1, group = -1, obstacle = -1;
     double d = 0.0;
     Vec3 n = Vec3::UnitX();
+    Vec3 push = Vec3::UnitX();  ///< direction of the virtual force (n, or n turned off the object's path)
     Eigen::Matrix<double, 3, Eigen::Dynamic> Jp;
   };
   ObstaclePair obstacle_;
