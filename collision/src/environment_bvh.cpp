@@ -303,9 +303,9 @@ class BvhEnvironment final : public EnvironmentBackend {
     int top = 0;
     stack[static_cast<std::size_t>(top++)] = {root, lowerBound(w, nodes_[static_cast<std::size_t>(root)], best.distance)};
     while (top > 0) {
-      const auto [id, lb] = stack[static_cast<std::size_t>(--top)];
-      if (lb > best.distance) continue;
-      const Node& n = nodes_[static_cast<std::size_t>(id)];
+      const Pending p = stack[static_cast<std::size_t>(--top)];
+      if (p.lb > best.distance) continue;
+      const Node& n = nodes_[static_cast<std::size_t>(p.id)];
       if (n.left < 0) {
         for (int k = n.begin; k < n.end; ++k) {
           const int i = order_[static_cast<std::size_t>(k)];
