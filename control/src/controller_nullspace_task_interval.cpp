@@ -314,6 +314,15 @@ void NullspaceTaskIntervalController::guardApproach(const StepInput& in, const C
   guard_.solve(core_.w(), guard_lo_, guard_hi_, qdot, static_cast<int>(P.guard_sweeps));
 }
 
+namespace {
+/// Velocity of obstacle `i` in the step's input (zero when none is given).
+Vec3 obstacleVelocity(const StepInput& in, int i) noexcept {
+  const std::vector<Vec3>* vel = in.obstacle_velocity;
+  if (vel == nullptr || i < 0 || static_cast<std::size_t>(i) >= vel->size()) return Vec3::Zero();
+  return (*vel)[static_cast<std::size_t>(i)];
+}
+}  // namespace
+
 void NullspaceTaskIntervalController::computeObstaclePair(const StepInput& in, const ControllerParams& P) noexcept {
   const collision::EnvironmentReport* env = in.environment;
   obstacle_.valid = env != nullptr && env->has_min && std::isfinite(env->min.distance) && env->min.link >= 0;
@@ -327,7 +336,6 @@ void NullspaceTaskIntervalController::computeObstaclePair(const StepInput& in, c
   obstacle_.group = m.group;
   obstacle_.obstacle = m.obstacle;
   obstacle_.d = m.distance;
-  obstacle_.n = m.normal_W;
   // Beyond the paper (obstacle_escape = 0: the paper's direction, n): the
   // virtual force on an approaching object's pair acts along n less the part
   // of n along the object's path, u = v / |v|, by the fraction
@@ -336,9 +344,8 @@ void NullspaceTaskIntervalController::computeObstaclePair(const StepInput& in, c
   // upper arm chased for a second at the object's 0.37 m/s until a second
   // object pinned it); turned off the path, it steps out of the way.
   obstacle_.push = m.normal_W;
-  const std::vector<Vec3>* vel = in.obstacle_velocity;
-  if (P.obstacle_escape > 0.0 && vel != nullptr && m.obstacle >= 0 && static_cast<std::size_t>(m.obstacle) < vel->size()) {
-    const Vec3& v = (*vel)[static_cast<std::size_t>(m.obstacle)];
+  if (P.obstacle_escape > 0.0) {
+    const Vec3 v = obstacleVelocity(in, m.obstacle);
     const double speed = v.norm();
     if (speed > 1e-9) {
       const Vec3 u = v / speed;
@@ -363,15 +370,12 @@ void NullspaceTaskIntervalController::addObstacleRows(const StepInput& in, const
   // so an obstacle that approaches by itself asks the robot to give way at
   // the difference, and one that moves away lets it come closer.
   const double d_stop = P.guard_stop_factor * P.obstacle_red_zone;
-  const std::vector<Vec3>* vel = in.obstacle_velocity;
   for (const collision::ObstacleDistance& e : in.environment->entries) {
     if (e.layer != collision::Layer::Fine || !(e.distance < P.obstacle_warning_zone) || e.link < 0) continue;
     pointJacobian(*in.model, *in.data, e.link, e.p_robot_W, Ja_);
     Jn_.noalias() = -(Ja_.transpose() * e.normal_W);  // d' = Jn^T qdot + n^T v_obstacle
     for (int i : core_.robot().locked_q) Jn_[i] = 0.0;
-    double nv = 0.0;
-    if (vel != nullptr && e.obstacle >= 0 && static_cast<std::size_t>(e.obstacle) < vel->size())
-      nv = e.normal_W.dot((*vel)[static_cast<std::size_t>(e.obstacle)]);
+    const double nv = e.normal_W.dot(obstacleVelocity(in, e.obstacle));
     guard_.addRow(Jn_, -(e.distance - d_stop) / P.guard_brake_time - nv);
     if (braking) {
       // Braking row: the obstacle's own motion over the step enters the

@@ -56,8 +56,7 @@ class NullspaceTaskIntervalController final : public Controller {
     bool valid = false;
     int link = -1, group = -1, obstacle = -1;
     double d = 0.0;
-    Vec3 n = Vec3::UnitX();
-    Vec3 push = Vec3::UnitX();  ///< direction of the virtual force (n, or n turned off the object's path)
+    Vec3 push = Vec3::UnitX();  ///< direction of the virtual force: the normal n, or n turned off the object's path
     Eigen::Matrix<double, 3, Eigen::Dynamic> Jp;
   };
   ObstaclePair obstacle_;
