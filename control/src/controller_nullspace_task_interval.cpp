@@ -362,7 +362,7 @@ void NullspaceTaskIntervalController::computeObstaclePair(const StepInput& in, c
   obstacle_.Jp *= -1.0;
 }
 
-void NullspaceTaskIntervalController::addObstacleRows(const StepInput& in, const ControllerParams& P, VecX& qdot,
+void NullspaceTaskIntervalController::addObstacleRows(const StepInput& in, const ControllerParams& P, const VecX& qdot,
                                                       bool braking) noexcept {
   // One row per robot link and obstacle group inside the obstacle warning
   // zone (fine layer). The distance rate is the relative closing speed,

@@ -32,7 +32,7 @@ class NullspaceTaskIntervalController final : public Controller {
   /// The closest robot-obstacle pair of in.environment (obstacle_).
   void computeObstaclePair(const StepInput& in, const ControllerParams& P) noexcept;
   /// The approach guard's rows of the robot-obstacle pairs (relative closing speed).
-  void addObstacleRows(const StepInput& in, const ControllerParams& P, VecX& qdot, bool braking) noexcept;
+  void addObstacleRows(const StepInput& in, const ControllerParams& P, const VecX& qdot, bool braking) noexcept;
   /// Eq. (10): the task intervals and the effector references inside them.
   void updateTaskIntervals(const StepInput& in, const ControllerParams& P, bool avoid) noexcept;
   /// The output stage: red-zone latch, velocity and position limits, the
