@@ -7,6 +7,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cstring>
 #include <map>
 
@@ -289,6 +290,43 @@ TEST(ObstacleFloors, GeneratedSetShard) {
   EXPECT_GE(sum["obstacles"]["targets_reached_avoidable"].as<double>() / total, 0.95);
   // The objects really crossed the workspace: they came inside the yellow zone.
   EXPECT_LT(sum["obstacles"]["min_distance_m"].as<double>(), 0.08);
+}
+
+// Floors of the generated set with a target stream
+// (models/asimo/obstacles-interactive-100.yaml, all 100 episodes), read from
+// the binary's episodes.csv: no self or avoidable obstacle red-zone entry,
+// at least 95 % of the episodes without unavoidable objects end with every
+// hand on its last target, and few objects are written off as unavoidable.
+TEST(ObstacleFloors, GeneratedSetWithTargetStream) {
+  Scratch s;
+  const std::string file = (fs::path(asimoDir()) / "obstacles-interactive-100.yaml").string();
+  const Result r = s.sca({"batch", file, "--quiet", "--out", (s / "ours").string()});
+  ASSERT_TRUE(r.code == 0 || r.code == 1) << r.err;
+  const auto ours = rows(s / "ours" / "episodes.csv");
+  ASSERT_EQ(ours.size(), 100u);
+  int avoidable = 0, reached = 0, streams = 0;
+  double min_obstacle = 1.0;
+  for (const auto& e : ours) {
+    SCOPED_TRACE(e.at("name"));
+    EXPECT_EQ(e.at("red_zone_entered"), "0");
+    EXPECT_EQ(e.at("emergency_stop"), "0");
+    if (std::stol(e.at("targets_total")) > 4) ++streams;  // two hands, more than two targets each
+    min_obstacle = std::min(min_obstacle, std::stod(e.at("obstacle_min_distance_m")));
+    if (e.at("obstacle_unavoidable") != "0") continue;
+    ++avoidable;
+    EXPECT_EQ(e.at("obstacle_red_zone_steps"), "0");
+    if (std::stod(e.at("final_error_m")) < 1e-3) ++reached;
+  }
+  EXPECT_EQ(streams, 100);        // every episode re-targets
+  EXPECT_GE(avoidable, 95);       // at most 5 episodes with an object faster than the robot
+  EXPECT_GE(reached, (95 * avoidable + 99) / 100);
+  EXPECT_LT(min_obstacle, 0.08);  // the objects came inside the obstacle yellow zone
+  // Without avoidance the objects hit the arms.
+  const Result n = s.sca({"batch", file, "--controller", "none", "--quiet", "--out", (s / "none").string()});
+  ASSERT_TRUE(n.code == 0 || n.code == 1) << n.err;
+  int hit = 0;
+  for (const auto& e : rows(s / "none" / "episodes.csv")) hit += e.at("obstacle_red_zone_steps") != "0";
+  EXPECT_GE(hit, 10);
 }
 
 }  // namespace
