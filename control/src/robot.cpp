@@ -1,9 +1,11 @@
 // loadRobot: the model manifest robot.yaml -> RobotDescription. The manifest is
 // validated strictly (unknown keys, unknown names, NaN, limits); every error is
 // one line "file:line: problem".
+#include <sca/collision/backend.hpp>
 #include <sca/collision/input_file.hpp>
 #include <sca/collision/sidecar.hpp>
 #include <sca/collision/utf8.hpp>
+#include <sca/control/controller.hpp>
 #include <sca/control/robot.hpp>
 
 #include "urdf_scan.hpp"
@@ -459,6 +461,39 @@ void defaultMotionLimits(const RobotDescription& robot, VecX& a_max, VecX& j_max
   }
 }
 
+namespace {
+/// Every run starts at the rest posture, and it is the joint centre the
+/// nullspace criterion returns to (eq. 4): a given rest posture with a
+/// checked pair inside the red zone would stop the robot on its first step
+/// (and pull it back there after every avoidance), so it is refused.
+void checkRestPosture(const Manifest& mf, const YAML::Node& root, const RobotDescription& robot) {
+  const YAML::Node rest = root["rest_posture"];
+  if (!rest || robot.collision.allowed_pairs.empty()) return;
+  const ControllerParams defaults;
+  KinematicData data(robot.kin);
+  forwardKinematics(robot.kin, robot.q_rest, data);
+  const auto backend = collision::makeBackend("ssl", robot.collision);
+  backend->update(data.X_WL);
+  collision::QueryOptions options;
+  options.query_radius = defaults.warning_zone;
+  options.warning_zone = defaults.warning_zone;
+  collision::ProximityReport report;
+  report.entries.reserve(collision::maxReportEntries(robot.collision));
+  backend->query(options, report);
+  if (!report.has_min || !(report.min.distance < defaults.red_zone)) return;
+  const auto& names = robot.kin.link_names;
+  std::ostringstream os;
+  const double mm = report.min.distance * 1000.0;
+  os.setf(std::ios::fixed);
+  os.precision(1);
+  os << "rest_posture puts " << names[static_cast<std::size_t>(report.min.link_a)] << " and "
+     << names[static_cast<std::size_t>(report.min.link_b)] << " " << std::abs(mm)
+     << (mm < 0.0 ? " mm into each other" : " mm apart") << ", inside the red zone (" << defaults.red_zone * 1000.0
+     << " mm): every run would stop on its first step";
+  mf.fail(rest, os.str());
+}
+}  // namespace
+
 RobotDescription loadRobot(const std::string& path, const std::string& srdf) {
   std::string file = path;
   if (isDirectory(path)) file = path + "/robot.yaml";
@@ -505,6 +540,7 @@ RobotDescription loadRobot(const std::string& path, const std::string& srdf) {
   robot.pairs_before_locking = robot.collision.allowed_pairs;
   if (const std::size_t dropped = dropRigidPairs(robot))
     robot.notes.push_back(std::to_string(dropped) + " link pairs dropped: no movable joint moves them relative to each other");
+  checkRestPosture(mf, root, robot);
   return robot;
 }
 

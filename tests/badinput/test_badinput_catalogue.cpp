@@ -56,6 +56,7 @@ const BadFile kBadFiles[] = {
     {"manifest_urdf_missing", "robot.yaml", Op::Replace, "urdf: asimo.urdf", "urdf: nowhere.urdf", "", "nowhere.urdf: cannot open file", "nowhere.urdf"},
     {"manifest_empty", "robot.yaml", Op::Whole, "", "", "", "robot.yaml must be a map of keys", ""},
     {"manifest_rest_outside_limits", "robot.yaml", Op::Replace, "l_elbow_pitch: -0.6", "l_elbow_pitch: 9", "l_elbow_pitch: 9", "outside the joint limits", ""},
+    {"manifest_rest_in_red_zone", "robot.yaml", Op::Replace, "l_shoulder_roll: 0.35", "l_shoulder_roll: -0.6", "rest_posture:", "inside the red zone", ""},
     {"urdf_truncated", "asimo.urdf", Op::Truncate, "<joint name=\"l_elbow_pitch\"", "", "", "malformed XML", ""},
     {"urdf_cyclic", "asimo.urdf", Op::Replace, "<parent link=\"world\"/>", "<parent link=\"base_yaw_link\"/>", "<link name=\"base_x_link\"/>", "link 'base_x_link' is not connected to the root link 'world'", ""},
     {"urdf_two_roots", "asimo.urdf", Op::Replace, "<link name=\"world\"/>", "<link name=\"world\"/>\n  <link name=\"orphan\"/>", "<link name=\"orphan\"/>", "Two root links found", ""},

@@ -238,6 +238,14 @@ TEST(LoadRobotBadInput, RestPostureOutsideLimits) {
   expectLoadError(c, "robot.yaml", lineOf(c.manifest, "l_elbow_pitch: 0.6"), "outside the joint limits");
 }
 
+// The left arm rolled into the torso: a pair inside the red zone at rest
+// would stop every run on its first step.
+TEST(LoadRobotBadInput, RestPostureInsideTheRedZone) {
+  ModelCopy c;
+  c.manifest = replaced(c.manifest, "l_shoulder_roll: 0.35", "l_shoulder_roll: -0.6");
+  expectLoadError(c, "robot.yaml", lineOf(c.manifest, "rest_posture:"), "inside the red zone");
+}
+
 TEST(LoadRobotBadInput, NonPositiveWeight) {
   ModelCopy c;
   c.manifest = replaced(c.manifest, "waist_yaw: 2}", "waist_yaw: 0}");
