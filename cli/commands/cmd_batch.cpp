@@ -20,6 +20,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <map>
 #include <memory>
 #include <sstream>
@@ -339,6 +340,8 @@ int runBatchPlan(const BatchPlan& plan, const BatchOptions& o, std::ostream& out
 int batchCommand(const BatchOptions& o, std::ostream& out) {
   const BatchPlan plan = planBatch(o);
   if (!o.quiet) out << plan.chosen;
+  if (const std::string w = control::restPostureWarning(*plan.robot, plan.config.params.yellow_zone); !w.empty())
+    std::cerr << w << "\n";
   return runBatchPlan(plan, o, out);
 }
 

@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <iostream>
 
 namespace sca::runner {
 
@@ -50,6 +51,8 @@ int runCommand(const RunOptions& o, std::ostream& out) {
     episode.obstacles.insert(episode.obstacles.end(), more.begin(), more.end());
   }
   EpisodeRunner runner(tf.robot, tf.config);  // may throw for a bad robot/config: before DIR exists
+  if (const std::string w = control::restPostureWarning(tf.robot, tf.config.params.yellow_zone); !w.empty())
+    std::cerr << w << "\n";
 
   OutputFolder folder(o.out, {"summary.json", "trace.csv", "run.html"});
   const auto t0 = std::chrono::steady_clock::now();

@@ -466,9 +466,8 @@ namespace {
 /// nullspace criterion returns to (eq. 4): a given rest posture with a
 /// checked pair inside the red zone would stop the robot on its first step
 /// (and pull it back there after every avoidance), so it is refused.
-void checkRestPosture(const Manifest& mf, const YAML::Node& root, const RobotDescription& robot) {
-  const YAML::Node rest = root["rest_posture"];
-  if (!rest || robot.collision.allowed_pairs.empty()) return;
+void checkRestPosture(const Manifest& mf, const YAML::Node& root, RobotDescription& robot) {
+  if (robot.collision.allowed_pairs.empty()) return;
   const ControllerParams defaults;
   KinematicData data(robot.kin);
   forwardKinematics(robot.kin, robot.q_rest, data);
@@ -480,19 +479,35 @@ void checkRestPosture(const Manifest& mf, const YAML::Node& root, const RobotDes
   collision::ProximityReport report;
   report.entries.reserve(collision::maxReportEntries(robot.collision));
   backend->query(options, report);
-  if (!report.has_min || !(report.min.distance < defaults.red_zone)) return;
+  if (!report.has_min) return;
   const auto& names = robot.kin.link_names;
+  robot.rest_min_distance = report.min.distance;
+  robot.rest_closest_pair = names[static_cast<std::size_t>(report.min.link_a)] + " and " +
+                            names[static_cast<std::size_t>(report.min.link_b)];
+  const YAML::Node rest = root["rest_posture"];
+  if (!rest || !(report.min.distance < defaults.red_zone)) return;
   std::ostringstream os;
   const double mm = report.min.distance * 1000.0;
   os.setf(std::ios::fixed);
   os.precision(1);
-  os << "rest_posture puts " << names[static_cast<std::size_t>(report.min.link_a)] << " and "
-     << names[static_cast<std::size_t>(report.min.link_b)] << " " << std::abs(mm)
+  os << "rest_posture puts " << robot.rest_closest_pair << " " << std::abs(mm)
      << (mm < 0.0 ? " mm into each other" : " mm apart") << ", inside the red zone (" << defaults.red_zone * 1000.0
      << " mm): every run would stop on its first step";
   mf.fail(rest, os.str());
 }
 }  // namespace
+
+std::string restPostureWarning(const RobotDescription& robot, double yellow_zone) {
+  if (!(robot.rest_min_distance < yellow_zone)) return "";
+  std::ostringstream os;
+  os.setf(std::ios::fixed);
+  os.precision(1);
+  os << "warning: " << (robot.files.empty() ? std::string("robot.yaml") : robot.files.front())
+     << ": the rest posture puts " << robot.rest_closest_pair << " " << robot.rest_min_distance * 1000.0
+     << " mm apart, inside the yellow zone (" << yellow_zone * 1000.0
+     << " mm): avoidance acts from the first step";
+  return os.str();
+}
 
 RobotDescription loadRobot(const std::string& path, const std::string& srdf) {
   std::string file = path;

@@ -213,5 +213,32 @@ const BadArgs kBadArgs[] = {
 INSTANTIATE_TEST_SUITE_P(Table, BadArguments, ::testing::ValuesIn(kBadArgs),
                          [](const ::testing::TestParamInfo<BadArgs>& i) { return std::string(i.param.name); });
 
+// A rest posture with a checked pair inside the yellow zone (the left arm
+// rolled in towards the torso) runs, with one warning line naming the pair;
+// the bundled rest posture clears the yellow zone and gets none.
+TEST(RestPosture, InsideTheYellowZoneRunsWithOneWarning) {
+  Scratch s;
+  const fs::path model = s / "model";
+  fs::create_directories(model);
+  for (const char* f : {"asimo.urdf", "asimo.collision.yaml", "robot.yaml"})
+    fs::copy_file(fs::path(asimoDir()) / f, model / f);
+  const std::string manifest = readText(model / "robot.yaml");
+  ASSERT_NE(manifest.find("l_shoulder_roll: 0.35"), std::string::npos);
+  std::string rolled = manifest;
+  rolled.replace(rolled.find("l_shoulder_roll: 0.35"), 21, "l_shoulder_roll: 0.0");
+  writeText(model / "robot.yaml", rolled);
+  const Result r = s.sca({"batch", "--robot", model.string(), "--random", "4", "--quiet", "--out", (s / "out").string()});
+  ASSERT_TRUE(r.code == 0 || r.code == 1) << r.err;
+  const auto err = lines(r.err);
+  ASSERT_EQ(err.size(), 1u) << r.err;
+  EXPECT_NE(err[0].find("warning: "), std::string::npos);
+  EXPECT_NE(err[0].find("torso and l_forearm"), std::string::npos) << err[0];
+  EXPECT_NE(err[0].find("inside the yellow zone (50.0 mm)"), std::string::npos) << err[0];
+  EXPECT_TRUE(fs::exists(s / "out" / "summary.json"));
+  const Result ok = s.sca({"batch", "--robot", asimoDir(), "--random", "4", "--quiet", "--out", (s / "bundled").string()});
+  ASSERT_TRUE(ok.code == 0 || ok.code == 1) << ok.err;
+  EXPECT_EQ(ok.err, "");
+}
+
 }  // namespace
 }  // namespace sca::testing

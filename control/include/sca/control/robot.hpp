@@ -5,6 +5,7 @@
 #include <sca/collision/model.hpp>
 #include <sca/control/kinematic_model.hpp>
 
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -32,6 +33,10 @@ struct RobotDescription {
   /// joints (`sca batch --effectors`) starts again from these.
   std::vector<std::pair<int, int>> pairs_before_locking;
   VecX q_rest;                       ///< rest posture = default joint centre
+  /// The closest checked pair at q_rest (fine layer; infinite without a pair
+  /// inside the default warning zone), and its links "a and b".
+  double rest_min_distance = std::numeric_limits<double>::infinity();
+  std::string rest_closest_pair;
   VecX w_diag;                       ///< diagonal of W (eq. 4)
   /// Acceleration and jerk limits per q index (robot.yaml `limits`; defaults
   /// below), kept by the jerk-limited output stage (command_shaper.hpp).
@@ -76,5 +81,10 @@ bool rigidlyJoined(const RobotDescription& robot, int link_a, int link_b);
 /// `srdf` overrides/adds a MoveIt SRDF for pair exclusions (may be empty).
 /// Throws ModelError / collision::LoadError with a one-line "file:line: problem".
 RobotDescription loadRobot(const std::string& path, const std::string& srdf = "");
+
+/// A one-line warning when the rest posture has a checked pair inside
+/// `yellow_zone` (avoidance then acts from the first step and pulls back
+/// there after every motion); empty when it is clear.
+std::string restPostureWarning(const RobotDescription& robot, double yellow_zone);
 
 }  // namespace sca::control
