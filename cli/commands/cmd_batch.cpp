@@ -211,6 +211,8 @@ BatchPlan planBatch(const BatchOptions& o, BatchCache* cache) {
       if (cache) cache->robots[robot_key] = robot;
     }
     plan.robot = robot;
+    control::applyRobotParams(*robot, config.params);  // under --preset and --param
+    config.query_radius = std::max(config.query_radius, config.params.warning_zone);
     if (o.duration > 0.0) config.duration = o.duration;
     info.robot = o.robot;
     info.random_n = o.random;

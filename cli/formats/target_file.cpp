@@ -496,6 +496,23 @@ TargetFile parseTargetFile(const std::string& yaml, const std::string& source, c
     fail(c, rf.value.Mark(), "robot: cannot load: " + errorText(e));
   }
   if (const std::string why = noPairsProblem(tf.robot); !why.empty()) fail(c, rf.value.Mark(), "robot: " + why);
+  if (!tf.robot.params.empty()) {
+    // The robot's parameters (robot.yaml `params`) lie under the file's own:
+    // defaults, then the robot's, then the file's preset and params again.
+    control::ControllerParams p;
+    control::applyRobotParams(tf.robot, p);
+    if (const Field* f = top.get("preset")) applyPreset(toString(c, f->value, "preset"), p, "preset");
+    if (const Field* f = top.get("params")) readParams(c, f->value, p);
+    if (!(p.red_zone < p.yellow_zone) || !(p.yellow_zone <= p.warning_zone))
+      fail(c, rf.value.Mark(), "robot: its params and the file's give a zone order red < yellow <= warning that does not hold");
+    cfg.params = p;
+    if (const Field* f = top.get("query_radius")) {
+      if (cfg.query_radius < cfg.params.warning_zone)
+        fail(c, f->value.Mark(), "query_radius: must be at least params.warning_zone");
+    } else {
+      cfg.query_radius = std::max(RunConfig{}.query_radius, cfg.params.warning_zone);
+    }
+  }
 
   if (episodes) {
     std::map<std::string, std::size_t> names;  // name -> first episode index

@@ -172,7 +172,7 @@ void checkTopLevelKeys(const Manifest& mf, const YAML::Node& root) {
                                            "srdf",      "effectors",      "walking_joints",
                                            "upper_body_joints", "rest_posture", "weights",
                                            "floating_root", "virtual_base", "chains", "movable_joints",
-                                           "limits"};
+                                           "limits", "params"};
   std::set<std::string> seen;
   for (const auto& kv : root) {
     const std::string key = kv.first.Scalar();
@@ -314,6 +314,34 @@ VecX readRestPosture(const Manifest& mf, const YAML::Node& root, const Kinematic
     }
   }
   return q_rest;
+}
+
+/// Controller parameters of the robot: known names, valid values, and the
+/// zone order kept over the defaults.
+void readRobotParams(const Manifest& mf, const YAML::Node& root, RobotDescription& robot) {
+  const YAML::Node node = root["params"];
+  if (!node) return;
+  if (!node.IsMap()) mf.fail(node, "params must be a map name: value");
+  ControllerParams p;
+  for (const auto& kv : node) {
+    const std::string name = kv.first.Scalar();
+    const ControllerParamField* field = nullptr;
+    for (const auto& f : controllerParamFields())
+      if (name == f.name) field = &f;
+    if (field == nullptr) mf.fail(kv.first, "params: unknown parameter '" + name + "'");
+    const double v = mf.number(kv.second, "params." + name);
+    if (const char* problem = controllerParamProblem(*field, v)) mf.fail(kv.second, "params." + name + ": " + problem);
+    for (const auto& [seen, value] : robot.params)
+      if (seen == name) mf.fail(kv.first, "params: duplicate parameter '" + name + "'");
+    robot.params.emplace_back(name, v);
+    p.*field->member = v;
+  }
+  if (!(p.red_zone < p.yellow_zone)) mf.fail(node, "params: red_zone must be smaller than yellow_zone");
+  if (!(p.yellow_zone <= p.warning_zone)) mf.fail(node, "params: yellow_zone must not exceed warning_zone");
+  if (!(p.obstacle_red_zone < p.obstacle_yellow_zone))
+    mf.fail(node, "params: obstacle_red_zone must be smaller than obstacle_yellow_zone");
+  if (!(p.obstacle_yellow_zone <= p.obstacle_warning_zone))
+    mf.fail(node, "params: obstacle_yellow_zone must not exceed obstacle_warning_zone");
 }
 
 /// The joint weights: 1 unless the manifest gives one (> 0).
@@ -468,7 +496,8 @@ namespace {
 /// (and pull it back there after every avoidance), so it is refused.
 void checkRestPosture(const Manifest& mf, const YAML::Node& root, RobotDescription& robot) {
   if (robot.collision.allowed_pairs.empty()) return;
-  const ControllerParams defaults;
+  ControllerParams defaults;
+  applyRobotParams(robot, defaults);  // the robot's own zones, where it has them
   KinematicData data(robot.kin);
   forwardKinematics(robot.kin, robot.q_rest, data);
   const auto backend = collision::makeBackend("ssl", robot.collision);
@@ -496,6 +525,12 @@ void checkRestPosture(const Manifest& mf, const YAML::Node& root, RobotDescripti
   mf.fail(rest, os.str());
 }
 }  // namespace
+
+void applyRobotParams(const RobotDescription& robot, ControllerParams& params) {
+  for (const auto& [name, value] : robot.params)
+    for (const auto& f : controllerParamFields())
+      if (name == f.name) params.*f.member = value;
+}
 
 std::string restPostureWarning(const RobotDescription& robot, double yellow_zone) {
   if (!(robot.rest_min_distance < yellow_zone)) return "";
@@ -544,6 +579,7 @@ RobotDescription loadRobot(const std::string& path, const std::string& srdf) {
 
   robot.q_rest = readRestPosture(mf, root, kin);
   robot.w_diag = readWeights(mf, root, kin);
+  readRobotParams(mf, root, robot);
   readMotionLimits(mf, root, robot);
 
   readCollisionModel(mf, root, srdf, robot);

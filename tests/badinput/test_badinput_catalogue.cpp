@@ -56,6 +56,8 @@ const BadFile kBadFiles[] = {
     {"manifest_urdf_missing", "robot.yaml", Op::Replace, "urdf: asimo.urdf", "urdf: nowhere.urdf", "", "nowhere.urdf: cannot open file", "nowhere.urdf"},
     {"manifest_empty", "robot.yaml", Op::Whole, "", "", "", "robot.yaml must be a map of keys", ""},
     {"manifest_rest_outside_limits", "robot.yaml", Op::Replace, "l_elbow_pitch: -0.6", "l_elbow_pitch: 9", "l_elbow_pitch: 9", "outside the joint limits", ""},
+    {"manifest_params_unknown", "robot.yaml", Op::Append, "", "params: {yelow_zone: 0.03}\n", "params: {yelow", "params: unknown parameter 'yelow_zone'", ""},
+    {"manifest_params_zone_order", "robot.yaml", Op::Append, "", "params: {yellow_zone: 0.002}\n", "params: {yellow", "params: red_zone must be smaller than yellow_zone", ""},
     {"manifest_rest_in_red_zone", "robot.yaml", Op::Replace, "l_shoulder_roll: 0.35", "l_shoulder_roll: -0.6", "rest_posture:", "inside the red zone", ""},
     {"urdf_truncated", "asimo.urdf", Op::Truncate, "<joint name=\"l_elbow_pitch\"", "", "", "malformed XML", ""},
     {"urdf_cyclic", "asimo.urdf", Op::Replace, "<parent link=\"world\"/>", "<parent link=\"base_yaw_link\"/>", "<link name=\"base_x_link\"/>", "link 'base_x_link' is not connected to the root link 'world'", ""},

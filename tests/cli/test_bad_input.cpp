@@ -4,6 +4,8 @@
 // offending token.
 #include "cli_test_util.hpp"
 
+#include <yaml-cpp/yaml.h>
+
 #include <regex>
 
 namespace sca::testing {
@@ -238,6 +240,39 @@ TEST(RestPosture, InsideTheYellowZoneRunsWithOneWarning) {
   const Result ok = s.sca({"batch", "--robot", asimoDir(), "--random", "4", "--quiet", "--out", (s / "bundled").string()});
   ASSERT_TRUE(ok.code == 0 || ok.code == 1) << ok.err;
   EXPECT_EQ(ok.err, "");
+}
+
+// robot.yaml `params`: over the defaults, under the target file's params
+// and the command line's --param (read back from summary.json).
+TEST(RobotParams, LieUnderTheTargetFileAndTheCommandLine) {
+  Scratch s;
+  const fs::path model = s / "model";
+  fs::create_directories(model);
+  for (const char* f : {"asimo.urdf", "asimo.collision.yaml", "robot.yaml"})
+    fs::copy_file(fs::path(asimoDir()) / f, model / f);
+  writeText(model / "robot.yaml",
+            readText(model / "robot.yaml") + "params: {yellow_zone: 0.03, warning_zone: 0.08, k: 12}\n");
+  const auto params = [&](const std::vector<std::string>& args, const std::string& out) {
+    std::vector<std::string> a = args;
+    a.insert(a.end(), {"--quiet", "--out", (s / out).string()});
+    const Result r = s.sca(a);
+    EXPECT_TRUE(r.code == 0 || r.code == 1) << r.err;
+    return YAML::LoadFile((s / out / "summary.json").string())["params"];
+  };
+  YAML::Node p = params({"batch", "--robot", model.string(), "--random", "2"}, "robot");
+  EXPECT_EQ(p["yellow_zone"].as<double>(), 0.03);
+  EXPECT_EQ(p["warning_zone"].as<double>(), 0.08);
+  EXPECT_EQ(p["k"].as<double>(), 12.0);
+  writeText(s / "t.yaml", "robot: " + model.string() + "\nduration: 1.0\nparams: {yellow_zone: 0.04}\nrandom: {n: 2}\n");
+  p = params({"batch", (s / "t.yaml").string()}, "file");
+  EXPECT_EQ(p["yellow_zone"].as<double>(), 0.04);
+  EXPECT_EQ(p["warning_zone"].as<double>(), 0.08);
+  p = params({"batch", (s / "t.yaml").string(), "--param", "yellow_zone=0.045", "--param", "k=15"}, "cli");
+  EXPECT_EQ(p["yellow_zone"].as<double>(), 0.045);
+  EXPECT_EQ(p["k"].as<double>(), 15.0);
+  // Without robot params the defaults hold.
+  p = params({"batch", "--robot", asimoDir(), "--random", "2"}, "bundled");
+  EXPECT_EQ(p["yellow_zone"].as<double>(), 0.05);
 }
 
 }  // namespace

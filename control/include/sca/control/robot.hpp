@@ -32,6 +32,10 @@ struct RobotDescription {
   /// collision.allowed_pairs before dropRigidPairs: a caller that unlocks
   /// joints (`sca batch --effectors`) starts again from these.
   std::vector<std::pair<int, int>> pairs_before_locking;
+  /// Controller parameters the robot brings (robot.yaml `params`, e.g. zones
+  /// sized to it): applied over the defaults, under a target file's and the
+  /// command line's (applyRobotParams).
+  std::vector<std::pair<std::string, double>> params;
   VecX q_rest;                       ///< rest posture = default joint centre
   /// The closest checked pair at q_rest (fine layer; infinite without a pair
   /// inside the default warning zone), and its links "a and b".
@@ -81,6 +85,10 @@ bool rigidlyJoined(const RobotDescription& robot, int link_a, int link_b);
 /// `srdf` overrides/adds a MoveIt SRDF for pair exclusions (may be empty).
 /// Throws ModelError / collision::LoadError with a one-line "file:line: problem".
 RobotDescription loadRobot(const std::string& path, const std::string& srdf = "");
+
+struct ControllerParams;
+/// Sets every parameter of robot.params in `params` (names checked on load).
+void applyRobotParams(const RobotDescription& robot, ControllerParams& params);
 
 /// A one-line warning when the rest posture has a checked pair inside
 /// `yellow_zone` (avoidance then acts from the first step and pulls back
