@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <sstream>
 
 namespace sca::runner {
 
@@ -106,8 +107,18 @@ int fitCommand(const FitOptions& o, std::ostream& out) {
       const fs::path inside = urdf_abs.lexically_relative(dir_abs);
       const bool below = !inside.empty() && *inside.begin() != "..";
       const std::string urdf_path = below ? inside.generic_string() : urdf_abs.generic_string();
+      // Zones sized to the robot (modeling::zoneScale): a small robot's
+      // forearms and hands would otherwise sit in ASIMO's 50 mm yellow zone.
+      const double arm_length = modeling::armLength(kin, arms);
+      const double zone_scale = modeling::zoneScale(arm_length);
+      std::ostringstream zones;
+      zones.precision(3);
+      zones << "arm length: " << arm_length << " m (ASIMO's " << modeling::kReferenceArmLength << " m): zones ";
+      if (zone_scale < 1.0) zones << "scaled by " << zone_scale;
+      else zones << "the paper's";
+      out << zones.str() << "\n";
       modeling::writeManifest(manifest.string(), kin.name, urdf_path, out_path.filename().string(), kin, arms,
-                              o.virtual_base);
+                              o.virtual_base, zone_scale);
       const control::RobotDescription robot = control::loadRobot(manifest.string());  // read back
       out << "wrote " << manifest.string() << " (" << robot.collision.allowed_pairs.size()
           << " allowed pairs before `sca pairs`)\n";

@@ -76,7 +76,9 @@ int pairsCommand(const PairsOptions& o, std::ostream& out) {
   // would act from the first step and the targets could not be reached
   // exactly. When the manifest gives no rest posture, write one that clears
   // the yellow zone, found near the URDF's zero posture.
-  const double clearance = control::ControllerParams{}.yellow_zone;
+  control::ControllerParams zones;
+  control::applyRobotParams(check, zones);  // the robot's own zones, where robot.yaml sizes them
+  const double clearance = zones.yellow_zone;
   control::VecX q_clear;
   std::string worst;
   const bool clear = modeling::clearRestPosture(check, clearance, q_clear, worst, 0);

@@ -376,6 +376,7 @@ struct PyLoop {
       : robot(std::move(r)) {
     runner::RunConfig rc;
     rc.query_radius = query_radius;
+    control::applyRobotParams(*robot, rc.params);  // robot.yaml params, under the given ones
     applyParams(preset, params, rc);
     loop::LoopConfig c;
     c.controller = controller;
@@ -554,6 +555,8 @@ py::tuple runRandom(const std::string& robot_path, long n, std::uint64_t seed, i
   RobotDescription robot = runner::loadRobotOrThrow(robot_path, "robot");
   runner::RunConfig config;
   if (duration > 0.0) config.duration = duration;
+  control::applyRobotParams(robot, config.params);  // robot.yaml params, under the given ones
+  config.query_radius = std::max(config.query_radius, config.params.warning_zone);
   applyOverrides(config, controller, backend, preset, params);
   runner::RunInfo info;
   info.command = "batch";

@@ -303,4 +303,32 @@ INSTANTIATE_TEST_SUITE_P(
         HandCase{"dexmate_vega", "dexmate-urdf/robots/humanoid/vega_1/vega.urdf", "L_arm_l8", "R_arm_l8", "torso_l3", 7}),
     [](const auto& info) { return std::string(info.param.folder); });
 
+// Zones sized to the robot: ASIMO (the paper's robot) is the reference, so
+// its zones stay the paper's; an arm of 0.8 times ASIMO's gets 0.8 times the
+// yellow and warning zones, written into robot.yaml and read back as the
+// robot's params; the scale stops at 0.5 and never exceeds 1.
+TEST(ZoneScale, AsimoIsTheReferenceAndShorterArmsShrinkTheZones) {
+  const KinematicModel asimo = loadUrdf(std::string(SCA_SOURCE_DIR) + "/models/asimo/asimo.urdf");
+  const double length = armLength(asimo, guessArms(asimo));
+  EXPECT_NEAR(length, kReferenceArmLength, 1e-9);
+  EXPECT_EQ(zoneScale(length), 1.0);
+  EXPECT_EQ(zoneScale(2.0 * length), 1.0);
+  EXPECT_NEAR(zoneScale(0.8 * length), 0.8, 1e-12);
+  EXPECT_EQ(zoneScale(0.1 * length), 0.5);
+  EXPECT_EQ(zoneScale(0.0), 1.0);
+
+  const std::string dir = writeFingerBotModel(sca::test::tempPath("fingerbot-zones"));
+  EXPECT_TRUE(loadRobot(dir).params.empty());  // written at scale 1: the paper's zones
+  const KinematicModel kin = parseUrdf(fingerBot(), "f.urdf");
+  const ArmGuess g = guessArms(kin);
+  EXPECT_GT(armLength(kin, g), 0.0);
+  writeManifest(dir + "/robot.yaml", "fingerbot", "f.urdf", "f.collision.yaml", kin, g, false, 0.8);
+  const RobotDescription robot = loadRobot(dir);
+  ControllerParams p;
+  applyRobotParams(robot, p);
+  EXPECT_NEAR(p.yellow_zone, 0.04, 1e-12);
+  EXPECT_NEAR(p.warning_zone, 0.08, 1e-12);
+  EXPECT_EQ(p.red_zone, ControllerParams{}.red_zone);
+}
+
 }  // namespace

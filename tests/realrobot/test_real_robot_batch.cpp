@@ -71,8 +71,8 @@ INSTANTIATE_TEST_SUITE_P(
     SharedRobots, RealRobotBatch,
     ::testing::Values(BatchCase{"unitree_h1", "h1_description/urdf/h1.urdf", ".", 0.99},
                       BatchCase{"icub", "example-robot-data/robots/icub_description/robots/icub.urdf",
-                                "example-robot-data/robots", 0.99},
-                      BatchCase{"unitree_g1", "g1_description/g1_29dof_rev_1_0.urdf", ".", 0.99}),
+                                "example-robot-data/robots", 0.995},
+                      BatchCase{"unitree_g1", "g1_description/g1_29dof_rev_1_0.urdf", ".", 0.995}),
     [](const auto& info) { return std::string(info.param.folder); });
 
 // The robots with mimic joints, grippers and five-finger hands (pr2, baxter,

@@ -1,6 +1,7 @@
 // guessArms / writeManifest (see arm_chains.hpp).
 #include <sca/collision/output_file.hpp>
 #include <sca/modeling/arm_chains.hpp>
+#include <sca/control/controller.hpp>
 #include <sca/control/kinematics.hpp>
 
 #include <algorithm>
@@ -298,8 +299,33 @@ void placeHandPoints(ArmGuess& arms, const KinematicModel& kin, const ModelFit& 
   }
 }
 
+double armLength(const KinematicModel& kin, const ArmGuess& arms) {
+  control::KinematicData data(kin);
+  control::forwardKinematics(kin, VecX::Zero(kin.nq), data);
+  double sum = 0.0;
+  int sides = 0;
+  for (int side = 0; side < 2; ++side) {
+    const std::vector<int>& q = arms.arm_q[side];
+    if (q.empty() || arms.hand_link[side] < 0) continue;
+    double len = 0.0;
+    for (std::size_t k = 1; k < q.size(); ++k)
+      len += (data.origin_W[static_cast<std::size_t>(q[k])] - data.origin_W[static_cast<std::size_t>(q[k - 1])]).norm();
+    const Vec3 hand = data.X_WL[static_cast<std::size_t>(arms.hand_link[side])] * arms.hand_point[side];
+    len += (hand - data.origin_W[static_cast<std::size_t>(q.back())]).norm();
+    sum += len;
+    ++sides;
+  }
+  return sides > 0 ? sum / sides : 0.0;
+}
+
+double zoneScale(double arm_length) {
+  if (!(arm_length > 0.0) || !std::isfinite(arm_length)) return 1.0;
+  return std::clamp(arm_length / kReferenceArmLength, 0.5, 1.0);
+}
+
 void writeManifest(const std::string& path, const std::string& name, const std::string& urdf,
-                   const std::string& collision, const KinematicModel& kin, const ArmGuess& arms, bool virtual_base) {
+                   const std::string& collision, const KinematicModel& kin, const ArmGuess& arms, bool virtual_base,
+                   double zone_scale) {
   std::ostringstream os;
   auto list = [&](const std::vector<int>& q) {
     std::string s = "[";
@@ -332,6 +358,13 @@ void writeManifest(const std::string& path, const std::string& name, const std::
   os << "  left_arm: " << list(arms.arm_q[0]) << "\n"
      << "  right_arm: " << list(arms.arm_q[1]) << "\n"
      << "upper_body_joints: " << list(upper) << "\n";
+  if (zone_scale < 1.0) {
+    const control::ControllerParams paper;
+    os << "# Zones sized to the robot: the paper's yellow and warning zones times its arm length over\n"
+          "# ASIMO's (" << zone_scale << "); the red zone stays.\n"
+       << "params: {yellow_zone: " << paper.yellow_zone * zone_scale << ", warning_zone: " << paper.warning_zone * zone_scale
+       << "}\n";
+  }
   collision::writeOutputFile(path, os.str());  // a temporary renamed into place; WriteError on failure
 }
 

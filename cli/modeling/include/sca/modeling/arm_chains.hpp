@@ -84,11 +84,26 @@ int jointsMovingHandOrigin(const control::KinematicModel& kin, const ArmGuess& a
 /// lies at least 2 cm away) and says so in arms.explanation.
 void placeHandPoints(ArmGuess& arms, const control::KinematicModel& kin, const ModelFit& fit);
 
+/// An arm's length, the mean over both arms of the path from the arm's first
+/// joint through its joint origins to the hand (the effector point): fixed
+/// by the links, whatever the posture [m].
+double armLength(const control::KinematicModel& kin, const ArmGuess& arms);
+
+/// ASIMO's armLength (models/asimo, the robot the paper's zones were set on).
+constexpr double kReferenceArmLength = 0.53;
+
+/// Zones sized to a robot: the paper's yellow (50 mm) and warning (100 mm)
+/// zones times s = armLength / kReferenceArmLength, for robots smaller than
+/// ASIMO only (s in [0.5, 1)); larger robots keep the paper's, and the red
+/// zone (3 mm, a margin for the model's error) is never scaled. Returns s.
+double zoneScale(double arm_length);
+
 /// Writes robot.yaml for a fitted model: urdf, collision, effectors, chains
-/// (torso, left_arm, right_arm), upper_body_joints, floating_root: fixed.
+/// (torso, left_arm, right_arm), upper_body_joints, floating_root: fixed, and
+/// with zone_scale < 1 the zones sized to the robot (params).
 /// Paths are written as given (relative to the manifest's folder, or absolute).
 void writeManifest(const std::string& path, const std::string& name, const std::string& urdf,
                    const std::string& collision, const control::KinematicModel& kin, const ArmGuess& arms,
-                   bool virtual_base);
+                   bool virtual_base, double zone_scale = 1.0);
 
 }  // namespace sca::modeling
