@@ -215,15 +215,20 @@ const BadArgs kBadArgs[] = {
 INSTANTIATE_TEST_SUITE_P(Table, BadArguments, ::testing::ValuesIn(kBadArgs),
                          [](const ::testing::TestParamInfo<BadArgs>& i) { return std::string(i.param.name); });
 
+/// The bundled model's three files in a folder of their own (to edit robot.yaml).
+fs::path copyAsimoModel(const fs::path& model) {
+  fs::create_directories(model);
+  for (const char* f : {"asimo.urdf", "asimo.collision.yaml", "robot.yaml"})
+    fs::copy_file(fs::path(asimoDir()) / f, model / f);
+  return model;
+}
+
 // A rest posture with a checked pair inside the yellow zone (the left arm
 // rolled in towards the torso) runs, with one warning line naming the pair;
 // the bundled rest posture clears the yellow zone and gets none.
 TEST(RestPosture, InsideTheYellowZoneRunsWithOneWarning) {
   Scratch s;
-  const fs::path model = s / "model";
-  fs::create_directories(model);
-  for (const char* f : {"asimo.urdf", "asimo.collision.yaml", "robot.yaml"})
-    fs::copy_file(fs::path(asimoDir()) / f, model / f);
+  const fs::path model = copyAsimoModel(s / "model");
   const std::string manifest = readText(model / "robot.yaml");
   ASSERT_NE(manifest.find("l_shoulder_roll: 0.35"), std::string::npos);
   std::string rolled = manifest;
@@ -246,10 +251,7 @@ TEST(RestPosture, InsideTheYellowZoneRunsWithOneWarning) {
 // and the command line's --param (read back from summary.json).
 TEST(RobotParams, LieUnderTheTargetFileAndTheCommandLine) {
   Scratch s;
-  const fs::path model = s / "model";
-  fs::create_directories(model);
-  for (const char* f : {"asimo.urdf", "asimo.collision.yaml", "robot.yaml"})
-    fs::copy_file(fs::path(asimoDir()) / f, model / f);
+  const fs::path model = copyAsimoModel(s / "model");
   writeText(model / "robot.yaml",
             readText(model / "robot.yaml") + "params: {yellow_zone: 0.03, warning_zone: 0.08, k: 12}\n");
   const auto params = [&](const std::vector<std::string>& args, const std::string& out) {
