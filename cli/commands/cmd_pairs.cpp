@@ -81,14 +81,19 @@ int pairsCommand(const PairsOptions& o, std::ostream& out) {
   const double clearance = zones.yellow_zone;
   control::VecX q_clear;
   std::string worst;
-  const bool clear = modeling::clearRestPosture(check, clearance, q_clear, worst, 0);
-  if (clear) {
+  // Without a rest posture in the manifest, the search starts from the
+  // URDF's zero with every movable joint moved 10 % of its range off its
+  // limits (modeling::kRestLimitMargin) and stays that far inside them.
+  control::RobotDescription start = check;
+  if (!root["rest_posture"]) start.q_rest = modeling::restOffTheLimits(check);
+  const bool clear = modeling::clearRestPosture(start, clearance, q_clear, worst, 0);
+  if (clear && q_clear == check.q_rest) {
     out << "the rest posture clears the yellow zone (" << clearance << " m); closest pair " << worst << "\n";
   } else if (root["rest_posture"]) {
     out << "warning: the manifest's rest_posture has a checked pair inside the yellow zone (" << worst
         << "); runs start with avoidance acting\n";
   } else {
-    const bool found = modeling::clearRestPosture(check, clearance, q_clear, worst);
+    const bool found = modeling::clearRestPosture(start, clearance, q_clear, worst);
     std::ostringstream map;
     int changed = 0;
     for (int i = 0; i < check.kin.nq; ++i) {
@@ -96,8 +101,9 @@ int pairsCommand(const PairsOptions& o, std::ostream& out) {
       map << (changed++ ? ", " : "") << check.kin.q_names[static_cast<std::size_t>(i)] << ": " << q_clear[i];
     }
     std::ostringstream app;
-    app << "# Rest posture written by `sca pairs`: the nearest posture to the URDF's zero whose checked pairs\n"
-           "# clear the yellow zone (" << clearance << " m)" << (found ? "" : "; NOT reached, closest pair " + worst) << ".\n"
+    app << "# Rest posture written by `sca pairs`: near the URDF's zero, every joint at least 10 % of its range\n"
+           "# inside its limits, checked pairs clear of the yellow zone (" << clearance << " m)"
+        << (found ? "" : "; NOT reached, closest pair " + worst) << ".\n"
         << "rest_posture: {" << map.str() << "}\n";
     manifest_new += app.str();
     writeFileAtomic(manifest_file, manifest_new);

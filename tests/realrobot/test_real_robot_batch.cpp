@@ -77,12 +77,11 @@ INSTANTIATE_TEST_SUITE_P(
 
 // The robots with mimic joints, grippers and five-finger hands (pr2, baxter,
 // dexmate_vega): the same two commands, 200 targets. The floors are the rates
-// measured with the rest posture `sca pairs` writes (the URDF's zero moved
-// until the checked pairs clear the yellow zone): PR2 26.5 %, Baxter 57.8 %,
-// Vega 82.3 % (seed 1). What holds them down is that posture: straight arms
-// with the elbows at or next to a limit (PR2's elbow and wrist flex joints at
-// their upper limit 0); with bent elbows the same models reach 84.5 % (PR2)
-// and 96 % (Baxter).
+// measured with the rest posture `sca pairs` writes (the URDF's zero with
+// every joint 10 % of its range inside its limits, moved until the checked
+// pairs clear the yellow zone): PR2 68.3 %, Baxter 95.5 %, Vega 92 % (seed 1).
+// With the URDF's zero itself (straight arms, PR2's elbow and wrist flex
+// joints at their upper limit 0) they were 48 %, 59 % and 82 %.
 class MimicRobotBatch : public ::testing::TestWithParam<BatchCase> {};
 
 TEST_P(MimicRobotBatch, FitPairsThenTwoHundredTargetsWithoutRedZone) {
@@ -112,10 +111,10 @@ TEST_P(MimicRobotBatch, FitPairsThenTwoHundredTargetsWithoutRedZone) {
 
 INSTANTIATE_TEST_SUITE_P(
     SharedRobots, MimicRobotBatch,
-    ::testing::Values(BatchCase{"pr2", "example-robot-data/robots/pr2_description/urdf/pr2.urdf", "example-robot-data", 0.24},
+    ::testing::Values(BatchCase{"pr2", "example-robot-data/robots/pr2_description/urdf/pr2.urdf", "example-robot-data", 0.65},
                       BatchCase{"baxter", "example-robot-data/robots/baxter_description/urdf/baxter.urdf",
-                                "example-robot-data", 0.55},
-                      BatchCase{"dexmate_vega", "dexmate-urdf/robots/humanoid/vega_1/vega.urdf", "dexmate-urdf", 0.8}),
+                                "example-robot-data", 0.93},
+                      BatchCase{"dexmate_vega", "dexmate-urdf/robots/humanoid/vega_1/vega.urdf", "dexmate-urdf", 0.9}),
     [](const auto& info) { return std::string(info.param.folder); });
 
 // A fitted folder is portable: `sca fit --pairs` writes the URDF's path

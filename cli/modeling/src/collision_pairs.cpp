@@ -105,6 +105,20 @@ std::vector<PairVerdict> analysePairs(const RobotDescription& robot, const PairO
   return out;
 }
 
+VecX restOffTheLimits(const RobotDescription& robot) {
+  const KinematicModel& kin = robot.kin;
+  VecX q = robot.q_rest;
+  for (int i = 0; i < kin.nq; ++i) {
+    const bool fixed = std::find(robot.locked_q.begin(), robot.locked_q.end(), i) != robot.locked_q.end() ||
+                       std::find(robot.walking_q.begin(), robot.walking_q.end(), i) != robot.walking_q.end();
+    const double lo = kin.q_lower[i], hi = kin.q_upper[i];
+    if (fixed || !std::isfinite(lo) || !std::isfinite(hi) || !(hi > lo)) continue;
+    const double m = kRestLimitMargin * (hi - lo);
+    q[i] = std::clamp(q[i], lo + m, hi - m);
+  }
+  return q;
+}
+
 bool clearRestPosture(const RobotDescription& robot, double clearance, VecX& q_out, std::string& worst,
                       int iterations) {
   const KinematicModel& kin = robot.kin;
@@ -154,7 +168,7 @@ bool clearRestPosture(const RobotDescription& robot, double clearance, VecX& q_o
     for (int i = 0; i < kin.nq; ++i) {
       if (dq[i] == 0.0) continue;
       const double lo = kin.q_lower[i], hi = kin.q_upper[i];
-      const double m = std::isfinite(lo) && std::isfinite(hi) ? 0.02 * (hi - lo) : 0.0;
+      const double m = std::isfinite(lo) && std::isfinite(hi) ? kRestLimitMargin * (hi - lo) : 0.0;
       q[i] = std::clamp(q[i] + dq[i], std::min(lo + m, q[i]), std::max(hi - m, q[i]));
     }
   }

@@ -36,6 +36,16 @@ struct PairOptions {
   double neighbour_margin = 0.05;
 };
 
+/// How far a written rest posture keeps every movable joint from its limits,
+/// as a share of the joint's range: a joint at its limit at rest (a straight
+/// elbow whose zero is its limit) could only move one way, and the arm would
+/// start at its singularity.
+constexpr double kRestLimitMargin = 0.1;
+
+/// robot.q_rest with every movable joint (not locked, not walking) of finite
+/// range moved at least kRestLimitMargin of its range inside its limits.
+control::VecX restOffTheLimits(const control::RobotDescription& robot);
+
 /// A rest posture near robot.q_rest whose enabled pairs are all at least
 /// `clearance` apart (fine layer), found by pushing the closest pairs apart
 /// with the movable joints (not locked, not walking), within the limits.
