@@ -92,6 +92,9 @@ public=(
   "unitree_h1 h1_description/urdf/h1.urdf ."
   "icub example-robot-data/robots/icub_description/robots/icub.urdf example-robot-data/robots"
   "unitree_g1 g1_description/g1_29dof_rev_1_0.urdf ."
+  "pr2 example-robot-data/robots/pr2_description/urdf/pr2.urdf example-robot-data"
+  "baxter example-robot-data/robots/baxter_description/urdf/baxter.urdf example-robot-data"
+  "dexmate_vega dexmate-urdf/robots/humanoid/vega_1/vega.urdf dexmate-urdf"
 )
 for entry in "${public[@]}"; do
   read -r name urdf root <<<"$entry"
