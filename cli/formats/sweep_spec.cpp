@@ -132,12 +132,6 @@ std::string resolve(const Ctx& c, const std::string& p) {
   return (fs::path(c.base_dir) / path).lexically_normal().string();
 }
 
-const control::ControllerParamField* paramField(const std::string& name) {
-  for (const auto& f : control::controllerParamFields())
-    if (name == f.name) return &f;
-  return nullptr;
-}
-
 std::string knownParams() {
   std::string known;
   for (const auto& f : control::controllerParamFields()) known += (known.empty() ? "" : ", ") + std::string(f.name);
@@ -158,7 +152,7 @@ struct Axis {
 /// A grid entry: a list of values, one value, or a range {from, to, step} / {from, to, count}.
 Axis readAxis(const Ctx& c, const std::string& name, const YAML::Node& key, const YAML::Node& n) {
   const std::string what = "grid." + collision::printable(name);
-  const control::ControllerParamField* f = paramField(name);
+  const control::ControllerParamField* f = control::findControllerParam(name);
   if (!f) c.fail(key, "grid: unknown parameter '" + collision::printable(name) + "' (known: " + knownParams() + ")");
   Axis axis{name, {}};
   if (n.IsMap()) {
@@ -360,7 +354,7 @@ SweepSpec parseSweepSpec(const std::string& yaml, const std::string& source, con
   if (const YAML::Node* p = top.get("params")) {
     const Map m(c, *p, "params", {});
     for (const auto& [name, value] : m.fields) {
-      const control::ControllerParamField* f = paramField(name);
+      const control::ControllerParamField* f = control::findControllerParam(name);
       if (!f) c.fail(m.mark, "params: unknown parameter '" + collision::printable(name) + "' (known: " + knownParams() + ")");
       base.params.push_back(name + "=" + numberText(paramValue(c, value, *f, "params." + name)));
     }

@@ -165,14 +165,7 @@ void readParams(const Ctx& c, const YAML::Node& node, control::ControllerParams&
     params.*pf.member = v;
   }
   // Zone order of the paper: red (3 mm) < yellow (50 mm) <= warning (100 mm).
-  if (!(params.red_zone < params.yellow_zone))
-    fail(c, map.mark(), "params: red_zone must be smaller than yellow_zone");
-  if (!(params.yellow_zone <= params.warning_zone))
-    fail(c, map.mark(), "params: yellow_zone must not exceed warning_zone");
-  if (!(params.obstacle_red_zone < params.obstacle_yellow_zone))
-    fail(c, map.mark(), "params: obstacle_red_zone must be smaller than obstacle_yellow_zone");
-  if (!(params.obstacle_yellow_zone <= params.obstacle_warning_zone))
-    fail(c, map.mark(), "params: obstacle_yellow_zone must not exceed obstacle_warning_zone");
+  if (const char* problem = control::zoneOrderProblem(params)) fail(c, map.mark(), std::string("params: ") + problem);
 }
 
 bool toBool(const Ctx& c, const YAML::Node& n, const std::string& what) {
@@ -363,9 +356,7 @@ void applyParamOverrides(const std::string& preset, const std::vector<std::strin
     if (eq == std::string::npos || name.empty())
       throw InputError(oneLine("--param: expected NAME=VALUE, got '" + collision::printable(o) + "'"));
     const std::string value = o.substr(eq + 1);
-    const control::ControllerParamField* field = nullptr;
-    for (const auto& f : paramFields())
-      if (name == f.name) field = &f;
+    const control::ControllerParamField* field = control::findControllerParam(name);
     if (field == nullptr) {
       std::string known;
       for (const auto& f : paramFields()) known += (known.empty() ? "" : ", ") + std::string(f.name);
@@ -499,12 +490,12 @@ TargetFile parseTargetFile(const std::string& yaml, const std::string& source, c
   if (!tf.robot.params.empty()) {
     // The robot's parameters (robot.yaml `params`) lie under the file's own:
     // defaults, then the robot's, then the file's preset and params again.
+    // The zone order holds: the robot's was checked on load, a preset sets
+    // whole zone triples, and readParams checks the file's over the robot's.
     control::ControllerParams p;
     control::applyRobotParams(tf.robot, p);
     if (const Field* f = top.get("preset")) applyPreset(toString(c, f->value, "preset"), p, "preset");
     if (const Field* f = top.get("params")) readParams(c, f->value, p);
-    if (!(p.red_zone < p.yellow_zone) || !(p.yellow_zone <= p.warning_zone))
-      fail(c, rf.value.Mark(), "robot: its params and the file's give a zone order red < yellow <= warning that does not hold");
     cfg.params = p;
     if (const Field* f = top.get("query_radius")) {
       if (cfg.query_radius < cfg.params.warning_zone)

@@ -107,6 +107,21 @@ const char* controllerParamProblem(const ControllerParamField& f, double v) noex
   return nullptr;
 }
 
+const ControllerParamField* findControllerParam(const std::string& name) noexcept {
+  for (const auto& f : controllerParamFields())
+    if (name == f.name) return &f;
+  return nullptr;
+}
+
+const char* zoneOrderProblem(const ControllerParams& p) noexcept {
+  if (!(p.red_zone < p.yellow_zone)) return "red_zone must be smaller than yellow_zone";
+  if (!(p.yellow_zone <= p.warning_zone)) return "yellow_zone must not exceed warning_zone";
+  if (!(p.obstacle_red_zone < p.obstacle_yellow_zone)) return "obstacle_red_zone must be smaller than obstacle_yellow_zone";
+  if (!(p.obstacle_yellow_zone <= p.obstacle_warning_zone))
+    return "obstacle_yellow_zone must not exceed obstacle_warning_zone";
+  return nullptr;
+}
+
 std::vector<std::string> controllerPresetNames() { return {"paper", "full"}; }
 
 void applyControllerPreset(const std::string& name, ControllerParams& params) {

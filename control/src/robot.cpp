@@ -325,9 +325,7 @@ void readRobotParams(const Manifest& mf, const YAML::Node& root, RobotDescriptio
   ControllerParams p;
   for (const auto& kv : node) {
     const std::string name = kv.first.Scalar();
-    const ControllerParamField* field = nullptr;
-    for (const auto& f : controllerParamFields())
-      if (name == f.name) field = &f;
+    const ControllerParamField* field = findControllerParam(name);
     if (field == nullptr) mf.fail(kv.first, "params: unknown parameter '" + name + "'");
     const double v = mf.number(kv.second, "params." + name);
     if (const char* problem = controllerParamProblem(*field, v)) mf.fail(kv.second, "params." + name + ": " + problem);
@@ -336,12 +334,7 @@ void readRobotParams(const Manifest& mf, const YAML::Node& root, RobotDescriptio
     robot.params.emplace_back(name, v);
     p.*field->member = v;
   }
-  if (!(p.red_zone < p.yellow_zone)) mf.fail(node, "params: red_zone must be smaller than yellow_zone");
-  if (!(p.yellow_zone <= p.warning_zone)) mf.fail(node, "params: yellow_zone must not exceed warning_zone");
-  if (!(p.obstacle_red_zone < p.obstacle_yellow_zone))
-    mf.fail(node, "params: obstacle_red_zone must be smaller than obstacle_yellow_zone");
-  if (!(p.obstacle_yellow_zone <= p.obstacle_warning_zone))
-    mf.fail(node, "params: obstacle_yellow_zone must not exceed obstacle_warning_zone");
+  if (const char* problem = zoneOrderProblem(p)) mf.fail(node, std::string("params: ") + problem);
 }
 
 /// The joint weights: 1 unless the manifest gives one (> 0).
@@ -528,8 +521,7 @@ void checkRestPosture(const Manifest& mf, const YAML::Node& root, RobotDescripti
 
 void applyRobotParams(const RobotDescription& robot, ControllerParams& params) {
   for (const auto& [name, value] : robot.params)
-    for (const auto& f : controllerParamFields())
-      if (name == f.name) params.*f.member = value;
+    if (const ControllerParamField* f = findControllerParam(name)) params.*f->member = value;
 }
 
 std::string restPostureWarning(const RobotDescription& robot, double yellow_zone) {

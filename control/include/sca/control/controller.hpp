@@ -119,6 +119,14 @@ const std::vector<ControllerParamField>& controllerParamFields();
 /// nullptr when v is valid for field f, else the problem ("must be > 0", ...).
 const char* controllerParamProblem(const ControllerParamField& f, double v) noexcept;
 
+/// The field of that name (target files, summary.json), or nullptr.
+const ControllerParamField* findControllerParam(const std::string& name) noexcept;
+
+/// nullptr when the zones keep the paper's order (red < yellow <= warning,
+/// for self pairs and for obstacle pairs), else the first broken rule
+/// ("red_zone must be smaller than yellow_zone", ...).
+const char* zoneOrderProblem(const ControllerParams& p) noexcept;
+
 /// Presets: "paper" (every addition beyond the paper off: eqs. 1-10, zones,
 /// filters, walking on the error threshold) and "full" (every addition at its
 /// default). They set the fields of the additions only. Throws
