@@ -302,6 +302,27 @@ std::vector<FitInput> cluster(const FitInput& in, const Capsule& coarse, int k, 
 
 }  // namespace
 
+double coverTriangle(std::vector<Capsule>& pieces, const Vec3& a, const Vec3& b, const Vec3& c, int depth) {
+  if (pieces.empty()) return 0.0;
+  // Containment with a tolerance of 0: a corner on the surface of a piece counts.
+  for (const Capsule& f : pieces)
+    if (contains(f, a, 0.0) && contains(f, b, 0.0) && contains(f, c, 0.0)) return 0.0;
+  if (depth > 0) {
+    const Vec3 ab = 0.5 * (a + b), bc = 0.5 * (b + c), ca = 0.5 * (c + a);
+    return std::max({coverTriangle(pieces, a, ab, ca, depth - 1), coverTriangle(pieces, ab, b, bc, depth - 1),
+                     coverTriangle(pieces, ca, bc, c, depth - 1), coverTriangle(pieces, ab, bc, ca, depth - 1)});
+  }
+  std::size_t best = 0;
+  double best_r = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < pieces.size(); ++i) {
+    const double r = std::max({segmentDistance(pieces[i], a), segmentDistance(pieces[i], b), segmentDistance(pieces[i], c)});
+    if (r - pieces[i].radius < best_r - pieces[best].radius || i == 0) best = i, best_r = r;
+  }
+  const double grow = std::max(0.0, best_r - pieces[best].radius);
+  pieces[best].radius = std::max(pieces[best].radius, best_r);
+  return grow;
+}
+
 LayerFit fitLayers(const FitInput& in, const FitOptions& options) {
   LayerFit out;
   out.coarse = fitCapsule(in, options);
@@ -327,6 +348,7 @@ LayerFit fitLayers(const FitInput& in, const FitOptions& options) {
     }
     out.fine = best;
   }
+  for (const auto& t : in.triangles) coverTriangle(out.fine, t[0], t[1], t[2]);
   // The coarse capsule must enclose the fine ones: refit it to the points
   // plus the fine capsules (exact enclosure of each) and keep the smaller of
   // that and the first coarse capsule grown to enclose them.

@@ -137,3 +137,35 @@ TEST(ConvexHullVolume, KnownShapes) {
   EXPECT_LT(vs, 1.03 * 4.0 / 3.0 * M_PI);
   EXPECT_EQ(convexHullVolume({Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(1, 1, 0)}), 0.0);  // flat
 }
+
+// A triangle whose corners lie in two different capsules is covered
+// everywhere, not only at its corners: two pieces end-to-end with a 2 cm gap
+// between their segments leave a waist, and a long triangle whose corners
+// lie in them passes through it 1.7 mm outside both until coverTriangle grows
+// the pieces (as a fitted mesh triangle spanning two fine pieces does).
+TEST(CoverTriangle, ATriangleAcrossTwoPiecesIsCoveredEverywhere) {
+  std::vector<Capsule> pieces{{Vec3(0, 0, 0), Vec3(0.2, 0, 0), 0.02}, {Vec3(0.22, 0, 0), Vec3(0.4, 0, 0), 0.02}};
+  const Vec3 a(0, 0.019, 0), b(0.4, 0.019, 0), c(0.4, -0.019, 0);
+  auto worst = [&] {
+    double w = -1;
+    for (int i = 0; i <= 40; ++i)
+      for (int j = 0; i + j <= 40; ++j) {
+        const Vec3 p = a + (b - a) * (i / 40.0) + (c - a) * (j / 40.0);
+        double d = 1e9;
+        for (const Capsule& f : pieces) d = std::min(d, segmentDistance(f, p) - f.radius);
+        w = std::max(w, d);
+      }
+    return w;
+  };
+  ASSERT_GT(worst(), 1e-3);  // the corners are inside, the waist is not
+  const double grew = coverTriangle(pieces, a, b, c);
+  EXPECT_GT(grew, 0.0);
+  EXPECT_LE(worst(), 1e-12);
+  // Splitting keeps the growth to the waist's depth: no piece grows to hold
+  // the whole 0.4 m triangle (that would take a radius of about 0.2 m).
+  for (const Capsule& f : pieces) EXPECT_LT(f.radius, 0.025);
+  // A triangle inside one piece changes nothing.
+  const auto before = pieces;
+  EXPECT_EQ(coverTriangle(pieces, Vec3(0, 0, 0), Vec3(0.1, 0, 0), Vec3(0.05, 0.01, 0)), 0.0);
+  for (std::size_t i = 0; i < pieces.size(); ++i) EXPECT_EQ(pieces[i].radius, before[i].radius);
+}

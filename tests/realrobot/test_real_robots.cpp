@@ -8,6 +8,7 @@
 #include <sca/modeling/arm_chains.hpp>
 #include <sca/modeling/collision_pairs.hpp>
 #include <sca/modeling/fit_model.hpp>
+#include <sca/modeling/urdf_geometry.hpp>
 
 #include <gtest/gtest.h>
 
@@ -150,3 +151,60 @@ INSTANTIATE_TEST_SUITE_P(SharedRobots, RealRobot,
                                            RobotCase{"icub", "example-robot-data/robots/icub_description/robots/icub.urdf", 0.03},
                                            RobotCase{"unitree_g1", "g1_description/g1_29dof_rev_1_0.urdf", 0.03}),
                          [](const auto& info) { return std::string(info.param.folder); });
+
+// Every point of the collision surface, not only the vertices, lies inside
+// both layers: each mesh and box triangle is sampled on a barycentric grid
+// (edge midpoints and interior points, which lie between vertices that two
+// fine pieces may share out between them), on every shared robot.
+struct SurfaceCase {
+  const char* folder;
+  const char* urdf;          // inside the folder
+  const char* package_root;  // inside the folder
+};
+class SurfaceEnclosure : public ::testing::TestWithParam<SurfaceCase> {};
+
+TEST_P(SurfaceEnclosure, EveryTrianglePointInsideTheFineAndTheCoarseLayer) {
+  const fs::path folder = fs::path(SCA_SHARED_DIR) / "robots" / GetParam().folder;
+  const fs::path urdf = folder / GetParam().urdf;
+  if (!fs::exists(urdf)) GTEST_SKIP() << "robot not available: " << urdf << " is absent (../shared/robots)";
+  UrdfOptions uo;
+  uo.floating_root_as_fixed = true;
+  const KinematicModel kin = loadUrdf(urdf.string(), uo);
+  GeometryOptions go;
+  go.package_paths = {(folder / GetParam().package_root).string()};
+  const UrdfGeometry geometry = readUrdfGeometry(urdf.string(), kin, go);
+  const ModelFit fit = fitGeometry(geometry, FitUrdfOptions{});
+  ASSERT_EQ(fit.links.size(), geometry.links.size());
+  constexpr int n = 4;  // grid steps per edge
+  std::size_t triangles = 0, samples = 0;
+  for (std::size_t l = 0; l < fit.links.size(); ++l) {
+    const auto& lf = fit.links[l].layers;
+    double worst_fine = -1e9, worst_coarse = -1e9;
+    for (const auto& t : geometry.links[l].enclose_L.triangles) {
+      ++triangles;
+      for (int i = 0; i <= n; ++i)
+        for (int j = 0; i + j <= n; ++j) {
+          const Vec3 p = t[0] + (t[1] - t[0]) * (double(i) / n) + (t[2] - t[0]) * (double(j) / n);
+          worst_fine = std::max(worst_fine, distanceToPrimitives(lf.fine, p));
+          worst_coarse = std::max(worst_coarse, sca::collision::segmentDistance(lf.coarse, p) - lf.coarse.radius);
+          ++samples;
+        }
+    }
+    EXPECT_LE(worst_fine, 1e-6) << fit.links[l].link << ": a surface point lies outside the fine layer";
+    EXPECT_LE(worst_coarse, 1e-6) << fit.links[l].link << ": a surface point lies outside the coarse capsule";
+  }
+  EXPECT_GT(triangles, 0u);  // H1 is primitives only: its boxes
+  std::cout << "[" << GetParam().folder << "] " << triangles << " triangles, " << samples << " surface points checked\n";
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    SharedRobots, SurfaceEnclosure,
+    ::testing::Values(SurfaceCase{"unitree_h1", "h1_description/urdf/h1.urdf", "."},
+                      SurfaceCase{"icub", "example-robot-data/robots/icub_description/robots/icub.urdf",
+                                  "example-robot-data/robots"},
+                      SurfaceCase{"unitree_g1", "g1_description/g1_29dof_rev_1_0.urdf", "."},
+                      SurfaceCase{"pr2", "example-robot-data/robots/pr2_description/urdf/pr2.urdf", "example-robot-data"},
+                      SurfaceCase{"baxter", "example-robot-data/robots/baxter_description/urdf/baxter.urdf",
+                                  "example-robot-data"},
+                      SurfaceCase{"dexmate_vega", "dexmate-urdf/robots/humanoid/vega_1/vega.urdf", "dexmate-urdf"}),
+    [](const auto& info) { return std::string(info.param.folder); });

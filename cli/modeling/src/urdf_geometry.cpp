@@ -169,7 +169,8 @@ void checkScene(const aiScene* scene, const std::string& path) {
 }
 
 void collectNode(const aiScene* scene, const aiNode* node, const aiMatrix4x4& parent, std::vector<Vec3>& out,
-                 std::vector<Vec3>* surface, double spacing, const std::string& path, int depth = 0) {
+                 std::vector<Vec3>* surface, double spacing, const std::string& path,
+                 std::vector<std::array<Vec3, 3>>* triangles, int depth = 0) {
   if (depth > collision::kMaxXmlDepth) throw GeometryError(path + ": mesh scene graph nested deeper than 64 levels");
   const aiMatrix4x4 X = parent * node->mTransformation;
   for (unsigned m = 0; m < node->mNumMeshes; ++m) {
@@ -185,6 +186,12 @@ void collectNode(const aiScene* scene, const aiNode* node, const aiMatrix4x4& pa
       if (!out.back().allFinite() || out.back().cwiseAbs().maxCoeff() > kMaxMeshCoordinate)
         throw GeometryError(path + ": mesh vertex " + std::to_string(v) + " lies beyond 1e6 units of the origin once its node transform is applied");
     }
+    if (triangles)
+      for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
+        const aiFace& face = mesh->mFaces[f];
+        if (face.mNumIndices != 3) continue;  // points and lines (aiProcess_Triangulate leaves them): their vertices
+        triangles->push_back({out[first + face.mIndices[0]], out[first + face.mIndices[1]], out[first + face.mIndices[2]]});
+      }
     if (!surface) continue;
     // Large triangles get points on a barycentric grid: the fine layer splits
     // a link, and a triangle spanning two pieces must be covered in between.
@@ -220,7 +227,7 @@ void collectNode(const aiScene* scene, const aiNode* node, const aiMatrix4x4& pa
     }
   }
   for (unsigned c = 0; c < node->mNumChildren; ++c)
-    collectNode(scene, node->mChildren[c], X, out, surface, spacing, path, depth + 1);
+    collectNode(scene, node->mChildren[c], X, out, surface, spacing, path, triangles, depth + 1);
 }
 
 /// Sampled surface of a capsule (hemispheres and side) or cylinder for the hull.
@@ -290,6 +297,7 @@ struct MeshRef {
   std::size_t link, element;
   std::vector<Vec3> vertices_M;  // mesh frame, assimp node transforms applied
   std::vector<Vec3> surface_M;   // extra points inside large triangles
+  std::vector<std::array<Vec3, 3>> triangles_M;  // every face
 };
 
 }  // namespace
@@ -332,7 +340,7 @@ std::string resolveMeshUri(const std::string& uri, const std::string& urdf_dir,
 }
 
 std::vector<Vec3> loadMeshVertices(const std::string& path, std::string* up_axis, std::vector<Vec3>* surface,
-                                   double spacing) {
+                                   double spacing, std::vector<std::array<Vec3, 3>>* triangles) {
   // assimp opens the file by name: check it first (a regular file within the mesh cap).
   const collision::InputCheck c = collision::checkInputFile(path, collision::InputKind::mesh);
   if (c.status == collision::InputStatus::refused) throw GeometryError(c.problem);
@@ -353,7 +361,7 @@ std::vector<Vec3> loadMeshVertices(const std::string& path, std::string* up_axis
                                "index beyond the vertex array)");
   checkScene(scene, path);
   std::vector<Vec3> out;
-  collectNode(scene, scene->mRootNode, aiMatrix4x4(), out, surface, spacing, path);
+  collectNode(scene, scene->mRootNode, aiMatrix4x4(), out, surface, spacing, path, triangles);
   if (out.empty()) throw GeometryError(path + ": mesh has no vertices");
   // assimp keeps a vertex per face where normals differ (STL): drop exact duplicates.
   auto less = [](const Vec3& a, const Vec3& b) {
@@ -493,6 +501,24 @@ void readBox(const tinyxml2::XMLElement* s, const std::string& what, const Fail&
         lg.enclose_L.points.push_back(X * c);
         lg.hull_points_L.push_back(X * c);
       }
+  // The six faces as triangles (two each), so that the fine layer holds every
+  // point of them, not only the grid.
+  const auto corner = [&](int i, int j, int k) {
+    return Vec3(X * Vec3((i - 0.5) * el.size.x(), (j - 0.5) * el.size.y(), (k - 0.5) * el.size.z()));
+  };
+  for (int axis = 0; axis < 3; ++axis)
+    for (int side = 0; side < 2; ++side) {
+      std::array<Vec3, 4> q;
+      for (int m = 0; m < 4; ++m) {
+        int ijk[3];
+        ijk[axis] = side;
+        ijk[(axis + 1) % 3] = (m == 1 || m == 2) ? 1 : 0;
+        ijk[(axis + 2) % 3] = m >= 2 ? 1 : 0;
+        q[static_cast<std::size_t>(m)] = corner(ijk[0], ijk[1], ijk[2]);
+      }
+      lg.enclose_L.triangles.push_back({q[0], q[1], q[2]});
+      lg.enclose_L.triangles.push_back({q[0], q[2], q[3]});
+    }
 }
 
 void readMesh(const tinyxml2::XMLElement* s, const std::string& what, const ElementReader& r, CollisionElement& el,
@@ -518,9 +544,9 @@ void readMesh(const tinyxml2::XMLElement* s, const std::string& what, const Elem
                               (looked.empty() ? std::string(" (no package root: give --package-path)")
                                               : " (looked at " + looked + ")"));
   }
-  MeshRef ref{r.link_index, lg.elements.size(), {}, {}};
+  MeshRef ref{r.link_index, lg.elements.size(), {}, {}, {}};
   try {
-    ref.vertices_M = loadMeshVertices(el.path, &el.up_axis, &ref.surface_M, 0.01);
+    ref.vertices_M = loadMeshVertices(el.path, &el.up_axis, &ref.surface_M, 0.01, &ref.triangles_M);
   } catch (const GeometryError& e) {
     fail(s->GetLineNum(), "link '" + lg.link + "': " + e.what());
   }
@@ -645,6 +671,16 @@ void addMeshPoints(UrdfGeometry& out, const std::vector<MeshRef>& meshes, bool c
     lg.enclose_L.points.insert(lg.enclose_L.points.end(), pts[l].begin(), pts[l].end());
     lg.enclose_L.points.insert(lg.enclose_L.points.end(), extra[l].begin(), extra[l].end());
     lg.hull_points_L.insert(lg.hull_points_L.end(), pts[l].begin(), pts[l].end());
+  }
+  for (const MeshRef& m : meshes) {
+    const CollisionElement& el = out.links[m.link].elements[m.element];
+    const Eigen::Matrix3d U = convert ? upAxisToZ(el.up_axis) : Eigen::Matrix3d::Identity();
+    auto& tris = out.links[m.link].enclose_L.triangles;
+    for (const auto& t : m.triangles_M) {
+      std::array<Vec3, 3> tl;
+      for (int k = 0; k < 3; ++k) tl[static_cast<std::size_t>(k)] = el.X_LG * (el.scale.cwiseProduct(U * t[static_cast<std::size_t>(k)]));
+      tris.push_back(tl);
+    }
   }
 }
 

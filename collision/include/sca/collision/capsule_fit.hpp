@@ -8,6 +8,7 @@
 // surface) to the segment, so every input lies inside.
 #include <sca/collision/primitives.hpp>
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -32,10 +33,13 @@ bool contains(const Capsule& a, const Capsule& b, double tol = 1e-9);
 double radiusToEnclose(const Capsule& c, const Capsule& b);
 
 /// What must be enclosed: points, plus capsules/spheres taken over exactly
-/// from URDF primitives (a sphere, a cylinder's enclosing capsule).
+/// from URDF primitives (a sphere, a cylinder's enclosing capsule), plus the
+/// surface triangles between the points (mesh faces, box faces): every point
+/// of each triangle, not only its corners, ends up inside the fine layer.
 struct FitInput {
   std::vector<Vec3> points;
   std::vector<Capsule> capsules;
+  std::vector<std::array<Vec3, 3>> triangles;  ///< their corners are among `points`
   bool empty() const { return points.empty() && capsules.empty(); }
 };
 
@@ -57,9 +61,18 @@ struct LayerFit {
 
 /// Coarse capsule plus up to K fine ones (k-means clusters of the points, the
 /// required capsules as they are). Picks the number of clusters k <= K with the
-/// smallest summed fine volume. The coarse radius grows until it encloses
-/// every fine primitive (DESIGN.md: a coarse distance never exceeds the fine one).
+/// smallest summed fine volume. A triangle whose corners lie in different fine
+/// pieces is covered by pieces of itself (coverTriangle). The coarse radius
+/// grows until it encloses every fine primitive (DESIGN.md: a coarse distance
+/// never exceeds the fine one).
 LayerFit fitLayers(const FitInput& in, const FitOptions& options = {});
+
+/// Makes the union of `pieces` hold every point of triangle (a, b, c): a
+/// capsule is convex, so a triangle whose corners lie in one piece lies in it;
+/// otherwise the triangle is split at its edge midpoints into four and each
+/// part is covered so, down to `depth` splits, where the piece that needs the
+/// least growth grows its radius to hold the part. Returns the largest growth.
+double coverTriangle(std::vector<Capsule>& pieces, const Vec3& a, const Vec3& b, const Vec3& c, int depth = 8);
 
 /// Monte-Carlo estimate of the volume of a union of capsules (deterministic
 /// for a given seed; `samples` points in the bounding box of the union).

@@ -22,6 +22,7 @@
 #include <sca/collision/capsule_fit.hpp>
 #include <sca/control/kinematic_model.hpp>
 
+#include <array>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -68,8 +69,8 @@ struct LinkGeometry {
   int line = 0;                                ///< line of <link>
   std::vector<CollisionElement> elements;
   /// What the capsules must enclose, link frame: every mesh vertex, points on
-  /// large mesh triangles (1 cm grid) and on box faces; spheres and cylinders
-  /// (as their enclosing capsule) exactly.
+  /// large mesh triangles (1 cm grid) and on box faces, and every mesh and box
+  /// face as a triangle; spheres and cylinders (as their enclosing capsule) exactly.
   collision::FitInput enclose_L;
   /// Points on the true surface (meshes, box corners, sampled primitive
   /// surfaces) for the convex-hull volume of the report.
@@ -104,8 +105,10 @@ std::string resolveMeshUri(const std::string& uri, const std::string& urdf_dir,
 /// COLLADA up axis NOT applied). `up_axis` receives the COLLADA <up_axis>;
 /// `surface` (optional) points on a grid of `spacing` inside triangles longer
 /// than that. Throws GeometryError naming the file.
+/// `triangles` (optional) receives every face, in the same frame as the vertices.
 std::vector<control::Vec3> loadMeshVertices(const std::string& path, std::string* up_axis = nullptr,
-                                            std::vector<control::Vec3>* surface = nullptr, double spacing = 0.01);
+                                            std::vector<control::Vec3>* surface = nullptr, double spacing = 0.01,
+                                            std::vector<std::array<control::Vec3, 3>>* triangles = nullptr);
 
 /// Rotation taking a COLLADA up axis ("X_UP", "Y_UP", "Z_UP") to Z up.
 Eigen::Matrix3d upAxisToZ(const std::string& up_axis);
