@@ -151,7 +151,9 @@ std::string resolve(const Ctx& c, const std::string& p) {
   return (fs::path(c.base_dir) / path).lexically_normal().string();
 }
 
-void readParams(const Ctx& c, const YAML::Node& node, control::ControllerParams& params) {
+/// The file's `params` over `params`; with `check_order`, the zone order of
+/// the result too (it waits for the robot's own zones, which lie underneath).
+void readParams(const Ctx& c, const YAML::Node& node, control::ControllerParams& params, bool check_order = true) {
   std::vector<std::string> names;
   for (const auto& f : paramFields()) names.emplace_back(f.name);
   const MapView map(c, node, "params", names);
@@ -165,6 +167,7 @@ void readParams(const Ctx& c, const YAML::Node& node, control::ControllerParams&
     params.*pf.member = v;
   }
   // Zone order of the paper: red (3 mm) < yellow (50 mm) <= warning (100 mm).
+  if (!check_order) return;
   if (const char* problem = control::zoneOrderProblem(params)) fail(c, map.mark(), std::string("params: ") + problem);
 }
 
@@ -447,7 +450,8 @@ TargetFile parseTargetFile(const std::string& yaml, const std::string& source, c
       fail(c, f->value.Mark(), e.what());
     }
   }
-  if (const Field* f = top.get("params")) readParams(c, f->value, cfg.params);
+  // Names and values now; the zone order once the robot's zones are known.
+  if (const Field* f = top.get("params")) readParams(c, f->value, cfg.params, false);
   if (const Field* f = top.get("environment_backend")) {
     cfg.environment_backend = toString(c, f->value, "environment_backend");
     const auto known = collision::environmentBackendNames();
@@ -457,13 +461,7 @@ TargetFile parseTargetFile(const std::string& yaml, const std::string& source, c
       fail(c, f->value.Mark(), "environment_backend: unknown backend '" + cfg.environment_backend + "' (known: " + list + ")");
     }
   }
-  if (const Field* f = top.get("query_radius")) {
-    cfg.query_radius = positive(c, f->value, "query_radius", 10.0);
-    if (cfg.query_radius < cfg.params.warning_zone)
-      fail(c, f->value.Mark(), "query_radius: must be at least params.warning_zone");
-  } else {
-    cfg.query_radius = std::max(cfg.query_radius, cfg.params.warning_zone);
-  }
+  if (const Field* f = top.get("query_radius")) cfg.query_radius = positive(c, f->value, "query_radius", 10.0);
 
   // Shapes of episodes/random before the (slow) robot load.
   const Field* episodes = top.get("episodes");
@@ -487,11 +485,13 @@ TargetFile parseTargetFile(const std::string& yaml, const std::string& source, c
     fail(c, rf.value.Mark(), "robot: cannot load: " + errorText(e));
   }
   if (const std::string why = noPairsProblem(tf.robot); !why.empty()) fail(c, rf.value.Mark(), "robot: " + why);
-  if (!tf.robot.params.empty()) {
+  {
     // The robot's parameters (robot.yaml `params`) lie under the file's own:
     // defaults, then the robot's, then the file's preset and params again.
-    // The zone order holds: the robot's was checked on load, a preset sets
-    // whole zone triples, and readParams checks the file's over the robot's.
+    // The zone order is checked on the result: the robot's held on load, a
+    // preset sets whole zone triples, and readParams checks the file's over
+    // the robot's (a file may lower the warning zone under the paper's yellow
+    // zone for a robot whose own yellow zone is lower still).
     control::ControllerParams p;
     control::applyRobotParams(tf.robot, p);
     if (const Field* f = top.get("preset")) applyPreset(toString(c, f->value, "preset"), p, "preset");

@@ -272,6 +272,21 @@ TEST(RobotParams, LieUnderTheTargetFileAndTheCommandLine) {
   p = params({"batch", (s / "t.yaml").string(), "--param", "yellow_zone=0.045", "--param", "k=15"}, "cli");
   EXPECT_EQ(p["yellow_zone"].as<double>(), 0.045);
   EXPECT_EQ(p["k"].as<double>(), 15.0);
+  // The zone order is judged over the robot's zones: a warning zone of
+  // 0.04 m lies under the paper's yellow zone but above this robot's 0.03 m.
+  writeText(s / "w.yaml", "robot: " + model.string() + "\nduration: 1.0\nparams: {warning_zone: 0.04}\nrandom: {n: 2}\n");
+  p = params({"batch", (s / "w.yaml").string()}, "warning");
+  EXPECT_EQ(p["yellow_zone"].as<double>(), 0.03);
+  EXPECT_EQ(p["warning_zone"].as<double>(), 0.04);
+  // ... and still refused where the order breaks: over the bundled robot's
+  // own yellow zone of 0.05 m, naming the file and its line.
+  writeText(s / "b.yaml", "robot: " + asimoDir() + "\nduration: 1.0\nparams: {warning_zone: 0.04}\nrandom: {n: 2}\n");
+  const Result bad = s.sca({"batch", (s / "b.yaml").string(), "--quiet", "--out", (s / "bad").string()});
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_EQ(lines(bad.err).size(), 1u) << bad.err;
+  EXPECT_NE(bad.err.find("b.yaml:3"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("params: "), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(s / "bad"));
   // Without robot params the defaults hold.
   p = params({"batch", "--robot", asimoDir(), "--random", "2"}, "bundled");
   EXPECT_EQ(p["yellow_zone"].as<double>(), 0.05);
