@@ -84,8 +84,19 @@ int pairsCommand(const PairsOptions& o, std::ostream& out) {
   // Without a rest posture in the manifest, the search starts from the
   // URDF's zero with every movable joint moved 10 % of its range off its
   // limits (modeling::kRestLimitMargin) and stays that far inside them.
+  // The arms are then bent off the straight-arm singularity
+  // (modeling::kRestSigmaMin), and the search keeps them so.
   control::RobotDescription start = check;
-  if (!root["rest_posture"]) start.q_rest = modeling::restOffTheLimits(check);
+  if (!root["rest_posture"]) {
+    start.q_rest = modeling::restOffTheSingularity(check, modeling::restOffTheLimits(check));
+    std::ostringstream arms;
+    for (int e = 0; e < static_cast<int>(check.effector_links.size()); ++e)
+      arms << (e ? ", " : "") << check.effector_names[static_cast<std::size_t>(e)] << " "
+           << modeling::restArmSigma(check, check.q_rest, e) << " -> " << modeling::restArmSigma(start, start.q_rest, e);
+    out << "arms off the straight-arm singularity (sigma_min / reach >= " << modeling::kRestSigmaMin
+        << ", the URDF's zero -> the start of the rest posture): " << arms.str()
+        << "\n";
+  }
   const bool clear = modeling::clearRestPosture(start, clearance, q_clear, worst, 0);
   if (clear && q_clear == check.q_rest) {
     out << "the rest posture clears the yellow zone (" << clearance << " m); closest pair " << worst << "\n";

@@ -10,6 +10,9 @@
 // it; 2,000 targets (0.2 %) can.
 #include "../cli/cli_test_util.hpp"
 
+#include <sca/control/robot.hpp>
+#include <sca/modeling/collision_pairs.hpp>
+
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -36,6 +39,18 @@ double number(const std::string& json, const std::string& key) {
   return std::stod(m[1]);
 }
 
+/// The rest posture `sca fit --pairs` wrote bends every arm off the
+/// straight-arm singularity (modeling::kRestSigmaMin).
+void expectArmsOffTheSingularity(const std::string& model) {
+  const sca::control::RobotDescription robot = sca::control::loadRobot(model);
+  ASSERT_EQ(robot.effector_links.size(), 2u);
+  for (int e = 0; e < 2; ++e) {
+    const double sigma = sca::modeling::restArmSigma(robot, robot.q_rest, e);
+    std::printf("  %s: sigma_min / reach %.4f at rest\n", robot.effector_names[static_cast<std::size_t>(e)].c_str(), sigma);
+    EXPECT_GE(sigma, sca::modeling::kRestSigmaMin - 1e-9) << robot.effector_names[static_cast<std::size_t>(e)];
+  }
+}
+
 }  // namespace
 
 TEST_P(RealRobotBatch, FitPairsThenThousandTargetsWithoutRedZone) {
@@ -52,6 +67,7 @@ TEST_P(RealRobotBatch, FitPairsThenThousandTargetsWithoutRedZone) {
   ASSERT_TRUE(fs::exists(model + "/m.srdf"));
   std::printf("%s", r.out.c_str());
   EXPECT_EQ(r.out.find("warning"), std::string::npos) << "the rest posture should clear the yellow zone";
+  expectArmsOffTheSingularity(model);
   r = s.sca({"batch", "--robot", model, "--random", "1000", "--seed", "1", "--quiet", "--out", (s / "b").string()});
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string json = sca::testing::readText(s / "b" / "summary.json");
@@ -79,7 +95,8 @@ INSTANTIATE_TEST_SUITE_P(
 // dexmate_vega): the same two commands, 200 targets. The floors are the rates
 // measured with the rest posture `sca pairs` writes (the URDF's zero with
 // every joint 10 % of its range inside its limits, moved until the checked
-// pairs clear the yellow zone): PR2 68.3 %, Baxter 95.5 %, Vega 92 % (seed 1).
+// pairs clear the yellow zone, the arms bent off the straight-arm
+// singularity): PR2 68.0 %, Baxter 95.25 %, Vega 93.5 % (seed 1).
 // With the URDF's zero itself (straight arms, PR2's elbow and wrist flex
 // joints at their upper limit 0) they were 48 %, 59 % and 82 %.
 class MimicRobotBatch : public ::testing::TestWithParam<BatchCase> {};
@@ -95,6 +112,7 @@ TEST_P(MimicRobotBatch, FitPairsThenTwoHundredTargetsWithoutRedZone) {
                   model + "/m.collision.yaml", "--pairs"});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.err.find("warning"), std::string::npos) << r.err;  // the hands are not in doubt
+  expectArmsOffTheSingularity(model);
   r = s.sca({"batch", "--robot", model, "--random", "200", "--seed", "1", "--quiet", "--out", (s / "b").string()});
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string json = sca::testing::readText(s / "b" / "summary.json");

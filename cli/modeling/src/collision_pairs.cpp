@@ -5,6 +5,8 @@
 #include <sca/control/kinematics.hpp>
 #include <sca/modeling/collision_pairs.hpp>
 
+#include <Eigen/SVD>
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -115,6 +117,76 @@ VecX restOffTheLimits(const RobotDescription& robot) {
     if (fixed || !std::isfinite(lo) || !std::isfinite(hi) || !(hi > lo)) continue;
     const double m = kRestLimitMargin * (hi - lo);
     q[i] = std::clamp(q[i], lo + m, hi - m);
+  }
+  return q;
+}
+
+namespace {
+/// The q indices that move effector e's link and no other effector's (locked and walking excluded).
+std::vector<int> ownArmJoints(const RobotDescription& robot, int e) {
+  const KinematicModel& kin = robot.kin;
+  std::vector<int> out;
+  for (int i = 0; i < kin.nq; ++i) {
+    if (std::find(robot.locked_q.begin(), robot.locked_q.end(), i) != robot.locked_q.end() ||
+        std::find(robot.walking_q.begin(), robot.walking_q.end(), i) != robot.walking_q.end())
+      continue;
+    if (!kin.moves(i, robot.effector_links[static_cast<std::size_t>(e)])) continue;
+    bool other = false;
+    for (std::size_t k = 0; k < robot.effector_links.size(); ++k)
+      other = other || (static_cast<int>(k) != e && kin.moves(i, robot.effector_links[k]));
+    if (!other) out.push_back(i);
+  }
+  return out;
+}
+}  // namespace
+
+double restArmSigma(const RobotDescription& robot, const VecX& q, int e) {
+  const KinematicModel& kin = robot.kin;
+  const std::vector<int> arm = ownArmJoints(robot, e);
+  if (arm.size() < 3) return 1.0;
+  KinematicData data(kin);
+  forwardKinematics(kin, q, data);
+  const int link = robot.effector_links[static_cast<std::size_t>(e)];
+  const Vec3 x = data.X_WL[static_cast<std::size_t>(link)].translation();
+  Eigen::Matrix<double, 3, Eigen::Dynamic> J(3, kin.nq), Ja(3, static_cast<Eigen::Index>(arm.size()));
+  pointJacobian(kin, data, link, x, J);
+  for (std::size_t c = 0; c < arm.size(); ++c) Ja.col(static_cast<Eigen::Index>(c)) = J.col(arm[c]);
+  double reach = 0.0;  // hand point to the origin of the arm's first joint (nearest the root)
+  for (const Joint& j : kin.joints)
+    if (j.q_index == arm.front()) reach = (x - data.X_WL[static_cast<std::size_t>(j.child_link)].translation()).norm();
+  if (!(reach > 1e-6)) return 1.0;
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(Ja);
+  return svd.singularValues()[2] / reach;
+}
+
+VecX restOffTheSingularity(const RobotDescription& robot, const VecX& q0) {
+  const KinematicModel& kin = robot.kin;
+  VecX q = q0;
+  for (int e = 0; e < static_cast<int>(robot.effector_links.size()); ++e) {
+    const std::vector<int> arm = ownArmJoints(robot, e);
+    for (int it = 0; it < 200 && restArmSigma(robot, q, e) < kRestSigmaMin; ++it) {
+      // Finite-difference gradient of sigma over the arm's joints, then a
+      // step of at most 0.02 rad along it, within the margins.
+      const double s0 = restArmSigma(robot, q, e);
+      VecX g = VecX::Zero(kin.nq);
+      for (int i : arm) {
+        VecX qp = q;
+        qp[i] += 1e-4;
+        g[i] = (restArmSigma(robot, qp, e) - s0) / 1e-4;
+      }
+      const double gm = g.cwiseAbs().maxCoeff();
+      if (!(gm > 1e-9)) break;
+      bool moved = false;
+      for (int i : arm) {
+        const double lo = kin.q_lower[i], hi = kin.q_upper[i];
+        const double m = std::isfinite(lo) && std::isfinite(hi) ? kRestLimitMargin * (hi - lo) : 0.0;
+        const double next = std::clamp(q[i] + 0.02 * g[i] / gm, std::isfinite(lo) ? lo + m : -1e9,
+                                       std::isfinite(hi) ? hi - m : 1e9);
+        moved = moved || next != q[i];
+        q[i] = next;
+      }
+      if (!moved) break;
+    }
   }
   return q;
 }

@@ -46,6 +46,23 @@ constexpr double kRestLimitMargin = 0.1;
 /// range moved at least kRestLimitMargin of its range inside its limits.
 control::VecX restOffTheLimits(const control::RobotDescription& robot);
 
+/// The bound of a written rest posture on the straight-arm singularity: the
+/// smallest singular value of each arm's hand-point Jacobian (3 x the joints
+/// that move this hand and no other) at least kRestSigmaMin times the arm's
+/// reach (hand point to its first joint's origin). For two equal links it
+/// is an elbow bent about 25 degrees (a straight arm has 0: the hand cannot
+/// move along the arm).
+constexpr double kRestSigmaMin = 0.1;
+
+/// sigma_min / reach of effector e's arm at q (see kRestSigmaMin); 1 when the
+/// arm has fewer than 3 joints of its own or no reach.
+double restArmSigma(const control::RobotDescription& robot, const control::VecX& q, int e);
+
+/// q with every arm bent until restArmSigma >= kRestSigmaMin, by a gradient
+/// ascent on it over the arm's own joints, each kept kRestLimitMargin of its
+/// range inside its limits (an arm that cannot get there ends at its best).
+control::VecX restOffTheSingularity(const control::RobotDescription& robot, const control::VecX& q);
+
 /// A rest posture near robot.q_rest whose enabled pairs are all at least
 /// `clearance` apart (fine layer), found by pushing the closest pairs apart
 /// with the movable joints (not locked, not walking), within the limits.
