@@ -208,3 +208,64 @@ INSTANTIATE_TEST_SUITE_P(
                                   "example-robot-data"},
                       SurfaceCase{"dexmate_vega", "dexmate-urdf/robots/humanoid/vega_1/vega.urdf", "dexmate-urdf"}),
     [](const auto& info) { return std::string(info.param.folder); });
+
+// Left and right links fit as mirror images: at the zero posture (clamped to
+// the limits), every link named with a side prefix and its twin have coarse
+// capsules whose centres mirror across the root's x-z plane (y -> -y). A mesh file read with the wrong up axis puts its
+// capsule centimetres off (iCub's r_shoulder_1: 10 cm). The tolerance is
+// 2 cm: Baxter's gripper fingers stand 1.4 cm from mirroring at the zero
+// posture by their own joint ranges (box primitives, no mesh involved).
+TEST_P(SurfaceEnclosure, LeftAndRightLinksFitAsMirrorImages) {
+  const fs::path folder = fs::path(SCA_SHARED_DIR) / "robots" / GetParam().folder;
+  const fs::path urdf = folder / GetParam().urdf;
+  if (!fs::exists(urdf)) GTEST_SKIP() << "robot not available: " << urdf << " is absent (../shared/robots)";
+  UrdfOptions uo;
+  uo.floating_root_as_fixed = true;
+  const KinematicModel kin = loadUrdf(urdf.string(), uo);
+  GeometryOptions go;
+  go.package_paths = {(folder / GetParam().package_root).string()};
+  const UrdfGeometry geometry = readUrdfGeometry(urdf.string(), kin, go);
+  const ModelFit fit = fitGeometry(geometry, FitUrdfOptions{});
+  VecX q = VecX::Zero(kin.nq);
+  for (int i = 0; i < kin.nq; ++i) q[i] = std::clamp(0.0, kin.q_lower[i], kin.q_upper[i]);
+  KinematicData data(kin);
+  forwardKinematics(kin, q, data);
+  std::map<std::string, Vec3> centre;
+  for (const LinkFit& lf : fit.links) {
+    const auto it = std::find(kin.link_names.begin(), kin.link_names.end(), lf.link);
+    ASSERT_NE(it, kin.link_names.end());
+    const auto l = static_cast<std::size_t>(it - kin.link_names.begin());
+    centre[lf.link] = data.X_WL[l] * (0.5 * (lf.layers.coarse.p0 + lf.layers.coarse.p1));
+  }
+  const std::vector<std::pair<std::string, std::string>> prefixes{
+      {"left_", "right_"}, {"l_", "r_"}, {"L_", "R_"}, {"left", "right"}};
+  int pairs = 0;
+  for (const auto& [name, c] : centre)
+    for (const auto& [lp, rp] : prefixes) {
+      if (name.rfind(lp, 0) != 0) continue;
+      // The twin: the side prefix swapped; for a gripper's fingers named by
+      // their side on the gripper (PR2, Baxter: l_gripper_l_finger), the
+      // inner side tokens swapped as well.
+      const std::string rest = name.substr(lp.size());
+      std::string swapped = rest;
+      for (std::size_t k = 0; k + 3 <= swapped.size(); ++k)
+        if (swapped.compare(k, 3, "_l_") == 0) swapped[k + 1] = 'r';
+        else if (swapped.compare(k, 3, "_r_") == 0) swapped[k + 1] = 'l';
+      if (centre.find(rp + rest) == centre.end()) continue;
+      ++pairs;
+      double best = 1e9;
+      std::string best_twin;
+      for (const std::string& twin : {rp + rest, rp + swapped}) {
+        const auto u = centre.find(twin);
+        if (u == centre.end()) continue;
+        const Vec3 mirrored(u->second.x(), -u->second.y(), u->second.z());
+        if ((c - mirrored).norm() < best) best = (c - mirrored).norm(), best_twin = twin;
+      }
+      EXPECT_LT(best, 0.02) << name << " / " << best_twin << ": centres " << c.transpose() << " and "
+                            << centre[best_twin].transpose();
+      break;
+    }
+  std::cout << "[" << GetParam().folder << "] " << pairs << " left/right link pairs compared\n";
+  for (const auto& n : geometry.notes) std::cout << "  note: " << n << "\n";
+  EXPECT_GT(pairs, 3);
+}

@@ -5,6 +5,7 @@
 #include <sca/modeling/urdf_geometry.hpp>
 
 #include <sca/collision/xml_depth.hpp>
+#include <sca/control/kinematics.hpp>
 
 #include <assimp/DefaultLogger.hpp>
 #include <assimp/Importer.hpp>
@@ -298,6 +299,7 @@ struct MeshRef {
   std::vector<Vec3> vertices_M;  // mesh frame, assimp node transforms applied
   std::vector<Vec3> surface_M;   // extra points inside large triangles
   std::vector<std::array<Vec3, 3>> triangles_M;  // every face
+  int convert = -1;  // this file's own up-axis choice where its mirrored twin decides it (1/0); -1: the robot's
 };
 
 }  // namespace
@@ -605,7 +607,8 @@ std::vector<std::vector<Vec3>> meshPoints(const UrdfGeometry& out, const std::ve
   std::vector<std::vector<Vec3>> per_link(out.links.size());
   for (const MeshRef& m : meshes) {
     const CollisionElement& el = out.links[m.link].elements[m.element];
-    const Eigen::Matrix3d U = convert ? upAxisToZ(el.up_axis) : Eigen::Matrix3d::Identity();
+    const bool c = m.convert >= 0 ? m.convert == 1 : convert;
+    const Eigen::Matrix3d U = c ? upAxisToZ(el.up_axis) : Eigen::Matrix3d::Identity();
     for (const Vec3& p : surface ? m.surface_M : m.vertices_M)
       per_link[m.link].push_back(el.X_LG * (el.scale.cwiseProduct(U * p)));
   }
@@ -640,7 +643,81 @@ int upAxisScore(const UrdfGeometry& out, const KinematicModel& kin, const std::v
 // COLLADA up axis: candidate rules, scored by how many movable joints'
 // origins lie within 2 cm of the bounding box of their parent's or child's meshes.
 /// Whether to convert the meshes to Z up; sets out.collada_converted and notes the choice.
-bool chooseUpAxisConversion(UrdfGeometry& out, const std::vector<MeshRef>& meshes, const KinematicModel& kin,
+/// The link named like `link` with its side swapped (l_/r_, left_/right_,
+/// L_/R_, left/right as a prefix); "" when it has no side prefix.
+std::string twinName(const std::string& link) {
+  static const std::pair<const char*, const char*> sides[] = {{"left_", "right_"}, {"l_", "r_"}, {"L_", "R_"}, {"left", "right"}};
+  for (const auto& [l, r] : sides) {
+    if (link.rfind(l, 0) == 0) return r + link.substr(std::strlen(l));
+    if (link.rfind(r, 0) == 0) return l + link.substr(std::strlen(r));
+  }
+  return "";
+}
+
+/// Per file, where the robot's choice breaks a left/right symmetry: a
+/// COLLADA file on a sided link and the file of the same element on its twin
+/// (twinName) are compared at the zero posture (clamped to the limits) as
+/// bounding boxes in the root frame, the twin's mirrored across the root's
+/// x-z plane. When they do not mirror with the robot's choice (more than
+/// 1 cm apart) and flipping exactly one of the two makes them mirror (within
+/// 2 mm) while flipping the other does not, that one file takes the other
+/// convention. Exporters mix conventions within one robot: iCub's
+/// r_shoulder_1 declares Y_UP like its 27 siblings but is stored Z up, and
+/// its own joints do not tell (neither choice puts them on it).
+void mirrorUpAxisChoice(UrdfGeometry& out, std::vector<MeshRef>& meshes, const KinematicModel& kin, bool convert) {
+  VecX q = VecX::Zero(kin.nq);
+  for (int i = 0; i < kin.nq; ++i) q[i] = std::clamp(0.0, kin.q_lower[i], kin.q_upper[i]);
+  KinematicData data(kin);
+  forwardKinematics(kin, q, data);
+  const auto linkIndex = [&](const std::string& name) {
+    const auto it = std::find(kin.link_names.begin(), kin.link_names.end(), name);
+    return it == kin.link_names.end() ? -1 : static_cast<int>(it - kin.link_names.begin());
+  };
+  const auto box = [&](const MeshRef& m, bool c, bool mirrored) {
+    const CollisionElement& el = out.links[m.link].elements[m.element];
+    const Eigen::Matrix3d U = c ? upAxisToZ(el.up_axis) : Eigen::Matrix3d::Identity();
+    const Pose& X = data.X_WL[static_cast<std::size_t>(linkIndex(out.links[m.link].link))];
+    Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+    for (const Vec3& p : m.vertices_M) {
+      Vec3 x = X * (el.X_LG * (el.scale.cwiseProduct(U * p)));
+      if (mirrored) x.y() = -x.y();
+      lo = lo.cwiseMin(x), hi = hi.cwiseMax(x);
+    }
+    return std::pair<Vec3, Vec3>{lo, hi};
+  };
+  const auto apart = [&](const MeshRef& a, bool ca, const MeshRef& b, bool cb) {
+    const auto [la, ha] = box(a, ca, false);
+    const auto [lb, hb] = box(b, cb, true);
+    return std::max((la - lb).cwiseAbs().maxCoeff(), (ha - hb).cwiseAbs().maxCoeff());
+  };
+  const auto sided = [&](const MeshRef& m) {
+    const std::string& up = out.links[m.link].elements[m.element].up_axis;
+    return !up.empty() && up != "Z_UP" && m.convert < 0 && linkIndex(out.links[m.link].link) >= 0;
+  };
+  for (MeshRef& a : meshes) {
+    if (!sided(a)) continue;
+    const std::string twin = twinName(out.links[a.link].link);
+    if (twin.empty() || linkIndex(twin) < 0) continue;
+    for (MeshRef& b : meshes) {
+      if (&b == &a || !sided(b) || out.links[b.link].link != twin || b.element != a.element) continue;
+      if (!(apart(a, convert, b, convert) > 0.01)) break;
+      const double flip_a = apart(a, !convert, b, convert), flip_b = apart(a, convert, b, !convert);
+      MeshRef* flip = flip_a < 0.002 && flip_b > 0.01 ? &a : flip_b < 0.002 && flip_a > 0.01 ? &b : nullptr;
+      if (flip) {
+        flip->convert = convert ? 0 : 1;
+        const CollisionElement& el = out.links[flip->link].elements[flip->element];
+        std::ostringstream note;
+        note << "COLLADA mesh " << el.path << " (link '" << out.links[flip->link].link << "'): "
+             << (convert ? "up axis ignored" : "converted to Z up")
+             << ", unlike the others: so it mirrors its twin's mesh (within 2 mm)";
+        out.notes.push_back(note.str());
+      }
+      break;
+    }
+  }
+}
+
+bool chooseUpAxisConversion(UrdfGeometry& out, std::vector<MeshRef>& meshes, const KinematicModel& kin,
                             const GeometryOptions& options) {
   bool any_up = false;
   for (const MeshRef& m : meshes) {
@@ -657,6 +734,7 @@ bool chooseUpAxisConversion(UrdfGeometry& out, const std::vector<MeshRef>& meshe
        << with << " movable joint origins within 2 cm of their links' meshes with the conversion, " << without
        << " without)";
     out.notes.push_back(os.str());
+    mirrorUpAxisChoice(out, meshes, kin, convert);
   }
   out.collada_converted = convert && any_up;
   return convert;
@@ -674,7 +752,8 @@ void addMeshPoints(UrdfGeometry& out, const std::vector<MeshRef>& meshes, bool c
   }
   for (const MeshRef& m : meshes) {
     const CollisionElement& el = out.links[m.link].elements[m.element];
-    const Eigen::Matrix3d U = convert ? upAxisToZ(el.up_axis) : Eigen::Matrix3d::Identity();
+    const bool c = m.convert >= 0 ? m.convert == 1 : convert;
+    const Eigen::Matrix3d U = c ? upAxisToZ(el.up_axis) : Eigen::Matrix3d::Identity();
     auto& tris = out.links[m.link].enclose_L.triangles;
     for (const auto& t : m.triangles_M) {
       std::array<Vec3, 3> tl;
