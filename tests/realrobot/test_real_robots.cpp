@@ -163,17 +163,30 @@ struct SurfaceCase {
 };
 class SurfaceEnclosure : public ::testing::TestWithParam<SurfaceCase> {};
 
-TEST_P(SurfaceEnclosure, EveryTrianglePointInsideTheFineAndTheCoarseLayer) {
-  const fs::path folder = fs::path(SCA_SHARED_DIR) / "robots" / GetParam().folder;
-  const fs::path urdf = folder / GetParam().urdf;
-  if (!fs::exists(urdf)) GTEST_SKIP() << "robot not available: " << urdf << " is absent (../shared/robots)";
+/// A shared robot read and fitted as `sca fit` does (the root fixed).
+struct Fitted {
+  KinematicModel kin;
+  UrdfGeometry geometry;
+  ModelFit fit;
+};
+Fitted fitShared(const SurfaceCase& c) {
+  const fs::path folder = fs::path(SCA_SHARED_DIR) / "robots" / c.folder;
   UrdfOptions uo;
   uo.floating_root_as_fixed = true;
-  const KinematicModel kin = loadUrdf(urdf.string(), uo);
+  Fitted f{loadUrdf((folder / c.urdf).string(), uo), {}, {}};
   GeometryOptions go;
-  go.package_paths = {(folder / GetParam().package_root).string()};
-  const UrdfGeometry geometry = readUrdfGeometry(urdf.string(), kin, go);
-  const ModelFit fit = fitGeometry(geometry, FitUrdfOptions{});
+  go.package_paths = {(folder / c.package_root).string()};
+  f.geometry = readUrdfGeometry((folder / c.urdf).string(), f.kin, go);
+  f.fit = fitGeometry(f.geometry, FitUrdfOptions{});
+  return f;
+}
+
+TEST_P(SurfaceEnclosure, EveryTrianglePointInsideTheFineAndTheCoarseLayer) {
+  const fs::path urdf = fs::path(SCA_SHARED_DIR) / "robots" / GetParam().folder / GetParam().urdf;
+  if (!fs::exists(urdf)) GTEST_SKIP() << "robot not available: " << urdf << " is absent (../shared/robots)";
+  const Fitted f = fitShared(GetParam());
+  const UrdfGeometry& geometry = f.geometry;
+  const ModelFit& fit = f.fit;
   ASSERT_EQ(fit.links.size(), geometry.links.size());
   constexpr int n = 4;  // grid steps per edge
   std::size_t triangles = 0, samples = 0;
@@ -216,16 +229,12 @@ INSTANTIATE_TEST_SUITE_P(
 // 2 cm: Baxter's gripper fingers stand 1.4 cm from mirroring at the zero
 // posture by their own joint ranges (box primitives, no mesh involved).
 TEST_P(SurfaceEnclosure, LeftAndRightLinksFitAsMirrorImages) {
-  const fs::path folder = fs::path(SCA_SHARED_DIR) / "robots" / GetParam().folder;
-  const fs::path urdf = folder / GetParam().urdf;
+  const fs::path urdf = fs::path(SCA_SHARED_DIR) / "robots" / GetParam().folder / GetParam().urdf;
   if (!fs::exists(urdf)) GTEST_SKIP() << "robot not available: " << urdf << " is absent (../shared/robots)";
-  UrdfOptions uo;
-  uo.floating_root_as_fixed = true;
-  const KinematicModel kin = loadUrdf(urdf.string(), uo);
-  GeometryOptions go;
-  go.package_paths = {(folder / GetParam().package_root).string()};
-  const UrdfGeometry geometry = readUrdfGeometry(urdf.string(), kin, go);
-  const ModelFit fit = fitGeometry(geometry, FitUrdfOptions{});
+  const Fitted f = fitShared(GetParam());
+  const KinematicModel& kin = f.kin;
+  const UrdfGeometry& geometry = f.geometry;
+  const ModelFit& fit = f.fit;
   VecX q = VecX::Zero(kin.nq);
   for (int i = 0; i < kin.nq; ++i) q[i] = std::clamp(0.0, kin.q_lower[i], kin.q_upper[i]);
   KinematicData data(kin);
