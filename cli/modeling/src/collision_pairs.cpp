@@ -107,14 +107,20 @@ std::vector<PairVerdict> analysePairs(const RobotDescription& robot, const PairO
   return out;
 }
 
+namespace {
+/// Neither locked nor a walking DOF: a joint a written rest posture may move.
+bool movableJoint(const RobotDescription& robot, int i) {
+  return std::find(robot.locked_q.begin(), robot.locked_q.end(), i) == robot.locked_q.end() &&
+         std::find(robot.walking_q.begin(), robot.walking_q.end(), i) == robot.walking_q.end();
+}
+}  // namespace
+
 VecX restOffTheLimits(const RobotDescription& robot) {
   const KinematicModel& kin = robot.kin;
   VecX q = robot.q_rest;
   for (int i = 0; i < kin.nq; ++i) {
-    const bool fixed = std::find(robot.locked_q.begin(), robot.locked_q.end(), i) != robot.locked_q.end() ||
-                       std::find(robot.walking_q.begin(), robot.walking_q.end(), i) != robot.walking_q.end();
     const double lo = kin.q_lower[i], hi = kin.q_upper[i];
-    if (fixed || !std::isfinite(lo) || !std::isfinite(hi) || !(hi > lo)) continue;
+    if (!movableJoint(robot, i) || !std::isfinite(lo) || !std::isfinite(hi) || !(hi > lo)) continue;
     const double m = kRestLimitMargin * (hi - lo);
     q[i] = std::clamp(q[i], lo + m, hi - m);
   }
@@ -127,10 +133,7 @@ std::vector<int> ownArmJoints(const RobotDescription& robot, int e) {
   const KinematicModel& kin = robot.kin;
   std::vector<int> out;
   for (int i = 0; i < kin.nq; ++i) {
-    if (std::find(robot.locked_q.begin(), robot.locked_q.end(), i) != robot.locked_q.end() ||
-        std::find(robot.walking_q.begin(), robot.walking_q.end(), i) != robot.walking_q.end())
-      continue;
-    if (!kin.moves(i, robot.effector_links[static_cast<std::size_t>(e)])) continue;
+    if (!movableJoint(robot, i) || !kin.moves(i, robot.effector_links[static_cast<std::size_t>(e)])) continue;
     bool other = false;
     for (std::size_t k = 0; k < robot.effector_links.size(); ++k)
       other = other || (static_cast<int>(k) != e && kin.moves(i, robot.effector_links[k]));
@@ -164,10 +167,11 @@ VecX restOffTheSingularity(const RobotDescription& robot, const VecX& q0) {
   VecX q = q0;
   for (int e = 0; e < static_cast<int>(robot.effector_links.size()); ++e) {
     const std::vector<int> arm = ownArmJoints(robot, e);
-    for (int it = 0; it < 200 && restArmSigma(robot, q, e) < kRestSigmaMin; ++it) {
+    for (int it = 0; it < 200; ++it) {
+      const double s0 = restArmSigma(robot, q, e);
+      if (!(s0 < kRestSigmaMin)) break;
       // Finite-difference gradient of sigma over the arm's joints, then a
       // step of at most 0.02 rad along it, within the margins.
-      const double s0 = restArmSigma(robot, q, e);
       VecX g = VecX::Zero(kin.nq);
       for (int i : arm) {
         VecX qp = q;

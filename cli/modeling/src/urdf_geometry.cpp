@@ -601,14 +601,20 @@ LinkGeometry readLink(const tinyxml2::XMLElement* le, const std::map<std::string
 }
 
 /// The mesh points of each link in its frame, COLLADA up axis converted or not;
+/// The rotation a mesh's points take: its own up-axis choice where it has
+/// one (mirrorUpAxisChoice), else the robot's.
+Eigen::Matrix3d meshUp(const MeshRef& m, const CollisionElement& el, bool convert) {
+  const bool c = m.convert >= 0 ? m.convert == 1 : convert;
+  return c ? upAxisToZ(el.up_axis) : Eigen::Matrix3d::Identity();
+}
+
 /// the vertices, or the extra surface points.
 std::vector<std::vector<Vec3>> meshPoints(const UrdfGeometry& out, const std::vector<MeshRef>& meshes, bool convert,
                                           bool surface) {
   std::vector<std::vector<Vec3>> per_link(out.links.size());
   for (const MeshRef& m : meshes) {
     const CollisionElement& el = out.links[m.link].elements[m.element];
-    const bool c = m.convert >= 0 ? m.convert == 1 : convert;
-    const Eigen::Matrix3d U = c ? upAxisToZ(el.up_axis) : Eigen::Matrix3d::Identity();
+    const Eigen::Matrix3d U = meshUp(m, el, convert);
     for (const Vec3& p : surface ? m.surface_M : m.vertices_M)
       per_link[m.link].push_back(el.X_LG * (el.scale.cwiseProduct(U * p)));
   }
@@ -752,8 +758,7 @@ void addMeshPoints(UrdfGeometry& out, const std::vector<MeshRef>& meshes, bool c
   }
   for (const MeshRef& m : meshes) {
     const CollisionElement& el = out.links[m.link].elements[m.element];
-    const bool c = m.convert >= 0 ? m.convert == 1 : convert;
-    const Eigen::Matrix3d U = c ? upAxisToZ(el.up_axis) : Eigen::Matrix3d::Identity();
+    const Eigen::Matrix3d U = meshUp(m, el, convert);
     auto& tris = out.links[m.link].enclose_L.triangles;
     for (const auto& t : m.triangles_M) {
       std::array<Vec3, 3> tl;
