@@ -52,6 +52,7 @@ const std::vector<ControllerParamField>& controllerParamFields() {
       {"guard_stop_factor", &P::guard_stop_factor, false, F::Real, guard, keep},
       {"guard_brake_time", &P::guard_brake_time, true, F::Real, guard, keep},
       {"guard_braking", &P::guard_braking, false, F::Switch, guard, 0.0},
+      {"braking_reach", &P::braking_reach, false, F::Real, guard, 0.0},
       {"guard_sweeps", &P::guard_sweeps, false, F::Count, guard, keep},
       {"hold_band", &P::hold_band, false, F::Real, band, 0.0},
       {"prioritized_safety", &P::prioritized_safety, false, F::Switch, prio, 0.0},

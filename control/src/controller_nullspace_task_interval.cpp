@@ -53,13 +53,24 @@ NullspaceTaskIntervalController::NullspaceTaskIntervalController(const RobotDesc
     const auto& rb = cm.fine_range_of_link[static_cast<size_t>(lb)];
     max_rows += (ra.second - ra.first) * (rb.second - rb.first);
   }
-  // With the jerk-limited stage every pair also gets a braking row.
-  guard_.reserve(nq, 2 * max_rows);
-  self_rows_ = 2 * max_rows;
+  // With the jerk-limited stage every pair also gets a braking row, and every
+  // coarse pair beyond the warning zone one braking row.
+  self_rows_ = 2 * max_rows + static_cast<int>(cm.allowed_pairs.size());
+  guard_.reserve(nq, self_rows_);
   obstacle_.Jp.setZero(3, nq);
   dq_obstacle_.setZero(nq);
   brake_s_.setZero(nq);
   brake_g_.setZero(nq);
+  lever_link_.clear();
+  for (int l = 0; l < cm.numLinks(); ++l) {
+    const auto lu = static_cast<size_t>(l);
+    if (cm.coarse_of_link[lu] < 0 || lu >= robot.kin.supports.size()) continue;
+    bool moved = false;
+    for (int i = 0; i < nq; ++i) moved = moved || robot.kin.supports[lu][static_cast<size_t>(i)] != 0;
+    if (moved) lever_link_.push_back(l);
+  }
+  lever_.setZero(static_cast<Eigen::Index>(lever_link_.size()), nq);
+  lever_reach_.setZero(static_cast<Eigen::Index>(lever_link_.size()));
   guard_lo_.setZero(nq);
   guard_hi_.setZero(nq);
 }
@@ -248,6 +259,55 @@ void NullspaceTaskIntervalController::prepareBraking(const StepInput& in, const 
   }
 }
 
+void NullspaceTaskIntervalController::limitBrakingReach(const StepInput& in, const ControllerParams& P,
+                                                         VecX& qdot) noexcept {
+  // Beyond the paper (braking_reach = 0: off). With bounded deceleration a
+  // joint at speed v needs s(v) to come to rest (the shaper's braking plan),
+  // and a link point r from the joint's origin moves up to r s meanwhile. The
+  // guard sees a pair only once it is within the distance query's radius,
+  // so a pair closing from beyond it must be stoppable within it: the
+  // request is scaled so that every link's braking displacement, bounded by
+  // sum_i r_i |s_i|, stays below braking_reach, and the loop raises the
+  // radius to 2 braking_reach + d_stop (two links closing on each other then
+  // stop above d_stop from where they are first seen). Without it a reconfiguration move pulling ten joints at
+  // 2-3 rad/s carries a hand at over 2 m/s, which needs half a metre to stop.
+  const CommandShaper& sh = *in.shaper;
+  const KinematicModel& kin = *in.model;
+  const collision::CollisionModel& cm = core_.robot().collision;
+  const int nq = core_.nq();
+  for (Eigen::Index k = 0; k < lever_.rows(); ++k) {
+    const auto l = static_cast<size_t>(lever_link_[static_cast<size_t>(k)]);
+    const collision::Primitive& c = cm.coarse[static_cast<size_t>(cm.coarse_of_link[l])];
+    const Vec3 p0 = in.data->X_WL[l] * c.p0_L, p1 = in.data->X_WL[l] * c.p1_L;
+    for (int i = 0; i < nq; ++i) {
+      double r = 0.0;
+      if (kin.supports[l][static_cast<size_t>(i)] != 0) {
+        const auto iu = static_cast<size_t>(i);
+        r = kin.joints[static_cast<size_t>(kin.joint_of_q[iu])].type == JointType::Prismatic
+                ? 1.0
+                : std::max((p0 - in.data->origin_W[iu]).norm(), (p1 - in.data->origin_W[iu]).norm()) + c.radius;
+      }
+      lever_(k, i) = r;
+    }
+  }
+  const auto reach = [&](double scale) {
+    for (int i = 0; i < nq; ++i) {
+      const double A = sh.brakingShare() * sh.accelerationLimit()[i], J = sh.brakingShare() * sh.jerkLimit()[i];
+      brake_s_[i] = CommandShaper::brakingDistance(scale * std::abs(qdot[i]), 0.0, A, J);
+    }
+    if (lever_.rows() == 0) return 0.0;
+    lever_reach_.noalias() = lever_ * brake_s_;
+    return lever_reach_.maxCoeff();
+  };
+  if (reach(1.0) <= P.braking_reach) return;
+  double lo = 0.0, hi = 1.0;  // reach(lo) <= braking_reach < reach(hi); reach grows with the scale
+  for (int it = 0; it < 30; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (reach(mid) <= P.braking_reach ? lo : hi) = mid;
+  }
+  qdot *= lo;
+}
+
 void NullspaceTaskIntervalController::guardApproach(const StepInput& in, const ControllerParams& P,
                                                     VecX& qdot) noexcept {
   // One row per fine-layer pair inside the warning zone (two arms can
@@ -276,13 +336,15 @@ void NullspaceTaskIntervalController::guardApproach(const StepInput& in, const C
   guard_.clear();
   if (in.environment != nullptr) addObstacleRows(in, P, qdot, braking);
   for (const collision::PairDistance& e : in.report->entries) {
-    if (e.layer != collision::Layer::Fine || !(e.distance < P.warning_zone)) continue;
+    const bool fine = e.layer == collision::Layer::Fine && e.distance < P.warning_zone;
+    const bool far = braking && e.layer == collision::Layer::Coarse && !(e.distance < P.warning_zone);
+    if (!fine && !far) continue;
     pointJacobian(*in.model, *in.data, e.link_b, e.p_b_W, Jb_);
     pointJacobian(*in.model, *in.data, e.link_a, e.p_a_W, Ja_);
     Jb_ -= Ja_;                                         // Jp of this pair (eq. 7)
     Jn_.noalias() = Jb_.transpose() * e.normal_W;       // (n^T Jp)^T: d' = Jn^T qdot
     for (int i : core_.robot().locked_q) Jn_[i] = 0.0;  // locked joints hold
-    guard_.addRow(Jn_, -(e.distance - d_stop) / P.guard_brake_time);  // d' >= -(d - d_stop) / tau_brake
+    if (fine) guard_.addRow(Jn_, -(e.distance - d_stop) / P.guard_brake_time);  // d' >= -(d - d_stop) / tau_brake
     if (braking) {
       double rhs = d_stop - e.distance;
       for (int i = 0; i < core_.nq(); ++i) {
@@ -579,6 +641,7 @@ int NullspaceTaskIntervalController::commandSafety(const StepInput& in, const Co
     // braking room to the position limits. A latched stop is not corrected:
     // the upper body comes to rest and stays there.
     if (latched_) freezeUpperBody(robot, qdot);
+    if (!latched_ && P.braking_reach > 0.0) limitBrakingReach(in, P, qdot);
     bad += finishCommand(in, q, qdot);
     if (!latched_ && P.approach_guard != 0.0 && ((pair_.valid && pair_.d < P.warning_zone) || guard_obstacle))
       guardApproach(in, P, qdot);

@@ -64,14 +64,19 @@ std::string prepare(const Scratch& s, const Robot& r) {
 
 // Reruns episode `index` of the seeded set with a trace and returns where it
 // first entered the red zone, as "t=... pair=A-B d=...".
-std::string locateRed(const Scratch& s, const std::string& model, int n, int seed, int index) {
-  const fs::path dir = s / ("red-" + std::to_string(seed) + "-" + std::to_string(index));
+std::string locateRed(const Scratch& s, const std::string& model, int n, int seed, int index,
+                      const std::vector<std::string>& extra = {}) {
+  const std::string tag = extra.empty() ? "" : "-x" + std::to_string(extra.size());
+  const fs::path dir = s / ("red-" + std::to_string(seed) + "-" + std::to_string(index) + tag);
   fs::create_directories(dir);
   sca::testing::writeText(dir / "e.yaml", "robot: " + fs::absolute(model).string() +
                                               "\ncontroller: nullspace-task-interval\nrandom: {n: " +
                                               std::to_string(n) + ", seed: " + std::to_string(seed) +
                                               ", clearance: 0.05}\n");
-  s.sca({"run", (dir / "e.yaml").string(), "--episode", std::to_string(index), "--out", (dir / "run").string()});
+  std::vector<std::string> args{"run", (dir / "e.yaml").string(), "--episode", std::to_string(index), "--out",
+                                (dir / "run").string()};
+  args.insert(args.end(), extra.begin(), extra.end());
+  s.sca(args);
   std::istringstream trace(sca::testing::readText(dir / "run" / "trace.csv"));
   std::string line;
   if (!std::getline(trace, line)) return "(no trace)";
@@ -90,15 +95,19 @@ std::string locateRed(const Scratch& s, const std::string& model, int n, int see
   return "(no red row in the trace)";
 }
 
-// One seeded batch; every red-zone episode is reported as a reproducing line.
-void searchSeed(const Scratch& s, const std::string& name, const std::string& model, int n, int seed) {
-  const fs::path out = s / ("b" + std::to_string(seed));
-  const auto res = s.sca({"batch", "--robot", model, "--random", std::to_string(n), "--seed", std::to_string(seed),
-                          "--quiet", "--out", out.string()});
+// One seeded batch (extra: further arguments, such as a parameter); every
+// red-zone episode is reported as a reproducing line.
+void searchSeed(const Scratch& s, const std::string& name, const std::string& model, int n, int seed,
+                const std::vector<std::string>& extra = {}) {
+  const fs::path out = s / ("b" + std::to_string(seed) + (extra.empty() ? "" : "-x"));
+  std::vector<std::string> args{"batch", "--robot", model, "--random", std::to_string(n), "--seed", std::to_string(seed),
+                                "--quiet", "--out", out.string()};
+  args.insert(args.end(), extra.begin(), extra.end());
+  const auto res = s.sca(args);
   ASSERT_TRUE(res.code == 0 || res.code == 1) << res.err;  // 1: safety failures, reported below
   const std::string json = sca::testing::readText(out / "summary.json");
-  std::printf("[%s] seed %d, %d episodes: red-zone episodes %g, emergency stops %g, min distance %g m, reached %g/%g\n",
-              name.c_str(), seed, n, number(json, "red_zone_violations"), number(json, "emergency_stops"),
+  std::printf("[%s%s] seed %d, %d episodes: red-zone episodes %g, emergency stops %g, min distance %g m, reached %g/%g\n",
+              name.c_str(), extra.empty() ? "" : " shaped", seed, n, number(json, "red_zone_violations"), number(json, "emergency_stops"),
               number(json, "min_distance_m"), number(json, "targets_reached"), number(json, "targets_total"));
   std::istringstream rows(sca::testing::readText(out / "episodes.csv"));
   std::string line;
@@ -112,8 +121,9 @@ void searchSeed(const Scratch& s, const std::string& name, const std::string& mo
     const std::vector<std::string> row = splitCsv(line);
     if (row.size() > red_col && row[red_col] == "1")
       ADD_FAILURE() << "RED robot=" << name << " seed=" << seed << " episode=" << row[1] << " "
-                    << locateRed(s, model, n, seed, std::stoi(row[0])) << "  (sca batch --robot MODEL --random "
-                    << n << " --seed " << seed << ")";
+                    << locateRed(s, model, n, seed, std::stoi(row[0]), extra)
+                    << "  (sca batch --robot MODEL --random " << n << " --seed " << seed
+                    << (extra.empty() ? "" : " " + extra.back()) << ")";
   }
   EXPECT_EQ(number(json, "red_zone_violations"), 0);
   EXPECT_EQ(number(json, "emergency_stops"), 0);
@@ -135,6 +145,11 @@ TEST_P(SafetySearch, SeveralSeedsWithoutRedZoneAndAboveTheGuardStop) {
   Scratch s;
   const std::string model = prepare(s, r);
   for (int seed : {1, 5555, 31337}) searchSeed(s, r.name, model, 300, seed);
+  // The jerk-limited stream: a joint cannot stop within a step, so the guard
+  // must keep room to brake, also for pairs still beyond the warning zone
+  // (unitree_g1, seed 31337, random-34: a wrist closes on the torso from
+  // there at 0.8 m/s, and braking rows on the fine pairs alone come too late).
+  for (int seed : {1, 5555, 31337}) searchSeed(s, r.name, model, 300, seed, {"--param", "command_shaping=1"});
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -174,4 +189,21 @@ TEST(SafetySearchRegression, UnitreeH1Seed5555EpisodeFiftyNine) {
   }
   EXPECT_GT(rows, 900);  // the episode ran past t = 4.61 s
   EXPECT_GE(dmin, kGuardStop - kGuardSlack);
+}
+
+// The jerk-limited stream on a robot whose reconfiguration moves turn ten
+// joints at once: dexmate_vega, 500 targets, seed 1, episode random-368. A
+// move carries the left thumb at 2.3 m/s towards the base, half a metre of
+// braking at the acceleration limits; with braking_reach the request is
+// scaled so that every link can stop within the query radius, and without
+// it the thumb reaches the base (the second run shows the check can fail).
+TEST(SafetySearchRegression, DexmateVegaShapedEpisodeStopsWithinTheQueryRadius) {
+  const fs::path folder = fs::path(SCA_SHARED_DIR) / "robots" / "dexmate_vega";
+  const char* urdf = "dexmate-urdf/robots/humanoid/vega_1/vega.urdf";
+  if (!fs::exists(folder / urdf)) GTEST_SKIP() << "robot not available: " << folder << " is absent (../shared/robots)";
+  Scratch s;
+  const std::string model = prepare(s, Robot{"dexmate_vega", urdf, "dexmate-urdf"});
+  EXPECT_EQ(locateRed(s, model, 500, 1, 368, {"--param", "command_shaping=1"}), "(no red row in the trace)");
+  EXPECT_NE(locateRed(s, model, 500, 1, 368, {"--param", "command_shaping=1", "--param", "braking_reach=0"}),
+            "(no red row in the trace)");
 }

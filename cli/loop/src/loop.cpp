@@ -54,6 +54,14 @@ Loop::Loop(const control::RobotDescription& robot, const LoopConfig& config, Pla
     VecX a = robot.qddot_max, j = robot.qdddot_max;
     if (a.size() != nq || j.size() != nq) control::defaultMotionLimits(robot, a, j);  // built in code
     shaper_.configure(robot.kin, a, j, config.dt);
+    // The approach guard gets a braking row for every pair within the query
+    // radius, and a stop moves no link farther than braking_reach, so two
+    // links closing from beyond the radius stop above d_stop when it reaches
+    // 2 braking_reach + d_stop (docs/method.md, "Braking reach").
+    const control::ControllerParams& P = config.params;
+    if (P.braking_reach > 0.0)
+      options_.query_radius =
+          std::max(options_.query_radius, 2.0 * P.braking_reach + P.guard_stop_factor * P.red_zone);
   }
   reset(q_);
 }

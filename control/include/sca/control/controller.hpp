@@ -45,6 +45,7 @@ struct ControllerParams {
   double guard_stop_factor = 2.0;   ///< [-] the guard's stop distance d_stop = guard_stop_factor * red_zone
   double guard_brake_time = 0.15;   ///< [s] time constant of the guard: d' >= -(d - d_stop) / guard_brake_time
   double guard_braking = 1.0;       ///< [1/0] with the jerk-limited stage: every guarded pair keeps room to stop above d_stop
+  double braking_reach = 0.19;      ///< [m] with the jerk-limited stage: a stop from the command moves no link farther (0: off)
   double guard_sweeps = 100;        ///< [count] sweeps of the guard's constraint solve at most (approach_guard.hpp)
   // Hold band of the joint centre above the yellow zone (nullspace-task-interval).
   double hold_band = 0.2;           ///< [fraction of yellow_zone] band above d_yz where the centre follows q (0: off)

@@ -26,6 +26,8 @@ class NullspaceTaskIntervalController final : public Controller {
   void guardApproach(const StepInput& in, const ControllerParams& P, VecX& qdot) noexcept;
   /// Braking displacement and its slope per joint from the command qdot (guard_braking).
   void prepareBraking(const StepInput& in, const VecX& qdot) noexcept;
+  /// Scales the requested qdot so that a stop from it moves no link farther than braking_reach.
+  void limitBrakingReach(const StepInput& in, const ControllerParams& P, VecX& qdot) noexcept;
   /// Eqs. (7)-(9): the joint-centre shift dq, and the centre the criterion pulls to.
   void shiftJointCentre(const StepInput& in, const ControllerParams& P, bool avoid_self, const Vec3& dx_virtual,
                         bool avoid_obstacle, const Vec3& dx_obstacle) noexcept;
@@ -46,6 +48,9 @@ class NullspaceTaskIntervalController final : public Controller {
   ApproachGuardQp guard_;                            // one row per guarded pair
   VecX guard_lo_, guard_hi_;                         // its joint box
   VecX brake_s_, brake_g_;                           // braking displacement per joint and its slope
+  Eigen::MatrixXd lever_;                            // [link with geometry][joint]: reach of the joint's motion on it
+  std::vector<int> lever_link_;                      // row -> link id
+  VecX lever_reach_;                                 // per row: the link's braking displacement bound
   bool latched_ = false;
   bool obstacle_stop_ = false;  // the latch came from an obstacle pair
   int self_rows_ = 0;           // guard rows the robot's own pairs can take
