@@ -2,7 +2,9 @@
 // (a) the effector's XY path with (trace.csv) and without avoidance (the
 // episode rerun with controller `none`); (b) over time: the distance of the two
 // closest model pairs, the virtual force |f| (eq. 6) and the effector's Y with
-// the task-interval borders, zone thresholds dashed.
+// the task-interval borders, zone thresholds dashed; (c) the velocity and the
+// acceleration of the joint with the largest acceleration, by finite
+// differences of the commands in trace.csv, with the robot's limits.
 //
 // The per-pair distances are not in trace.csv (it keeps the minimum pair
 // only), so the episode is also rerun with the recorded controller; runs are
@@ -193,6 +195,61 @@ void markYellowZone(const std::vector<std::string>& z, const std::vector<double>
   }
 }
 
+/// Backward differences of a commanded velocity: the robot starts at rest, so
+/// the first row's acceleration is qdot_0 / dt.
+std::vector<double> accelerations(const std::vector<double>& v, const std::vector<double>& t) {
+  std::vector<double> a(std::min(v.size(), t.size()), kNaN);
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    const double h = k > 0 ? t[k] - t[k - 1] : (t.size() > 1 ? t[1] - t[0] : 0.0);
+    if (h > 0.0) a[k] = (v[k] - (k > 0 ? v[k - 1] : 0.0)) / h;
+  }
+  return a;
+}
+
+/// (c) The joint whose commanded velocity changes fastest (the largest
+/// |qdot_k - qdot_k-1| / dt of trace.csv; the first on a tie): its velocity
+/// and acceleration over time, the robot's limits dashed.
+std::vector<svg::Panel> jointPanels(const TraceTable& trace, const control::RobotDescription& robot,
+                                    const std::vector<double>& t, const std::string& trace_path) {
+  const control::KinematicModel& kin = robot.kin;
+  int worst = 0;
+  double peak = -1.0;
+  for (int j = 0; j < kin.nq; ++j)
+    for (double a : accelerations(column(trace, "qdot_" + kin.q_names[static_cast<std::size_t>(j)], trace_path), t))
+      if (std::isfinite(a) && std::abs(a) > peak) {
+        peak = std::abs(a);
+        worst = j;
+      }
+  const std::string name = kin.q_names[static_cast<std::size_t>(worst)];
+  const auto& v = column(trace, "qdot_" + name, trace_path);
+  const std::vector<double> acc = accelerations(v, t);
+  VecX a_max = robot.qddot_max, j_max = robot.qdddot_max;
+  if (a_max.size() != kin.nq) control::defaultMotionLimits(robot, a_max, j_max);
+  svg::Panel vel;
+  vel.title = "(c) velocity of " + name + ", the joint with the largest acceleration";
+  vel.xlabel = "t [s]";
+  const bool prismatic =
+      kin.joints[static_cast<std::size_t>(kin.joint_of_q[static_cast<std::size_t>(worst)])].type ==
+      control::JointType::Prismatic;
+  vel.ylabel = prismatic ? "qdot [m/s]" : "qdot [rad/s]";
+  vel.series.push_back({t, v, "#1f77b4", "commanded velocity", false, false, 1.6});
+  if (std::isfinite(kin.qdot_max[worst])) {
+    vel.lines.push_back({true, kin.qdot_max[worst], "#d62728", "velocity limit"});
+    vel.lines.push_back({true, -kin.qdot_max[worst], "#d62728", ""});
+  }
+  svg::Panel ac;
+  ac.title = "acceleration of " + name + " (finite differences of the commands)";
+  ac.xlabel = "t [s]";
+  ac.ylabel = prismatic ? "qddot [m/s^2]" : "qddot [rad/s^2]";
+  ac.series.push_back({std::vector<double>(t.begin(), t.begin() + static_cast<std::ptrdiff_t>(acc.size())), acc,
+                       "#1f77b4", "commanded acceleration", false, false, 1.2});
+  if (a_max.size() == kin.nq && std::isfinite(a_max[worst])) {
+    ac.lines.push_back({true, a_max[worst], "#d62728", "acceleration limit"});
+    ac.lines.push_back({true, -a_max[worst], "#d62728", ""});
+  }
+  return {vel, ac};
+}
+
 }  // namespace
 
 int plotCommand(const PlotOptions& o, std::ostream& out) {
@@ -216,7 +273,7 @@ int plotCommand(const PlotOptions& o, std::ostream& out) {
   {
     std::vector<std::string> inputs = robot.files;
     inputs.insert(inputs.end(), {summary_path, trace_path, head.info.target_file});
-    refuseInputAsOutputDir("-o", out_dir, {"fig6a_xy.svg", "fig6b_time.svg"}, inputs);
+    refuseInputAsOutputDir("-o", out_dir, {"fig6a_xy.svg", "fig6b_time.svg", "joints_time.svg"}, inputs);
   }
   const TraceTable trace = readTrace(trace_path);
   const auto& t = column(trace, "t", trace_path);
@@ -228,6 +285,7 @@ int plotCommand(const PlotOptions& o, std::ostream& out) {
   const auto& tgt_y = column(trace, "target_" + effn + "_y", trace_path);
   const auto& trace_min = column(trace, "min_distance", trace_path);
   const int zone_col = trace.column("zone");
+  const std::vector<svg::Panel> joints = jointPanels(trace, robot, t, trace_path);
 
   PairRecorder pairs;
   PathRecorder free_path;
@@ -259,7 +317,9 @@ int plotCommand(const PlotOptions& o, std::ostream& out) {
   const std::string b_path = (fs::path(out_dir) / "fig6b_time.svg").string();
   writeFileAtomic(b_path, svg::render({dist, force, ypos}, episode.name + ": distance, force, task interval", 760.0,
                                       190.0));
-  out << "wrote " << a_path << ", " << b_path << "\n";
+  const std::string c_path = (fs::path(out_dir) / "joints_time.svg").string();
+  writeFileAtomic(c_path, svg::render(joints, episode.name + ": the joint with the largest acceleration", 760.0, 190.0));
+  out << "wrote " << a_path << ", " << b_path << ", " << c_path << "\n";
   return 0;
 }
 

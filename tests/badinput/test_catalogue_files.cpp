@@ -381,7 +381,7 @@ std::vector<Row> rows() {
   overlap("view_out_is_three_js", none, {"view", "in/run0", "--three", "in/three.js", "-o", "in/three.js"}, is_input, {});
   overlap("view_out_links_to_urdf", [](const fs::path& s) { fs::create_symlink(s / "in/model/asimo.urdf", s / "out.html"); }, kView, is_input, {});
   overlap("view_out_hard_link_to_summary", [](const fs::path& s) { fs::create_hard_link(s / "in/run0/summary.json", s / "out.html"); }, kView, is_input, {});
-  overlap("plot_figure_links_to_target", plantLink("out", "fig6a_xy.svg", "in/target.yaml"), kPlot, overwrites, {"out/fig6b_time.svg"});
+  overlap("plot_figure_links_to_target", plantLink("out", "fig6a_xy.svg", "in/target.yaml"), kPlot, overwrites, {"out/fig6b_time.svg", "out/joints_time.svg"});
   overlap("compare_json_is_manifest", none, {"compare-distance", "--robot", "in/model", "--samples", "10", "--json", "in/model/robot.yaml"}, is_input, {});
   overlap("compare_json_is_trace", none, {"compare-distance", "--robot", "in/model", "--samples", "10", "--trace", "in/run0/trace.csv", "--json", "in/run0/trace.csv"}, is_input, {});
   overlap("compare_json_links_to_sidecar", [](const fs::path& s) { fs::create_symlink(s / "in/model/asimo.collision.yaml", s / "out.json"); },
@@ -413,7 +413,7 @@ std::vector<Row> rows() {
   write("fsize_merge", none, kMerge, too_large, {"out/summary.json"}, 1000);
   write("fsize_sweep", none, kSweep, too_large, {"out/study.csv"}, 1000);
   write("fsize_view", none, kView, "out.html: " + too_large, {"out.html"}, 1000);
-  write("fsize_plot", none, kPlot, too_large, {"out/fig6a_xy.svg", "out/fig6b_time.svg"}, 1000);
+  write("fsize_plot", none, kPlot, too_large, {"out/fig6a_xy.svg", "out/fig6b_time.svg", "out/joints_time.svg"}, 1000);
   write("fsize_compare_json", none, {"compare-distance", "--robot", "in/model", "--samples", "10", "--json", "out.json"}, "out.json: " + too_large, {"out.json"}, 100);
   write("fsize_fit", none, kFit, "m.collision.yaml: " + too_large, {"m.collision.yaml"}, 100);
   write("fsize_pairs", none, {"pairs", "in/model", "--samples", "10", "-o", "out.srdf"}, "out.srdf: " + too_large, {"out.srdf"}, 100);

@@ -305,6 +305,42 @@ TEST(Plot, WritesBothFiguresFromARunFolder) {
   EXPECT_NE(b.find("l_hand"), std::string::npos);
 }
 
+// The joint panels name the joint with the largest commanded acceleration,
+// found here from trace.csv on its own (backward differences, from rest).
+TEST(Plot, JointPanelsShowTheJointWithTheLargestAcceleration) {
+  Scratch s;
+  writeText(s / "t.yaml", targetFile());
+  const control::RobotDescription robot = control::loadRobot(asimoDir());
+  for (const char* shaping : {"0", "1"}) {
+    const fs::path run = s / ("run" + std::string(shaping)), fig = s / ("fig" + std::string(shaping));
+    const Result r0 = s.sca({"run", (s / "t.yaml").string(), "--episode", "1", "--param",
+                             std::string("command_shaping=") + shaping, "--out", run.string()});
+    ASSERT_TRUE(r0.code == 0 || r0.code == 1) << r0.err;
+    const Result r = s.sca({"plot", run.string(), "-o", fig.string()});
+    ASSERT_EQ(r.code, 0) << r.err;
+    const runner::TraceTable trace = runner::readTrace((run / "trace.csv").string());
+    const auto& t = trace.numbers[static_cast<std::size_t>(trace.column("t"))];
+    std::string worst;
+    double peak = -1.0;
+    for (const std::string& n : robot.kin.q_names) {
+      const auto& v = trace.numbers[static_cast<std::size_t>(trace.column("qdot_" + n))];
+      for (std::size_t k = 0; k < v.size(); ++k) {
+        const double a = std::abs(v[k] - (k > 0 ? v[k - 1] : 0.0)) / (k > 0 ? t[k] - t[k - 1] : t[1] - t[0]);
+        if (a > peak) {
+          peak = a;
+          worst = n;
+        }
+      }
+    }
+    const std::string c = readText(fig / "joints_time.svg");
+    EXPECT_NE(c.find("velocity of " + worst + ","), std::string::npos) << shaping << ": " << worst;
+    EXPECT_NE(c.find("acceleration of " + worst + " "), std::string::npos) << shaping;
+    EXPECT_NE(c.find("acceleration limit"), std::string::npos);
+    EXPECT_NE(c.find("<path d=\"M"), std::string::npos);
+    EXPECT_NE(r.out.find("joints_time.svg"), std::string::npos) << r.out;
+  }
+}
+
 TEST(Model, PrintsTheDofCountOfTheLoadedRobot) {
   Scratch s;
   const Result r = s.sca({"model", asimoDir(), "--svg", (s / "m.svg").string()});
