@@ -79,6 +79,12 @@ int pairsCommand(const PairsOptions& o, std::ostream& out) {
   control::ControllerParams zones;
   control::applyRobotParams(check, zones);  // the robot's own zones, where robot.yaml sizes them
   const double clearance = zones.yellow_zone;
+  // A written rest posture also pushes every pair between different limbs
+  // (an arm against the body, the base or the other arm) towards the
+  // warning zone, so that at rest it is out of the approach guard's reach
+  // (measured on PR2, whose upper arms hang beside its base: 76 % of 2,000
+  // random targets reached instead of 64 % from a rest at 52 mm).
+  const double aim = std::max(clearance, zones.warning_zone);
   control::VecX q_clear;
   std::string worst;
   // Without a rest posture in the manifest, the search starts from the
@@ -104,7 +110,7 @@ int pairsCommand(const PairsOptions& o, std::ostream& out) {
     out << "warning: the manifest's rest_posture has a checked pair inside the yellow zone (" << worst
         << "); runs start with avoidance acting\n";
   } else {
-    const bool found = modeling::clearRestPosture(start, clearance, q_clear, worst);
+    const bool found = modeling::clearRestPosture(start, clearance, q_clear, worst, 3000, aim);
     std::ostringstream map;
     int changed = 0;
     for (int i = 0; i < check.kin.nq; ++i) {
@@ -113,7 +119,8 @@ int pairsCommand(const PairsOptions& o, std::ostream& out) {
     }
     std::ostringstream app;
     app << "# Rest posture written by `sca pairs`: near the URDF's zero, every joint at least 10 % of its range\n"
-           "# inside its limits, checked pairs clear of the yellow zone (" << clearance << " m)"
+           "# inside its limits, checked pairs clear of the yellow zone (" << clearance << " m), pairs between\n"
+           "# limbs pushed towards the warning zone (" << aim << " m)"
         << (found ? "" : "; NOT reached, closest pair " + worst) << ".\n"
         << "rest_posture: {" << map.str() << "}\n";
     manifest_new += app.str();

@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <random>
@@ -293,4 +294,49 @@ TEST(ClearRestPosture, PushesAPairOutOfTheYellowZoneNearby) {
   control::VecX q2;
   ASSERT_TRUE(modeling::clearRestPosture(asimo(), yz, q2, worst));
   EXPECT_EQ(q2, asimo().q_rest);
+}
+
+// With a far aim (the warning zone, as `sca pairs` writes it) the pairs
+// between limbs, here the left forearm against the pelvis, are pushed on
+// towards it, while every pair still clears the yellow zone. A link belongs
+// to an arm when a joint that moves that hand and no other moves it.
+TEST(ClearRestPosture, PushesPairsBetweenLimbsOnTowardsTheFarAim) {
+  control::RobotDescription robot = asimo();
+  const control::ControllerParams P;
+  robot.q_rest[robot.kin.qIndex("l_shoulder_roll")] = -0.25;
+  robot.q_rest[robot.kin.qIndex("l_elbow_pitch")] = -0.1;
+  std::vector<int> arm_of_link(robot.kin.link_names.size(), -1);
+  for (int e = 0; e < static_cast<int>(robot.effector_links.size()); ++e)
+    for (int i = 0; i < robot.kin.nq; ++i) {
+      bool own = robot.kin.moves(i, robot.effector_links[static_cast<size_t>(e)]);
+      for (int k = 0; k < static_cast<int>(robot.effector_links.size()); ++k)
+        own = own && (k == e || !robot.kin.moves(i, robot.effector_links[static_cast<size_t>(k)]));
+      for (size_t l = 0; own && l < arm_of_link.size(); ++l)
+        if (robot.kin.moves(i, static_cast<int>(l))) arm_of_link[l] = e;
+    }
+  const auto between = [&](const control::VecX& q) {
+    control::KinematicData data(robot.kin);
+    control::forwardKinematics(robot.kin, q, data);
+    auto be = collision::makeBackend("ssl", robot.collision);
+    be->update(data.X_WL);
+    collision::ProximityReport rep;
+    rep.entries.reserve(8192);
+    be->query({0.3, 0.3}, rep);
+    double d = std::numeric_limits<double>::infinity();
+    for (const auto& e : rep.entries) {
+      const int a = arm_of_link[static_cast<size_t>(e.link_a)], b = arm_of_link[static_cast<size_t>(e.link_b)];
+      if (e.layer == collision::Layer::Fine && !(a >= 0 && a == b)) d = std::min(d, e.distance);
+    }
+    return d;
+  };
+  std::vector<int> all;
+  for (int i = 0; i < robot.kin.nq; ++i) all.push_back(i);
+  control::VecX q_near, q_far;
+  std::string worst;
+  ASSERT_TRUE(modeling::clearRestPosture(robot, P.yellow_zone, q_near, worst));
+  ASSERT_TRUE(modeling::clearRestPosture(robot, P.yellow_zone, q_far, worst, 3000, P.warning_zone)) << worst;
+  EXPECT_GE(clearanceAt(robot, q_far, all), P.yellow_zone) << worst;
+  EXPECT_GT(between(q_far), between(q_near) + 0.02) << between(q_near) << " -> " << between(q_far);
+  std::printf("between limbs: %.4f m (yellow zone only) -> %.4f m (towards the warning zone)\n", between(q_near),
+              between(q_far));
 }

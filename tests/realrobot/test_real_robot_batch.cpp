@@ -96,7 +96,8 @@ INSTANTIATE_TEST_SUITE_P(
 // measured with the rest posture `sca pairs` writes (the URDF's zero with
 // every joint 10 % of its range inside its limits, moved until the checked
 // pairs clear the yellow zone, the arms bent off the straight-arm
-// singularity): PR2 68.0 %, Baxter 95.25 %, Vega 93.5 % (seed 1).
+// singularity, pairs between limbs pushed towards the warning zone): PR2 79.75 %, Baxter
+// 95.25 %, Vega 92.5 % (seed 1).
 // With the URDF's zero itself (straight arms, PR2's elbow and wrist flex
 // joints at their upper limit 0) they were 48 %, 59 % and 82 %.
 class MimicRobotBatch : public ::testing::TestWithParam<BatchCase> {};

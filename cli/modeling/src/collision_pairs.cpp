@@ -196,7 +196,7 @@ VecX restOffTheSingularity(const RobotDescription& robot, const VecX& q0) {
 }
 
 bool clearRestPosture(const RobotDescription& robot, double clearance, VecX& q_out, std::string& worst,
-                      int iterations) {
+                      int iterations, double far_aim) {
   const KinematicModel& kin = robot.kin;
   std::vector<char> movable(static_cast<std::size_t>(kin.nq), 1);
   for (int i : robot.locked_q) movable[static_cast<std::size_t>(i)] = 0;
@@ -208,7 +208,32 @@ bool clearRestPosture(const RobotDescription& robot, double clearance, VecX& q_o
   Eigen::Matrix<double, 3, Eigen::Dynamic> Ja(3, kin.nq), Jb(3, kin.nq);
   VecX q = robot.q_rest, dq(kin.nq), g(kin.nq);
   const double target = clearance + 0.005;  // aim a little beyond, so the result is not on the border
-  const collision::QueryOptions opt{std::max(0.2, 2.0 * target), std::max(0.1, 2.0 * target)};
+  const double far_target = std::max(target, far_aim);
+  // Per link: the arm whose own joints (ownArmJoints) move it, -1 for the
+  // body. A pair is inside one arm when that arm moves both links.
+  std::vector<int> arm_of_link(kin.link_names.size(), -1);
+  for (int e = 0; e < static_cast<int>(robot.effector_links.size()); ++e)
+    for (int i : ownArmJoints(robot, e))
+      for (std::size_t l = 0; l < arm_of_link.size(); ++l)
+        if (kin.moves(i, static_cast<int>(l))) arm_of_link[l] = e;
+  const auto insideOneArm = [&](int la, int lb) {
+    const int a = arm_of_link[static_cast<std::size_t>(la)];
+    return a >= 0 && a == arm_of_link[static_cast<std::size_t>(lb)];
+  };
+  const collision::QueryOptions opt{std::max(0.2, 2.0 * far_target), std::max(0.1, 2.0 * far_target)};
+  // The push towards far_aim keeps the arms as far off the straight-arm
+  // singularity as restOffTheSingularity left them (kRestSigmaMin at most).
+  std::vector<double> sigma_floor;
+  for (int e = 0; e < static_cast<int>(robot.effector_links.size()); ++e)
+    sigma_floor.push_back(std::min(kRestSigmaMin, restArmSigma(robot, q, e)) - 1e-9);
+  const auto armsBent = [&](const VecX& qq) {
+    for (int e = 0; e < static_cast<int>(sigma_floor.size()); ++e)
+      if (restArmSigma(robot, qq, e) < sigma_floor[static_cast<std::size_t>(e)]) return false;
+    return true;
+  };
+  VecX q_clear = q;  // the last posture that cleared `clearance` (with far_aim the push may go on)
+  std::string worst_clear;
+  bool cleared = false;
   for (int it = 0; it <= iterations; ++it) {
     forwardKinematics(kin, q, data);
     backend->update(data.X_WL);
@@ -222,7 +247,8 @@ bool clearRestPosture(const RobotDescription& robot, double clearance, VecX& q_o
         worst = kin.link_names[static_cast<std::size_t>(e.link_a)] + "-" + kin.link_names[static_cast<std::size_t>(e.link_b)] +
                 " at " + std::to_string(e.distance) + " m";
       }
-      if (!(e.distance < target)) continue;
+      const double want = far_target > target && !insideOneArm(e.link_a, e.link_b) ? far_target : target;
+      if (!(e.distance < want)) continue;
       // Push the pair apart: the minimum-norm joint step of its distance,
       // Jn = n^T (J_b(p_b) - J_a(p_a)) (eq. 7), over the movable joints.
       pointJacobian(kin, data, e.link_b, e.p_b_W, Jb);
@@ -231,14 +257,20 @@ bool clearRestPosture(const RobotDescription& robot, double clearance, VecX& q_o
       for (int i = 0; i < kin.nq; ++i)
         if (!movable[static_cast<std::size_t>(i)]) g[i] = 0.0;
       const double gg = g.squaredNorm();
-      if (gg > 1e-12) dq += g * (0.5 * (target - e.distance) / gg);
+      if (gg > 1e-12) dq += g * (0.5 * (want - e.distance) / gg);
     }
+    const double step = dq.cwiseAbs().maxCoeff();
     if (!(dmin < clearance)) {
-      q_out = q;
-      return true;
+      if (cleared && !armsBent(q)) break;  // the push on would straighten an arm: keep the last one
+      q_clear = q;
+      worst_clear = worst;
+      cleared = true;
+      if (!(far_target > target) || !(step > 1e-6)) {  // every pair at its aim, or no joint moves it further
+        q_out = q;
+        return true;
+      }
     }
     if (it == iterations) break;
-    const double step = dq.cwiseAbs().maxCoeff();
     if (step > 0.05) dq *= 0.05 / step;
     if (!(step > 0.0)) break;  // nothing movable can separate the closest pairs
     for (int i = 0; i < kin.nq; ++i) {
@@ -247,6 +279,11 @@ bool clearRestPosture(const RobotDescription& robot, double clearance, VecX& q_o
       const double m = std::isfinite(lo) && std::isfinite(hi) ? kRestLimitMargin * (hi - lo) : 0.0;
       q[i] = std::clamp(q[i] + dq[i], std::min(lo + m, q[i]), std::max(hi - m, q[i]));
     }
+  }
+  if (cleared) {  // far_aim not reached in time: the last posture that cleared `clearance`
+    q_out = q_clear;
+    worst = worst_clear;
+    return true;
   }
   q_out = q;
   return false;

@@ -68,8 +68,15 @@ control::VecX restOffTheSingularity(const control::RobotDescription& robot, cons
 /// with the movable joints (not locked, not walking), within the limits.
 /// Returns false when `iterations` steps do not get there; q_out is then the
 /// best posture found. `worst` describes the closest pair left.
+///
+/// With far_aim > clearance, a pair between parts that different limbs move
+/// (an arm against the body, the base or the other arm: a joint outside one
+/// arm's own joints moves one link and not the other) is pushed on towards
+/// far_aim, within the same iterations, and the result still has to clear
+/// `clearance`; a pair inside one arm (upper arm and elbow, forearm and
+/// gripper) is pushed only out of `clearance`.
 bool clearRestPosture(const control::RobotDescription& robot, double clearance, control::VecX& q_out,
-                      std::string& worst, int iterations = 3000);
+                      std::string& worst, int iterations = 3000, double far_aim = 0.0);
 
 /// Every pair of links with geometry. "Rigid": no movable joint moves the two
 /// relative to each other (rigidlyJoined; loadRobot drops them anyway). The
