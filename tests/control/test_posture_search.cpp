@@ -36,7 +36,8 @@ class SslCheck final : public loop::BackendPostureCheck {
 };
 
 /// Smallest fine-layer distance over pairs touching a moved link, at q.
-double clearanceAt(const control::RobotDescription& robot, const control::VecX& q, const std::vector<int>& arm) {
+/// Every pair within 0.3 m at q, on the fine layer (an independent query).
+collision::ProximityReport reportAt(const control::RobotDescription& robot, const control::VecX& q) {
   control::KinematicData data(robot.kin);
   control::forwardKinematics(robot.kin, q, data);
   auto be = collision::makeBackend("ssl", robot.collision);
@@ -44,6 +45,11 @@ double clearanceAt(const control::RobotDescription& robot, const control::VecX& 
   collision::ProximityReport rep;
   rep.entries.reserve(8192);
   be->query({0.3, 0.3}, rep);  // fine layer for every pair within 0.3 m
+  return rep;
+}
+
+double clearanceAt(const control::RobotDescription& robot, const control::VecX& q, const std::vector<int>& arm) {
+  const collision::ProximityReport rep = reportAt(robot, q);
   double d = std::numeric_limits<double>::infinity();
   for (const auto& e : rep.entries) {
     bool moved = false;
@@ -315,13 +321,7 @@ TEST(ClearRestPosture, PushesPairsBetweenLimbsOnTowardsTheFarAim) {
         if (robot.kin.moves(i, static_cast<int>(l))) arm_of_link[l] = e;
     }
   const auto between = [&](const control::VecX& q) {
-    control::KinematicData data(robot.kin);
-    control::forwardKinematics(robot.kin, q, data);
-    auto be = collision::makeBackend("ssl", robot.collision);
-    be->update(data.X_WL);
-    collision::ProximityReport rep;
-    rep.entries.reserve(8192);
-    be->query({0.3, 0.3}, rep);
+    const collision::ProximityReport rep = reportAt(robot, q);
     double d = std::numeric_limits<double>::infinity();
     for (const auto& e : rep.entries) {
       const int a = arm_of_link[static_cast<size_t>(e.link_a)], b = arm_of_link[static_cast<size_t>(e.link_b)];
