@@ -149,8 +149,8 @@ TEST_P(SafetySearch, SeveralSeedsWithoutRedZoneAndAboveTheGuardStop) {
   // must keep room to brake, also for pairs still beyond the warning zone
   // (unitree_g1, seed 31337, random-34: a wrist closes on the torso from
   // there at 0.8 m/s, and braking rows on the fine pairs alone come too late).
-  // The first 40 episodes of seed 31337 hold that case (a shaped step costs
-  // several unshaped ones: more guard rows, a larger query radius).
+  // The first 40 episodes of seed 31337 (a shaped step costs several
+  // unshaped ones: more guard rows, a larger query radius).
   searchSeed(s, r.name, model, 40, 31337, {"--param", "command_shaping=1"});
 }
 
