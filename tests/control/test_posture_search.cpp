@@ -185,6 +185,53 @@ TEST(PostureSearch, KeepsTheOtherEffectorOnItsTarget) {
   EXPECT_GT(trunk_moved, 0) << "the trunk is one of the search's variables";
 }
 
+// The search weighs the joints as the controller's J# does, slow joints
+// included (velocity_weight_ref): a trunk joint that moves at 0.013 rad/s
+// (as PR2's torso lift, 0.013 m/s) would need seconds for the move a found
+// posture asks of it, so the search leaves it nearly where it is and the
+// arms make up for it. The targets of the test above, from the rest posture.
+TEST(PostureSearch, LeavesASlowTrunkJointNearlyWhereItIs) {
+  control::RobotDescription robot = asimo();
+  const auto waist =
+      std::find(robot.kin.q_names.begin(), robot.kin.q_names.end(), "waist_yaw") - robot.kin.q_names.begin();
+  ASSERT_LT(waist, robot.kin.nq);
+  const double clearance = control::ControllerParams{}.yellow_zone;
+  const auto largestWaistMove = [&](const control::RobotDescription& r, int* found) {
+    control::PostureSearch s(r);
+    SslCheck check(r);
+    const auto targets_l = reachableTargets(r, s.armJoints(0), 10, clearance, 23);
+    control::KinematicData data(r.kin);
+    const control::VecX q0 = r.q_rest;  // the waist at rest: seeds hold it there, so only the steps move it
+    control::forwardKinematics(r.kin, q0, data);
+    std::vector<control::Target> targets(2);
+    targets[1] = {true, data.X_WL[static_cast<size_t>(r.effector_links[1])].translation()};
+    double largest = 0.0;
+    *found = 0;
+    for (const auto& x : targets_l) {
+      targets[0] = {true, x};
+      s.start(0, q0, targets);
+      if (runToEnd(s, &check, clearance, nullptr) != control::PostureSearch::State::Found) continue;
+      ++*found;
+      control::forwardKinematics(r.kin, s.result(), data);
+      EXPECT_LT((data.X_WL[static_cast<size_t>(r.effector_links[0])].translation() - x).norm(),
+                control::PostureSearch::kTolerance);
+      largest = std::max(largest, std::abs(s.result()[waist] - q0[waist]));
+    }
+    return largest;
+  };
+  int found_fast = 0, found_slow = 0;
+  const double fast = largestWaistMove(robot, &found_fast);
+  robot.kin.qdot_max[waist] = 0.013;
+  const double slow = largestWaistMove(robot, &found_slow);
+  std::printf(
+      "largest waist move of a found posture: %.4f rad (%d found), with the waist at 0.013 rad/s %.4f rad (%d "
+      "found)\n",
+      fast, found_fast, slow, found_slow);
+  EXPECT_GT(fast, 0.2);   // measured 0.68 rad
+  EXPECT_LT(slow, 0.05);  // measured 0.012 rad
+  EXPECT_GE(found_slow, 8);
+}
+
 TEST(PostureSearch, GivesUpOnAnUnreachableTargetWithinItsBudget) {
   const auto& robot = asimo();
   control::PostureSearch s(robot);
