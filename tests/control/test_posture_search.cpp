@@ -88,6 +88,51 @@ control::PostureSearch::State runToEnd(control::PostureSearch& s, control::Postu
 
 }  // namespace
 
+// The search's check judges a pair by the finest layer computed for it. A
+// link whose coarse capsule is much larger than its fine primitives (a
+// pedestal: 0.7 m coarse radius on Baxter) has coarse distances far below
+// the fine ones; inside the warning zone the backend refines such a pair,
+// and when no fine entry lies within the query radius the pair is farther
+// than the radius, however deep the coarse overlap. Oracle: the fine
+// distance computed here from the primitives.
+TEST(BackendPostureCheck, JudgesARefinedPairByItsFineLayerNotByAFatCoarseCapsule) {
+  collision::CollisionModel cm;
+  cm.link_names = {"pedestal", "hand"};
+  const auto prim = [](int link, collision::Layer layer, double radius) {
+    collision::Primitive p;
+    p.link = link;
+    p.layer = layer;
+    p.p0_L = p.p1_L = control::Vec3::Zero();
+    p.radius = radius;
+    return p;
+  };
+  cm.coarse = {prim(0, collision::Layer::Coarse, 0.7), prim(1, collision::Layer::Coarse, 0.03)};
+  cm.fine = {prim(0, collision::Layer::Fine, 0.05), prim(1, collision::Layer::Fine, 0.03)};
+  collision::finalizeModel(cm, {-1, -1}, {});
+  ASSERT_EQ(cm.allowed_pairs.size(), 1u);
+  const collision::QueryOptions options{0.2, 0.1};
+  loop::BackendPostureCheck check("ssl", cm, options);
+  control::KinematicModel km;
+  control::KinematicData data(km);
+  data.X_WL.assign(2, control::Pose::Identity());
+  const std::vector<char> moved{0, 1};
+  struct Case {
+    double x;         // hand centre from the pedestal's [m]
+    bool expect_pair; // a pair within the query radius
+    double expect_d;  // its distance [m]
+  };
+  // Coarse -0.13 m, fine 0.52 m: beyond the radius. Coarse -0.53 m, fine
+  // 0.12 m: the fine entry. Coarse 0.17 m (beyond the warning zone, not
+  // refined): the coarse entry, a lower bound of the fine 0.82 m.
+  for (const Case& c : {Case{0.6, false, 0.0}, Case{0.2, true, 0.2 - 0.08}, Case{0.9, true, 0.9 - 0.73}}) {
+    data.X_WL[1].translation() = control::Vec3(c.x, 0.0, 0.0);
+    collision::PairDistance out;
+    const bool found = check.closestPair(data, moved, out);
+    EXPECT_EQ(found, c.expect_pair) << "hand at " << c.x << " m: reported " << out.distance << " m";
+    if (found && c.expect_pair) EXPECT_NEAR(out.distance, c.expect_d, 1e-12) << "hand at " << c.x << " m";
+  }
+}
+
 TEST(PostureSearch, ArmJointsAreTheJointsThatMoveOneHandPosition) {
   const auto& robot = asimo();
   control::PostureSearch s(robot);

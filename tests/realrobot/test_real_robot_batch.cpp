@@ -97,8 +97,9 @@ INSTANTIATE_TEST_SUITE_P(
 // every joint 10 % of its range inside its limits, moved until the checked
 // pairs clear the yellow zone, the arms bent off the straight-arm
 // singularity, pairs between limbs pushed towards the warning zone): PR2 96.75 %, Baxter
-// 95.25 %, Vega 92.5 % (seed 1). PR2 reaches 79.75 % when the posture search
-// moves its slow torso lift as freely as the arm joints.
+// 98.75 %, Vega 92.5 % (seed 1). PR2 reaches 79.75 % when the posture search
+// moves its slow torso lift as freely as the arm joints; Baxter 95.25 % when
+// the search's check judges the pedestal by its coarse capsule.
 // With the URDF's zero itself (straight arms, PR2's elbow and wrist flex
 // joints at their upper limit 0) they were 48 %, 59 % and 82 %.
 class MimicRobotBatch : public ::testing::TestWithParam<BatchCase> {};
@@ -133,7 +134,7 @@ INSTANTIATE_TEST_SUITE_P(
     SharedRobots, MimicRobotBatch,
     ::testing::Values(BatchCase{"pr2", "example-robot-data/robots/pr2_description/urdf/pr2.urdf", "example-robot-data", 0.95},
                       BatchCase{"baxter", "example-robot-data/robots/baxter_description/urdf/baxter.urdf",
-                                "example-robot-data", 0.93},
+                                "example-robot-data", 0.97},
                       BatchCase{"dexmate_vega", "dexmate-urdf/robots/humanoid/vega_1/vega.urdf", "dexmate-urdf", 0.9}),
     [](const auto& info) { return std::string(info.param.folder); });
 

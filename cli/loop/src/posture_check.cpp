@@ -20,15 +20,14 @@ bool BackendPostureCheck::closestPair(const control::KinematicData& data, const 
   bool found = false;
   for (const collision::PairDistance& e : report_.entries) {
     if (!counts(e) || (found && !(e.distance < out.distance))) continue;
-    // A coarse entry counts unless the pair has fine entries (which are finer).
-    bool refined = false;
-    if (e.layer == collision::Layer::Coarse)
-      for (const collision::PairDistance& f : report_.entries)
-        if (f.layer == collision::Layer::Fine && f.link_a == e.link_a && f.link_b == e.link_b) {
-          refined = true;
-          break;
-        }
-    if (refined) continue;
+    // A coarse entry inside the warning zone was refined: the backend
+    // computed the fine layer for its link pair, whose entries (those within
+    // the query radius) stand for it. With none, the pair is farther than the
+    // radius: the coarse distance, a lower bound, would condemn the posture
+    // for nothing (measured on Baxter: the pedestal's coarse capsule of
+    // 0.7 m radius put every hand posture beside it 33-95 mm "inside" it, and
+    // every search failed). A coarse entry beyond the warning zone counts.
+    if (e.layer == collision::Layer::Coarse && e.distance < options_.warning_zone) continue;
     out = e;
     found = true;
   }

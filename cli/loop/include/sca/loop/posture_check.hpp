@@ -19,7 +19,8 @@ class BackendPostureCheck : public control::PostureCheck {
   BackendPostureCheck(const std::string& backend, const collision::CollisionModel& model,
                       const collision::QueryOptions& options);
   /// The closest pair touching a moved link, from the finest layer computed
-  /// for its link pair (a coarse entry counts when the pair has no fine one).
+  /// for its link pair (a coarse entry counts only beyond the warning zone,
+  /// where the fine layer is not computed).
   bool closestPair(const control::KinematicData& data, const std::vector<char>& moved,
                    collision::PairDistance& out) noexcept override;
 
