@@ -24,6 +24,7 @@ namespace sca::collision {
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
+constexpr double kMorePieces = 0.8;  // a fit with more fine pieces must have at most this share of the union volume
 }
 
 double Capsule::volume() const {
@@ -330,21 +331,27 @@ LayerFit fitLayers(const FitInput& in, const FitOptions& options) {
   if (in.points.empty() && static_cast<int>(in.capsules.size()) <= K) {
     out.fine = in.capsules;  // URDF primitives map exactly
   } else {
-    // Objective: fine union volume plus the coarse volume once grown to
-    // enclose the fine pieces (a fine piece bulging out of the coarse capsule
-    // costs there), so neither layer is bought at the other's expense.
-    auto cost = [&](const std::vector<Capsule>& fine) {
-      Capsule grown = out.coarse;
-      for (const Capsule& f : fine) grown.radius = radiusToEnclose(grown, f);
-      return unionVolume(fine, options.seed) + grown.volume();
-    };
+    // Objective: the fine layer's union volume. The fine layer is the
+    // geometry the avoidance acts on (its closest points, its zones), the
+    // coarse one only tells which pairs to refine, so the fine layer is not
+    // traded for a smaller coarse capsule (which grows afterwards to enclose
+    // the pieces). More pieces only when kMorePieces tighter: each piece
+    // more is a seam where the closest point jumps between primitives.
+    // Measured against the previous objective (the coarse volume, once
+    // grown, added to the cost; 5 %), 1,000 targets, seed 1: PR2's shoulder
+    // (a 0.35 m housing) stayed one capsule of 0.21 m radius, 2.1 times its
+    // hull, and held the elbow off arm-down postures: PR2 1,898 -> 1,964 of
+    // 2,000 reached; Baxter 1,970 -> 1,963, dexmate_vega 1,849 -> 1,848,
+    // H1, iCub and G1 unchanged (with 5 %: PR2 1,970, dexmate_vega 1,841,
+    // its smooth arm links cut into 2-4 pieces).
+    auto cost = [&](const std::vector<Capsule>& fine) { return unionVolume(fine, options.seed); };
     std::vector<Capsule> best{out.coarse};
     double best_cost = cost(best);
     for (int k = 2; k <= K; ++k) {
       std::vector<Capsule> fine;
       for (const FitInput& part : cluster(in, out.coarse, k, options)) fine.push_back(fitCapsule(part, options));
       const double c = cost(fine);
-      if (c < 0.95 * best_cost) best_cost = c, best = fine;  // more pieces only when clearly tighter
+      if (c < kMorePieces * best_cost) best_cost = c, best = fine;
     }
     out.fine = best;
   }

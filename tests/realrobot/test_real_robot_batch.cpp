@@ -96,10 +96,11 @@ INSTANTIATE_TEST_SUITE_P(
 // measured with the rest posture `sca pairs` writes (the URDF's zero with
 // every joint 10 % of its range inside its limits, moved until the checked
 // pairs clear the yellow zone, the arms bent off the straight-arm
-// singularity, pairs between limbs pushed towards the warning zone): PR2 96.75 %, Baxter
-// 98.75 %, Vega 92.5 % (seed 1). PR2 reaches 79.75 % when the posture search
-// moves its slow torso lift as freely as the arm joints; Baxter 95.25 % when
-// the search's check judges the pedestal by its coarse capsule.
+// singularity, pairs between limbs pushed towards the warning zone): PR2 97.75 %, Baxter
+// 98.5 %, Vega 93.5 % (seed 1). PR2 reaches 79.75 % when the posture search
+// moves its slow torso lift as freely as the arm joints, and 96.75 % with its
+// shoulder fitted as one capsule; Baxter 95.25 % when the search's check
+// judges the pedestal by its coarse capsule.
 // With the URDF's zero itself (straight arms, PR2's elbow and wrist flex
 // joints at their upper limit 0) they were 48 %, 59 % and 82 %.
 class MimicRobotBatch : public ::testing::TestWithParam<BatchCase> {};
@@ -132,10 +133,10 @@ TEST_P(MimicRobotBatch, FitPairsThenTwoHundredTargetsWithoutRedZone) {
 
 INSTANTIATE_TEST_SUITE_P(
     SharedRobots, MimicRobotBatch,
-    ::testing::Values(BatchCase{"pr2", "example-robot-data/robots/pr2_description/urdf/pr2.urdf", "example-robot-data", 0.95},
+    ::testing::Values(BatchCase{"pr2", "example-robot-data/robots/pr2_description/urdf/pr2.urdf", "example-robot-data", 0.96},
                       BatchCase{"baxter", "example-robot-data/robots/baxter_description/urdf/baxter.urdf",
                                 "example-robot-data", 0.97},
-                      BatchCase{"dexmate_vega", "dexmate-urdf/robots/humanoid/vega_1/vega.urdf", "dexmate-urdf", 0.9}),
+                      BatchCase{"dexmate_vega", "dexmate-urdf/robots/humanoid/vega_1/vega.urdf", "dexmate-urdf", 0.92}),
     [](const auto& info) { return std::string(info.param.folder); });
 
 // A fitted folder is portable: `sca fit --pairs` writes the URDF's path
