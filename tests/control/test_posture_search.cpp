@@ -129,7 +129,9 @@ TEST(BackendPostureCheck, JudgesARefinedPairByItsFineLayerNotByAFatCoarseCapsule
     collision::PairDistance out;
     const bool found = check.closestPair(data, moved, out);
     EXPECT_EQ(found, c.expect_pair) << "hand at " << c.x << " m: reported " << out.distance << " m";
-    if (found && c.expect_pair) EXPECT_NEAR(out.distance, c.expect_d, 1e-12) << "hand at " << c.x << " m";
+    if (found && c.expect_pair) {
+      EXPECT_NEAR(out.distance, c.expect_d, 1e-12) << "hand at " << c.x << " m";
+    }
   }
 }
 
