@@ -337,8 +337,8 @@ LayerFit fitLayers(const FitInput& in, const FitOptions& options) {
     // traded for a smaller coarse capsule (which grows afterwards to enclose
     // the pieces). More pieces only when kMorePieces tighter: each piece
     // more is a seam where the closest point jumps between primitives.
-    // Measured against the previous objective (the coarse volume, once
-    // grown, added to the cost; 5 %), 1,000 targets, seed 1: PR2's shoulder
+    // Measured against the objective with the coarse volume, once grown,
+    // added to the cost (and 5 %), 1,000 targets, seed 1: PR2's shoulder
     // (a 0.35 m housing) stayed one capsule of 0.21 m radius, 2.1 times its
     // hull, and held the elbow off arm-down postures: PR2 1,898 -> 1,964 of
     // 2,000 reached; Baxter 1,970 -> 1,963, dexmate_vega 1,849 -> 1,848,

@@ -189,8 +189,7 @@ void WholeBodyCore::begin(const StepInput& in) noexcept {
     // Slow joints (velocity limit below velocity_weight_ref) take a smaller share as
     // well, so that one of them rarely forces the velocity scaling of the
     // whole qdot (safety.hpp) to slow every other joint down.
-    const double v =
-        params_.velocity_weight_ref > 0.0 ? std::min(1.0, robot_.kin.qdot_max[i] / params_.velocity_weight_ref) : 1.0;
+    const double v = velocityShare(params_, robot_.kin.qdot_max[i]);
     // The weight follows the fade through a low-pass (limit_fade_tau): a weight
     // that jumps with q couples back into q within one step and made joints
     // next to a limit chatter with period two (measured on the random set:

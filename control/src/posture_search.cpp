@@ -110,11 +110,7 @@ PostureSearch::PostureSearch(const RobotDescription& robot, const ControllerPara
     // the torso for 7 cm ran into move_timeout 0.5 rad short; 1,000 targets,
     // seed 1: 1,516 -> 1,898 of 2,000 reached; the other shared robots, whose
     // joints are all above 1 rad/s, unchanged).
-    const double vmax = kin.qdot_max[body_[static_cast<size_t>(c)]];
-    const double v = params.velocity_weight_ref > 0.0 && std::isfinite(vmax)
-                         ? std::min(1.0, vmax / params.velocity_weight_ref)
-                         : 1.0;
-    w_isqrt_[c] = v / std::sqrt(w > 0.0 ? w : 1.0);
+    w_isqrt_[c] = velocityShare(params, kin.qdot_max[body_[static_cast<size_t>(c)]]) / std::sqrt(w > 0.0 ? w : 1.0);
   }
   reset();
 }

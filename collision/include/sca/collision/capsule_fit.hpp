@@ -61,8 +61,9 @@ struct LayerFit {
 
 /// Coarse capsule plus up to K fine ones (k-means clusters of the points, the
 /// required capsules as they are). Picks the number of clusters k <= K with the
-/// smallest fine union volume (more pieces only when 20 % tighter). A triangle whose corners lie in different fine
-/// pieces is covered by pieces of itself (coverTriangle). The coarse radius
+/// smallest fine union volume (more pieces only when 20 % tighter). A
+/// triangle whose corners lie in different fine pieces is covered by pieces
+/// of itself (coverTriangle). The coarse radius
 /// grows until it encloses every fine primitive (DESIGN.md: a coarse distance
 /// never exceeds the fine one).
 LayerFit fitLayers(const FitInput& in, const FitOptions& options = {});

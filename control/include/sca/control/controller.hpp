@@ -6,6 +6,7 @@
 #include <sca/control/kinematics.hpp>
 #include <sca/control/robot.hpp>
 
+#include <algorithm>
 #include <memory>
 #include <string>
 #include <vector>
@@ -103,6 +104,13 @@ struct ControllerParams {
   double obstacle_red_zone = 0.01;     ///< [m] emergency freeze for obstacle pairs
   double obstacle_escape = 0.9;        ///< [0, 1] share of the object's path taken out of the virtual force's direction (0: n, the paper's)
 };
+
+/// The share of a joint with velocity limit qdot_max in J# and in the posture
+/// search, min(1, qdot_max / velocity_weight_ref) (1 when the reference is 0):
+/// W^-1 is scaled by its square.
+inline double velocityShare(const ControllerParams& P, double qdot_max) {
+  return P.velocity_weight_ref > 0.0 ? std::min(1.0, qdot_max / P.velocity_weight_ref) : 1.0;
+}
 
 /// Every ControllerParams field by the name target files and summary.json use
 /// (one table, so the reader and the writer cannot drift apart).
