@@ -15,6 +15,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <regex>
 
@@ -97,7 +98,9 @@ INSTANTIATE_TEST_SUITE_P(
 // every joint 10 % of its range inside its limits, moved until the checked
 // pairs clear the yellow zone, the arms bent off the straight-arm
 // singularity, pairs between limbs pushed towards the warning zone): PR2 97.75 %, Baxter
-// 98.5 %, Vega 93.5 % (seed 1). PR2 reaches 79.75 % when the posture search
+// 98.75 %, Vega 98.75 % (seed 1). Vega reaches 93.5 % when the straight-arm
+// bound is measured at the hand point (its wrist pitches 0.44 rad and the
+// elbow stays 5 degrees off straight). PR2 reaches 79.75 % when the posture search
 // moves its slow torso lift as freely as the arm joints, and 96.75 % with its
 // shoulder fitted as one capsule; Baxter 95.25 % when the search's check
 // judges the pedestal by its coarse capsule.
@@ -136,8 +139,43 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(BatchCase{"pr2", "example-robot-data/robots/pr2_description/urdf/pr2.urdf", "example-robot-data", 0.96},
                       BatchCase{"baxter", "example-robot-data/robots/baxter_description/urdf/baxter.urdf",
                                 "example-robot-data", 0.97},
-                      BatchCase{"dexmate_vega", "dexmate-urdf/robots/humanoid/vega_1/vega.urdf", "dexmate-urdf", 0.92}),
+                      BatchCase{"dexmate_vega", "dexmate-urdf/robots/humanoid/vega_1/vega.urdf", "dexmate-urdf", 0.98}),
     [](const auto& info) { return std::string(info.param.folder); });
+
+// The straight-arm bound is measured at the wrist, so the rest posture bends
+// the elbow: dexmate_vega's hand point lies 0.12 m beyond its wrist, off the
+// forearm's line, and at the hand point a wrist pitched 0.44 rad passes the
+// bound with the elbow 5 degrees off straight. Its elbow's upper margin lies
+// on the far side of straight, where the gradient of sigma points into the
+// limit: the rest posture gets there by the one-joint scan.
+TEST(RestPosture, BendsTheElbowOfAnArmWithAnOffsetHandNotItsWrist) {
+  const fs::path folder = fs::path(SCA_SHARED_DIR) / "robots" / "dexmate_vega";
+  const fs::path urdf = folder / "dexmate-urdf/robots/humanoid/vega_1/vega.urdf";
+  if (!fs::exists(urdf)) GTEST_SKIP() << "robot not available: " << urdf << " is absent (../shared/robots)";
+  Scratch s;
+  const std::string model = (s / "model").string();
+  fs::create_directories(model);
+  const auto r = s.sca({"fit", urdf.string(), "--package-path", (folder / "dexmate-urdf").string(), "-o",
+                        model + "/m.collision.yaml", "--pairs"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const sca::control::RobotDescription robot = sca::control::loadRobot(model);
+  ASSERT_EQ(robot.effector_names.size(), 2u);
+  const char* elbow[2] = {"L_arm_j4", "R_arm_j4"};
+  const char* wrist[2] = {"L_arm_j6", "R_arm_j6"};
+  for (int e = 0; e < 2; ++e) {
+    const int ie = robot.kin.qIndex(elbow[e]), iw = robot.kin.qIndex(wrist[e]);
+    ASSERT_GE(ie, 0);
+    ASSERT_GE(iw, 0);
+    std::printf("  %s %.3f, %s %.3f at rest\n", elbow[e], robot.q_rest[ie], wrist[e], robot.q_rest[iw]);
+    EXPECT_LT(robot.q_rest[ie], -0.5);               // bent: straight is about -0.09 rad past the margin
+    EXPECT_LT(std::abs(robot.q_rest[iw]), 0.05);     // the wrist left where it was
+    // Near-straight elbow (its margin) with the wrist pitched: below the bound.
+    sca::control::VecX q = robot.q_rest;
+    q[ie] = robot.kin.q_upper[ie] - sca::modeling::kRestLimitMargin * (robot.kin.q_upper[ie] - robot.kin.q_lower[ie]);
+    q[iw] = e == 0 ? 0.44 : -0.44;
+    EXPECT_LT(sca::modeling::restArmSigma(robot, q, e), sca::modeling::kRestSigmaMin) << robot.effector_names[static_cast<std::size_t>(e)];
+  }
+}
 
 // A fitted folder is portable: `sca fit --pairs` writes the URDF's path
 // absolute when the URDF lies outside the folder and relative when it lies

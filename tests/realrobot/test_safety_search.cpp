@@ -194,19 +194,19 @@ TEST(SafetySearchRegression, UnitreeH1Seed5555EpisodeFiftyNine) {
 }
 
 // The jerk-limited stream on a robot whose reconfiguration moves turn ten
-// joints at once: dexmate_vega, 500 targets, seed 1, episode random-57. A
-// move carries the left thumb at over 2 m/s, which needs half a metre of
-// braking at the acceleration limits; with braking_reach the request is
-// scaled so that every link can stop within the query radius, and without
-// it the thumb goes from outside the yellow zone into the right forearm in
-// 25 ms (-54 mm; the second run shows the check can fail).
+// joints at once: dexmate_vega, 500 targets, seed 31337, episode random-205.
+// A move carries a hand at over 2 m/s, which needs half a metre of braking
+// at the acceleration limits; with braking_reach the request is scaled so
+// that every link can stop within the query radius, and without it the
+// episode enters the red zone (-72 mm; the second run shows the check can
+// fail).
 TEST(SafetySearchRegression, DexmateVegaShapedEpisodeStopsWithinTheQueryRadius) {
   const fs::path folder = fs::path(SCA_SHARED_DIR) / "robots" / "dexmate_vega";
   const char* urdf = "dexmate-urdf/robots/humanoid/vega_1/vega.urdf";
   if (!fs::exists(folder / urdf)) GTEST_SKIP() << "robot not available: " << folder << " is absent (../shared/robots)";
   Scratch s;
   const std::string model = prepare(s, Robot{"dexmate_vega", urdf, "dexmate-urdf"});
-  EXPECT_EQ(locateRed(s, model, 500, 1, 57, {"--param", "command_shaping=1"}), "(no red row in the trace)");
-  EXPECT_NE(locateRed(s, model, 500, 1, 57, {"--param", "command_shaping=1", "--param", "braking_reach=0"}),
+  EXPECT_EQ(locateRed(s, model, 500, 31337, 205, {"--param", "command_shaping=1"}), "(no red row in the trace)");
+  EXPECT_NE(locateRed(s, model, 500, 31337, 205, {"--param", "command_shaping=1", "--param", "braking_reach=0"}),
             "(no red row in the trace)");
 }

@@ -17,6 +17,7 @@
 namespace sca::modeling {
 using namespace control;  // the robot types (KinematicModel, Vec3, ...) of sca::control
 namespace {
+constexpr double kPi = 3.141592653589793;
 
 /// Nearest ancestor with geometry (links without geometry are looked through,
 /// as finalizeModel does for its adjacency rule).
@@ -143,30 +144,122 @@ std::vector<int> ownArmJoints(const RobotDescription& robot, int e) {
 }
 }  // namespace
 
+namespace {
+// The joints of effector e's arm that restArmSigma measures, and the point it
+// measures at (a link and an offset in it). The wrist (the arm's joints whose
+// origins lie within kRestWristShare of the reach from the hand point) turns
+// the hand about itself: with an offset hand point it moves the point along a
+// straight arm too, so a measure at the hand point is met by bending the
+// wrist while the elbow stays straight (measured on dexmate_vega: wrist pitch
+// 0.44 rad, elbow 5 degrees off straight, 1,848 of 2,000 targets reached; the
+// elbow bent 46 degrees, 1,956). The measure is taken at the wrist, the origin
+// of the wrist's first joint, over the joints before it. An arm with fewer
+// than three joints before its wrist is measured at the hand over all its
+// joints.
+struct SigmaPoint {
+  std::vector<int> joints;
+  int link = -1;
+  Vec3 offset = Vec3::Zero();  // in the link's frame
+  double reach = 0.0;          // from the first joint's origin, at q
+};
+
+SigmaPoint sigmaPoint(const RobotDescription& robot, const KinematicData& data, int e) {
+  const KinematicModel& kin = robot.kin;
+  SigmaPoint sp;
+  const std::vector<int> arm = ownArmJoints(robot, e);
+  sp.link = robot.effector_links[static_cast<std::size_t>(e)];
+  const Vec3 x = data.X_WL[static_cast<std::size_t>(sp.link)].translation();
+  std::vector<double> dist(arm.size(), 0.0);
+  std::vector<int> child(arm.size(), -1);
+  for (std::size_t c = 0; c < arm.size(); ++c)
+    for (const Joint& j : kin.joints)
+      if (j.q_index == arm[c]) {
+        child[c] = j.child_link;
+        dist[c] = (x - data.X_WL[static_cast<std::size_t>(j.child_link)].translation()).norm();
+      }
+  const double reach = dist.empty() ? 0.0 : *std::max_element(dist.begin(), dist.end());
+  sp.joints = arm;
+  sp.reach = arm.empty() ? 0.0 : dist.front();
+  int wrist = -1;  // the wrist joint farthest from the hand
+  for (std::size_t c = 0; c < arm.size(); ++c)
+    if (dist[c] < kRestWristShare * reach && (wrist < 0 || dist[c] > dist[static_cast<std::size_t>(wrist)]))
+      wrist = static_cast<int>(c);
+  if (wrist < 0) return sp;
+  const auto w = static_cast<std::size_t>(wrist);
+  std::vector<int> before;
+  for (std::size_t c = 0; c < arm.size(); ++c)
+    if (dist[c] >= kRestWristShare * reach && kin.moves(arm[c], child[w])) before.push_back(arm[c]);
+  if (before.size() < 3) return sp;
+  const Vec3 p = data.X_WL[static_cast<std::size_t>(child[w])].translation();
+  for (std::size_t c = 0; c < arm.size(); ++c)
+    if (arm[c] == before.front()) sp.reach = (p - data.X_WL[static_cast<std::size_t>(child[c])].translation()).norm();
+  sp.joints = before;
+  sp.link = child[w];
+  return sp;
+}
+}  // namespace
+
 double restArmSigma(const RobotDescription& robot, const VecX& q, int e) {
   const KinematicModel& kin = robot.kin;
-  const std::vector<int> arm = ownArmJoints(robot, e);
-  if (arm.size() < 3) return 1.0;
+  if (ownArmJoints(robot, e).size() < 3) return 1.0;
   KinematicData data(kin);
   forwardKinematics(kin, q, data);
-  const int link = robot.effector_links[static_cast<std::size_t>(e)];
-  const Vec3 x = data.X_WL[static_cast<std::size_t>(link)].translation();
-  Eigen::Matrix<double, 3, Eigen::Dynamic> J(3, kin.nq), Ja(3, static_cast<Eigen::Index>(arm.size()));
-  pointJacobian(kin, data, link, x, J);
-  for (std::size_t c = 0; c < arm.size(); ++c) Ja.col(static_cast<Eigen::Index>(c)) = J.col(arm[c]);
-  double reach = 0.0;  // hand point to the origin of the arm's first joint (nearest the root)
-  for (const Joint& j : kin.joints)
-    if (j.q_index == arm.front()) reach = (x - data.X_WL[static_cast<std::size_t>(j.child_link)].translation()).norm();
-  if (!(reach > 1e-6)) return 1.0;
+  const SigmaPoint sp = sigmaPoint(robot, data, e);
+  const Vec3 x = data.X_WL[static_cast<std::size_t>(sp.link)] * sp.offset;
+  Eigen::Matrix<double, 3, Eigen::Dynamic> J(3, kin.nq), Ja(3, static_cast<Eigen::Index>(sp.joints.size()));
+  pointJacobian(kin, data, sp.link, x, J);
+  for (std::size_t c = 0; c < sp.joints.size(); ++c) Ja.col(static_cast<Eigen::Index>(c)) = J.col(sp.joints[c]);
+  if (!(sp.reach > 1e-6)) return 1.0;
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(Ja);
-  return svd.singularValues()[2] / reach;
+  return svd.singularValues()[2] / sp.reach;
 }
 
 VecX restOffTheSingularity(const RobotDescription& robot, const VecX& q0) {
   const KinematicModel& kin = robot.kin;
   VecX q = q0;
   for (int e = 0; e < static_cast<int>(robot.effector_links.size()); ++e) {
-    const std::vector<int> arm = ownArmJoints(robot, e);
+    // The ascent moves the joints the measure is taken over (before the
+    // wrist), so it bends the elbow rather than the wrist.
+    const std::vector<int> arm = [&] {
+      KinematicData data(kin);
+      forwardKinematics(kin, q, data);
+      return sigmaPoint(robot, data, e).joints;
+    }();
+    const auto range = [&](int i, double& lo, double& hi) {
+      lo = kin.q_lower[i];
+      hi = kin.q_upper[i];
+      const double m = std::isfinite(lo) && std::isfinite(hi) ? kRestLimitMargin * (hi - lo) : 0.0;
+      lo = std::isfinite(lo) ? lo + m : q[i] - kPi;
+      hi = std::isfinite(hi) ? hi - m : q[i] + kPi;
+    };
+    // First the one joint whose smallest move reaches the bound, scanned both
+    // ways in 0.01 rad steps within its margins: a gradient is local, and an
+    // elbow whose margin stops it on the far side of straight (its gradient
+    // pointing into the limit) can only get there through straight
+    // (dexmate_vega: elbow 0.09 rad beyond straight, gradient ascent stuck at
+    // sigma_min / reach 0.07 by bending the forearm roll instead).
+    if (restArmSigma(robot, q, e) < kRestSigmaMin) {
+      int best_i = -1;
+      double best_v = 0.0, best_d = std::numeric_limits<double>::infinity();
+      for (int i : arm) {
+        double lo = 0.0, hi = 0.0;
+        range(i, lo, hi);
+        for (const double dir : {-1.0, 1.0}) {
+          VecX qs = q;
+          for (double d = 0.01; d < best_d; d += 0.01) {
+            qs[i] = q[i] + dir * d;
+            if (qs[i] < lo || qs[i] > hi) break;
+            if (restArmSigma(robot, qs, e) >= kRestSigmaMin) {
+              best_i = i;
+              best_v = qs[i];
+              best_d = d;
+              break;
+            }
+          }
+        }
+      }
+      if (best_i >= 0) q[best_i] = best_v;
+    }
     for (int it = 0; it < 200; ++it) {
       const double s0 = restArmSigma(robot, q, e);
       if (!(s0 < kRestSigmaMin)) break;
@@ -182,10 +275,9 @@ VecX restOffTheSingularity(const RobotDescription& robot, const VecX& q0) {
       if (!(gm > 1e-9)) break;
       bool moved = false;
       for (int i : arm) {
-        const double lo = kin.q_lower[i], hi = kin.q_upper[i];
-        const double m = std::isfinite(lo) && std::isfinite(hi) ? kRestLimitMargin * (hi - lo) : 0.0;
-        const double next = std::clamp(q[i] + 0.02 * g[i] / gm, std::isfinite(lo) ? lo + m : -1e9,
-                                       std::isfinite(hi) ? hi - m : 1e9);
+        double lo = 0.0, hi = 0.0;
+        range(i, lo, hi);
+        const double next = std::clamp(q[i] + 0.02 * g[i] / gm, lo, hi);
         moved = moved || next != q[i];
         q[i] = next;
       }

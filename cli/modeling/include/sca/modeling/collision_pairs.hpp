@@ -47,15 +47,23 @@ constexpr double kRestLimitMargin = 0.1;
 control::VecX restOffTheLimits(const control::RobotDescription& robot);
 
 /// The bound of a written rest posture on the straight-arm singularity: the
-/// smallest singular value of each arm's hand-point Jacobian (3 x the joints
-/// that move this hand and no other) at least kRestSigmaMin times the arm's
-/// reach (hand point to its first joint's origin). For two equal links it
-/// is an elbow bent about 25 degrees (a straight arm has 0: the hand cannot
+/// smallest singular value of each arm's wrist-point Jacobian (3 x the joints
+/// that move the wrist and no other hand) at least kRestSigmaMin times the
+/// arm's reach (wrist to its first joint's origin). For two equal links,
+/// sigma_min / reach = tan(theta / 2) / 2 with the elbow bent theta from
+/// straight: 0.1 is about 23 degrees (a straight arm has 0: the wrist cannot
 /// move along the arm).
 constexpr double kRestSigmaMin = 0.1;
 
-/// sigma_min / reach of effector e's arm at q (see kRestSigmaMin); 1 when the
-/// arm has fewer than 3 joints of its own or no reach.
+/// The wrist of an arm for that bound: its joints whose origins lie closer to
+/// the hand point than this share of the arm's reach. The wrist point is the
+/// origin of the first of them; an arm with no wrist, or fewer than three
+/// joints before it, is measured at the hand point over all its joints.
+constexpr double kRestWristShare = 0.3;
+
+/// sigma_min / reach of effector e's arm at q (see kRestSigmaMin and
+/// kRestWristShare); 1 when the arm has fewer than 3 joints of its own or no
+/// reach.
 double restArmSigma(const control::RobotDescription& robot, const control::VecX& q, int e);
 
 /// q with every arm bent until restArmSigma >= kRestSigmaMin, by a gradient
