@@ -27,7 +27,9 @@ PostureSearch::PostureSearch(const RobotDescription& robot, const ControllerPara
       seed_margin_(params.search_seed_margin),
       check_below_(params.search_check_below),
       settle_band_(params.search_settle_band),
-      clearance_margin_(params.search_clearance_margin) {
+      clearance_margin_(params.search_clearance_margin),
+      path_step_(params.search_path_step),
+      path_penetration_(params.search_path_penetration) {
   const KinematicModel& kin = robot.kin;
   J_.setZero(3, kin.nq);
   // A joint whose axis passes through the effector point (ASIMO's wrist yaw)
@@ -86,7 +88,7 @@ PostureSearch::PostureSearch(const RobotDescription& robot, const ControllerPara
   active_.assign(ne, 0);
   x_target_.assign(ne, Vec3::Zero());
   q_start_.setZero(kin.nq);
-  q_s_ = q_found_ = q_start_;
+  q_s_ = q_found_ = q_path_ = q_start_;
   Jtmp_.setZero(3, kin.nq);
   Js_.setZero(rows, nb);
   A_.setZero(rows, rows);
@@ -207,6 +209,31 @@ void PostureSearch::newSeed() noexcept {
         (!arm_only_ || has(arm, body_[c])) && !(trunk_at_rest && has(trunk_, body_[c])) ? 1.0 : 0.0;
 }
 
+bool PostureSearch::pathClear(PostureCheck* check) noexcept {
+  // The move to a found posture runs about along the straight joint path to
+  // it (the nullspace share of qdot is scaled as a whole, so its direction is
+  // kept). A path that runs an arm through the other arm or the torso is
+  // blocked by avoidance, and the hand is released far from its target
+  // (measured on dexmate_vega, 1,000 episodes, seed 1: 1,966 -> 1,992 of
+  // 2,000 targets reached with the check). The whole path is checked in the
+  // iteration that found the posture, at most 5.6 rad / path_step_ samples
+  // (a forward kinematics and a distance query each; 6 us on dexmate_vega):
+  // spread over the following steps, the 10-50 ms the check then delays the
+  // move cost H1 3 of 2,000 targets.
+  if (check == nullptr || !(path_step_ > 0.0)) return true;
+  double span = 0.0;
+  for (int i : body_) span = std::max(span, std::abs(q_s_[i] - q_start_[i]));
+  const int n = static_cast<int>(std::ceil(span / path_step_));
+  q_path_ = q_start_;
+  for (int k = 1; k < n; ++k) {  // the ends are the start and the checked candidate
+    const double s = static_cast<double>(k) / static_cast<double>(n);
+    for (int i : body_) q_path_[i] = q_start_[i] + s * (q_s_[i] - q_start_[i]);
+    forwardKinematics(robot_.kin, q_path_, data_);
+    if (check->closestPair(data_, moved_, pair_) && pair_.distance < -path_penetration_) return false;
+  }
+  return true;
+}
+
 PostureSearch::State PostureSearch::iterate(int iterations, PostureCheck* check, double clearance) noexcept {
   if (state_ != State::Running) return state_;
   const KinematicModel& kin = robot_.kin;
@@ -233,6 +260,14 @@ PostureSearch::State PostureSearch::iterate(int iterations, PostureCheck* check,
     const bool near = check != nullptr && worst < check_below_ && check->closestPair(data_, moved_, pair_);
     const double d = near ? pair_.distance : std::numeric_limits<double>::infinity();
     if (worst < tolerance_ && d > clearance) {
+      if (!pathClear(check)) {
+        if (seeds_ >= max_seeds_) {
+          state_ = State::Failed;
+          return state_;
+        }
+        newSeed();
+        continue;
+      }
       q_found_ = q_s_;
       found_arm_only_ = arm_only_;
       state_ = State::Found;

@@ -10,13 +10,20 @@
 // it; 2,000 targets (0.2 %) can.
 #include "../cli/cli_test_util.hpp"
 
+#include <sca/collision/backend.hpp>
+#include <sca/control/kinematics.hpp>
+#include <sca/control/posture_search.hpp>
 #include <sca/control/robot.hpp>
+#include <sca/loop/loop.hpp>
 #include <sca/modeling/collision_pairs.hpp>
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <algorithm>
 #include <cstdio>
+#include <limits>
+#include <random>
 #include <regex>
 
 using sca::testing::Scratch;
@@ -142,6 +149,19 @@ INSTANTIATE_TEST_SUITE_P(
                       BatchCase{"dexmate_vega", "dexmate-urdf/robots/humanoid/vega_1/vega.urdf", "dexmate-urdf", 0.98}),
     [](const auto& info) { return std::string(info.param.folder); });
 
+/// `sca fit --pairs` of dexmate_vega into s / "model"; empty when the robot is absent.
+std::string fitVega(const Scratch& s) {
+  const fs::path folder = fs::path(SCA_SHARED_DIR) / "robots" / "dexmate_vega";
+  const fs::path urdf = folder / "dexmate-urdf/robots/humanoid/vega_1/vega.urdf";
+  if (!fs::exists(urdf)) return "";
+  const std::string model = (s / "model").string();
+  fs::create_directories(model);
+  const auto r = s.sca({"fit", urdf.string(), "--package-path", (folder / "dexmate-urdf").string(), "-o",
+                        model + "/m.collision.yaml", "--pairs"});
+  EXPECT_EQ(r.code, 0) << r.err;
+  return model;
+}
+
 // The straight-arm bound is measured at the wrist, so the rest posture bends
 // the elbow: dexmate_vega's hand point lies 0.12 m beyond its wrist, off the
 // forearm's line, and at the hand point a wrist pitched 0.44 rad passes the
@@ -149,15 +169,9 @@ INSTANTIATE_TEST_SUITE_P(
 // on the far side of straight, where the gradient of sigma points into the
 // limit: the rest posture gets there by the one-joint scan.
 TEST(RestPosture, BendsTheElbowOfAnArmWithAnOffsetHandNotItsWrist) {
-  const fs::path folder = fs::path(SCA_SHARED_DIR) / "robots" / "dexmate_vega";
-  const fs::path urdf = folder / "dexmate-urdf/robots/humanoid/vega_1/vega.urdf";
-  if (!fs::exists(urdf)) GTEST_SKIP() << "robot not available: " << urdf << " is absent (../shared/robots)";
   Scratch s;
-  const std::string model = (s / "model").string();
-  fs::create_directories(model);
-  const auto r = s.sca({"fit", urdf.string(), "--package-path", (folder / "dexmate-urdf").string(), "-o",
-                        model + "/m.collision.yaml", "--pairs"});
-  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string model = fitVega(s);
+  if (model.empty()) GTEST_SKIP() << "robot not available: ../shared/robots/dexmate_vega is absent";
   const sca::control::RobotDescription robot = sca::control::loadRobot(model);
   ASSERT_EQ(robot.effector_names.size(), 2u);
   const char* elbow[2] = {"L_arm_j4", "R_arm_j4"};
@@ -175,6 +189,97 @@ TEST(RestPosture, BendsTheElbowOfAnArmWithAnOffsetHandNotItsWrist) {
     q[iw] = e == 0 ? 0.44 : -0.44;
     EXPECT_LT(sca::modeling::restArmSigma(robot, q, e), sca::modeling::kRestSigmaMin) << robot.effector_names[static_cast<std::size_t>(e)];
   }
+}
+
+// A found posture is one the move can get to: the straight joint path from
+// the start to it (which the move follows, avoidance aside) does not sink a
+// pair deeper than search_path_penetration into each other. On dexmate_vega,
+// whose moves turn ten joints by up to 5 rad, the straight path to a found
+// posture often passes an arm through the other or the torso; such a move is
+// blocked by avoidance and releases the hand far from its target (1,000
+// episodes, seed 1: 1,966 of 2,000 targets reached without the check, 1,992
+// with it). Oracle: the fine distance along the path at 0.01 rad steps from
+// a query made here; the search samples every search_path_step, so between
+// its samples a pair may sink up to half a step's travel deeper (0.1 rad at
+// a 1 m lever: 5 cm). The same searches without the check find postures
+// whose paths pass through the body.
+TEST(PostureSearchPath, AcceptsOnlyPosturesTheStraightPathReachesWithoutPassingThroughTheBody) {
+  Scratch s;
+  const std::string model = fitVega(s);
+  if (model.empty()) GTEST_SKIP() << "robot not available: ../shared/robots/dexmate_vega is absent";
+  using namespace sca::control;
+  const RobotDescription robot = loadRobot(model);
+  ControllerParams on, off;
+  off.search_path_step = 0.0;
+  ASSERT_GT(on.search_path_step, 0.0);
+  const double allowed = on.search_path_penetration + 1.0 * on.search_path_step / 2.0;
+  PostureSearch s_on(robot, on), s_off(robot, off);
+  sca::loop::BackendPostureCheck check("ssl", robot.collision, sca::loop::LoopConfig{}.queryOptions());
+  auto backend = sca::collision::makeBackend("ssl", robot.collision);
+  sca::collision::ProximityReport rep;
+  rep.entries.reserve(sca::collision::maxReportEntries(robot.collision));
+  KinematicData data(robot.kin);
+  const std::vector<int>& body = s_on.bodyJoints();
+  const auto clearance = [&](const VecX& q) {  // fine layer, pairs touching a link the body moves
+    forwardKinematics(robot.kin, q, data);
+    backend->update(data.X_WL);
+    backend->query({0.3, 0.3}, rep);
+    double d = std::numeric_limits<double>::infinity();
+    for (const auto& e : rep.entries) {
+      bool moved = false;
+      for (int i : body) moved = moved || robot.kin.moves(i, e.link_a) || robot.kin.moves(i, e.link_b);
+      if (moved && e.layer == sca::collision::Layer::Fine) d = std::min(d, e.distance);
+    }
+    return d;
+  };
+  const auto deepest = [&](const VecX& qa, const VecX& qb) {
+    double span = 0.0;
+    for (int i : body) span = std::max(span, std::abs(qb[i] - qa[i]));
+    const int n = std::max(1, static_cast<int>(std::ceil(span / 0.01)));
+    double d = std::numeric_limits<double>::infinity();
+    VecX q = qa;
+    for (int k = 0; k <= n; ++k) {
+      for (int i : body) q[i] = qa[i] + (qb[i] - qa[i]) * static_cast<double>(k) / n;
+      d = std::min(d, clearance(q));
+    }
+    return d;
+  };
+  // Random clear postures of the left arm (the rest elsewhere): the start of
+  // one search and, by its hand, the target of the next.
+  std::mt19937 rng(5);
+  const std::vector<int>& arm = s_on.armJoints(0);
+  const auto randomClear = [&] {
+    VecX q = robot.q_rest;
+    do {
+      for (int i : arm) q[i] = std::uniform_real_distribution<double>(robot.kin.q_lower[i], robot.kin.q_upper[i])(rng);
+    } while (clearance(q) <= on.yellow_zone);
+    return q;
+  };
+  const auto run = [&](PostureSearch& ps, const VecX& q0, const Vec3& x) {
+    ps.start(0, q0, x);
+    for (int it = 0; it < 100000 && ps.state() == PostureSearch::State::Running; ++it)
+      ps.iterate(1, &check, on.yellow_zone);
+    return ps.state() == PostureSearch::State::Found;
+  };
+  int found_on = 0, found_off = 0, through_off = 0;
+  const int n = 30;
+  for (int t = 0; t < n; ++t) {
+    const VecX q0 = randomClear();
+    forwardKinematics(robot.kin, randomClear(), data);
+    const Vec3 x = data.X_WL[static_cast<std::size_t>(robot.effector_links[0])].translation();
+    if (run(s_on, q0, x)) {
+      ++found_on;
+      EXPECT_GE(deepest(q0, s_on.result()), -allowed) << "search " << t;
+    }
+    if (run(s_off, q0, x)) {
+      ++found_off;
+      through_off += deepest(q0, s_off.result()) < -allowed ? 1 : 0;
+    }
+  }
+  std::printf("found %d of %d with the path check, %d without it (%d of them through the body)\n", found_on, n,
+              found_off, through_off);
+  EXPECT_GE(found_on, n / 2);
+  EXPECT_GE(through_off, 1);
 }
 
 // A fitted folder is portable: `sca fit --pairs` writes the URDF's path

@@ -79,6 +79,9 @@ class PostureSearch {
   bool foundArmOnly() const { return found_arm_only_; }
 
  private:
+  /// The straight joint path from the start to the candidate q_s_ sinks no
+  /// pair deeper than search_path_penetration (true without a check).
+  bool pathClear(PostureCheck* check) noexcept;
   void begin(int e, const VecX& q, const Vec3& x_target) noexcept;
   void newSeed() noexcept;
   double uniform() noexcept;
@@ -89,6 +92,7 @@ class PostureSearch {
   double tolerance_;
   int max_seeds_, max_iterations_;
   double lambda_, max_step_, seed_margin_, check_below_, settle_band_, clearance_margin_;
+  double path_step_, path_penetration_;
   std::vector<std::vector<int>> arm_;
   std::vector<int> trunk_;      // joints that move several effectors (walking DOFs excluded)
   std::vector<int> wrist_;      // arm joints that move an effector's link but not its point
@@ -100,7 +104,7 @@ class PostureSearch {
   State state_ = State::Idle;
   int effector_ = -1, seeds_ = 0, iter_ = 0;
   std::uint64_t rng_ = 0;
-  VecX q_start_, q_s_, q_found_;
+  VecX q_start_, q_s_, q_found_, q_path_;
   Eigen::Matrix<double, 3, Eigen::Dynamic> J_, Jtmp_;
   Eigen::MatrixXd Js_;  // (3 x effectors) x body joints: the stacked task Jacobian
   Eigen::MatrixXd A_;
