@@ -48,14 +48,18 @@ double number(const std::string& json, const std::string& key) {
 }
 
 /// The rest posture `sca fit --pairs` wrote bends every arm off the
-/// straight-arm singularity (modeling::kRestSigmaMin).
+/// straight-arm singularity (modeling::kRestSigmaMin), at the wrist and at
+/// the hand.
 void expectArmsOffTheSingularity(const std::string& model) {
   const sca::control::RobotDescription robot = sca::control::loadRobot(model);
   ASSERT_EQ(robot.effector_links.size(), 2u);
   for (int e = 0; e < 2; ++e) {
     const double sigma = sca::modeling::restArmSigma(robot, robot.q_rest, e);
-    std::printf("  %s: sigma_min / reach %.4f at rest\n", robot.effector_names[static_cast<std::size_t>(e)].c_str(), sigma);
+    const double at_hand = sca::modeling::restArmSigma(robot, robot.q_rest, e, true);
+    std::printf("  %s: sigma_min / reach %.4f at the wrist, %.4f at the hand, at rest\n",
+                robot.effector_names[static_cast<std::size_t>(e)].c_str(), sigma, at_hand);
     EXPECT_GE(sigma, sca::modeling::kRestSigmaMin - 1e-9) << robot.effector_names[static_cast<std::size_t>(e)];
+    EXPECT_GE(at_hand, sca::modeling::kRestSigmaMin - 1e-9) << robot.effector_names[static_cast<std::size_t>(e)];
   }
 }
 

@@ -62,13 +62,17 @@ constexpr double kRestSigmaMin = 0.1;
 constexpr double kRestWristShare = 0.3;
 
 /// sigma_min / reach of effector e's arm at q (see kRestSigmaMin and
-/// kRestWristShare); 1 when the arm has fewer than 3 joints of its own or no
+/// kRestWristShare); at_hand: at the hand point over all the arm's own
+/// joints instead. 1 when the arm has fewer than 3 joints of its own or no
 /// reach.
-double restArmSigma(const control::RobotDescription& robot, const control::VecX& q, int e);
+double restArmSigma(const control::RobotDescription& robot, const control::VecX& q, int e, bool at_hand = false);
 
-/// q with every arm bent until restArmSigma >= kRestSigmaMin, by a gradient
-/// ascent on it over the arm's own joints, each kept kRestLimitMargin of its
-/// range inside its limits (an arm that cannot get there ends at its best).
+/// q with every arm bent until restArmSigma >= kRestSigmaMin: first the one
+/// joint before the wrist whose smallest move gets there, else a gradient
+/// ascent over those joints; then the wrist joints by a gradient ascent
+/// until the bound holds at the hand point too. Each joint is kept
+/// kRestLimitMargin of its range inside its limits (an arm that cannot get
+/// there ends at its best).
 control::VecX restOffTheSingularity(const control::RobotDescription& robot, const control::VecX& q);
 
 /// A rest posture near robot.q_rest whose enabled pairs are all at least
