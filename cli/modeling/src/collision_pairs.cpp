@@ -260,53 +260,22 @@ VecX restOffTheSingularity(const RobotDescription& robot, const VecX& q0) {
       }
       if (best_i >= 0) q[best_i] = best_v;
     }
-    for (int it = 0; it < 200; ++it) {
-      const double s0 = restArmSigma(robot, q, e);
-      if (!(s0 < kRestSigmaMin)) break;
-      // Finite-difference gradient of sigma over the arm's joints, then a
-      // step of at most 0.02 rad along it, within the margins.
-      VecX g = VecX::Zero(kin.nq);
-      for (int i : arm) {
-        VecX qp = q;
-        qp[i] += 1e-4;
-        g[i] = (restArmSigma(robot, qp, e) - s0) / 1e-4;
-      }
-      const double gm = g.cwiseAbs().maxCoeff();
-      if (!(gm > 1e-9)) break;
-      bool moved = false;
-      for (int i : arm) {
-        double lo = 0.0, hi = 0.0;
-        range(i, lo, hi);
-        const double next = std::clamp(q[i] + 0.02 * g[i] / gm, lo, hi);
-        moved = moved || next != q[i];
-        q[i] = next;
-      }
-      if (!moved) break;
-    }
-    // Then the hand: with the elbow bent, a hand point off the wrist can
-    // still sit on its own singularity (Baxter: wrist pitch w1 straight, the
-    // hand point along the forearm's line, sigma_min / reach 0.09 at the
-    // hand). The wrist joints are bent until the hand-point bound holds too
-    // (Baxter: w1 0.06 rad; 1,000 episodes, seeds 1 / 2007 / 5555: 1,961 /
-    // 1,953 / 1,953 -> 1,963 / 1,964 / 1,955 of 2,000; the other robots
-    // are above it already).
-    {
-      std::vector<int> wr;
-      for (int i : ownArmJoints(robot, e))
-        if (std::find(arm.begin(), arm.end(), i) == arm.end()) wr.push_back(i);
-      for (int it = 0; it < 200 && !wr.empty(); ++it) {
-        const double s0 = restArmSigma(robot, q, e, true);
+    // Gradient ascent of the bound's sigma over `joints`: a finite-difference
+    // gradient, then a step of at most 0.02 rad along it, within the margins.
+    const auto ascend = [&](const std::vector<int>& joints, bool at_hand) {
+      for (int it = 0; it < 200 && !joints.empty(); ++it) {
+        const double s0 = restArmSigma(robot, q, e, at_hand);
         if (!(s0 < kRestSigmaMin)) break;
         VecX g = VecX::Zero(kin.nq);
-        for (int i : wr) {
+        for (int i : joints) {
           VecX qp = q;
           qp[i] += 1e-4;
-          g[i] = (restArmSigma(robot, qp, e, true) - s0) / 1e-4;
+          g[i] = (restArmSigma(robot, qp, e, at_hand) - s0) / 1e-4;
         }
         const double gm = g.cwiseAbs().maxCoeff();
         if (!(gm > 1e-9)) break;
         bool moved = false;
-        for (int i : wr) {
+        for (int i : joints) {
           double lo = 0.0, hi = 0.0;
           range(i, lo, hi);
           const double next = std::clamp(q[i] + 0.02 * g[i] / gm, lo, hi);
@@ -315,7 +284,19 @@ VecX restOffTheSingularity(const RobotDescription& robot, const VecX& q0) {
         }
         if (!moved) break;
       }
-    }
+    };
+    ascend(arm, false);
+    // Then the hand: with the elbow bent, a hand point off the wrist can
+    // still sit on its own singularity (Baxter: wrist pitch w1 straight, the
+    // hand point along the forearm's line, sigma_min / reach 0.09 at the
+    // hand). The wrist joints are bent until the hand-point bound holds too
+    // (Baxter: w1 0.06 rad; 1,000 episodes, seeds 1 / 2007 / 5555: 1,961 /
+    // 1,953 / 1,953 -> 1,963 / 1,964 / 1,955 of 2,000; the other robots
+    // are above it already).
+    std::vector<int> wrist;
+    for (int i : ownArmJoints(robot, e))
+      if (std::find(arm.begin(), arm.end(), i) == arm.end()) wrist.push_back(i);
+    ascend(wrist, true);
   }
   return q;
 }
