@@ -108,8 +108,8 @@ INSTANTIATE_TEST_SUITE_P(
 // measured with the rest posture `sca pairs` writes (the URDF's zero with
 // every joint 10 % of its range inside its limits, moved until the checked
 // pairs clear the yellow zone, the arms bent off the straight-arm
-// singularity, pairs between limbs pushed towards the warning zone): PR2 97.75 %, Baxter
-// 98.75 %, Vega 98.75 % (seed 1). Vega reaches 93.5 % when the straight-arm
+// singularity, pairs between limbs pushed towards the warning zone): PR2 97.25 %, Baxter
+// 98.5 %, Vega 100 % (seed 1). Vega reaches 93.5 % when the straight-arm
 // bound is measured at the hand point (its wrist pitches 0.44 rad and the
 // elbow stays 5 degrees off straight). PR2 reaches 79.75 % when the posture search
 // moves its slow torso lift as freely as the arm joints, and 96.75 % with its
@@ -150,7 +150,7 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(BatchCase{"pr2", "example-robot-data/robots/pr2_description/urdf/pr2.urdf", "example-robot-data", 0.96},
                       BatchCase{"baxter", "example-robot-data/robots/baxter_description/urdf/baxter.urdf",
                                 "example-robot-data", 0.97},
-                      BatchCase{"dexmate_vega", "dexmate-urdf/robots/humanoid/vega_1/vega.urdf", "dexmate-urdf", 0.98}),
+                      BatchCase{"dexmate_vega", "dexmate-urdf/robots/humanoid/vega_1/vega.urdf", "dexmate-urdf", 0.99}),
     [](const auto& info) { return std::string(info.param.folder); });
 
 /// `sca fit --pairs` of dexmate_vega into s / "model"; empty when the robot is absent.
