@@ -260,18 +260,13 @@ PostureSearch::State PostureSearch::iterate(int iterations, PostureCheck* check,
     const bool near = check != nullptr && worst < check_below_ && check->closestPair(data_, moved_, pair_);
     const double d = near ? pair_.distance : std::numeric_limits<double>::infinity();
     if (worst < tolerance_ && d > clearance) {
-      if (!pathClear(check)) {
-        if (seeds_ >= max_seeds_) {
-          state_ = State::Failed;
-          return state_;
-        }
-        newSeed();
-        continue;
+      if (pathClear(check)) {
+        q_found_ = q_s_;
+        found_arm_only_ = arm_only_;
+        state_ = State::Found;
+        return state_;
       }
-      q_found_ = q_s_;
-      found_arm_only_ = arm_only_;
-      state_ = State::Found;
-      return state_;
+      iter_ = max_iterations_;  // a path through the body ends this seed
     }
     if (iter_ >= max_iterations_) {
       if (seeds_ >= max_seeds_) {

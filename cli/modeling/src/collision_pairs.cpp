@@ -145,8 +145,8 @@ std::vector<int> ownArmJoints(const RobotDescription& robot, int e) {
 }  // namespace
 
 namespace {
-// The joints of effector e's arm that restArmSigma measures, and the point it
-// measures at (a link and an offset in it). The wrist (the arm's joints whose
+// The joints of effector e's arm that restArmSigma measures, and the link
+// whose origin it measures at. The wrist (the arm's joints whose
 // origins lie within kRestWristShare of the reach from the hand point) turns
 // the hand about itself: with an offset hand point it moves the point along a
 // straight arm too, so a measure at the hand point is met by bending the
@@ -159,7 +159,6 @@ namespace {
 struct SigmaPoint {
   std::vector<int> joints;
   int link = -1;
-  Vec3 offset = Vec3::Zero();  // in the link's frame
   double reach = 0.0;          // from the first joint's origin, at q
 };
 
@@ -205,7 +204,7 @@ double restArmSigma(const RobotDescription& robot, const VecX& q, int e, bool at
   KinematicData data(kin);
   forwardKinematics(kin, q, data);
   const SigmaPoint sp = sigmaPoint(robot, data, e, at_hand);
-  const Vec3 x = data.X_WL[static_cast<std::size_t>(sp.link)] * sp.offset;
+  const Vec3 x = data.X_WL[static_cast<std::size_t>(sp.link)].translation();
   Eigen::Matrix<double, 3, Eigen::Dynamic> J(3, kin.nq), Ja(3, static_cast<Eigen::Index>(sp.joints.size()));
   pointJacobian(kin, data, sp.link, x, J);
   for (std::size_t c = 0; c < sp.joints.size(); ++c) Ja.col(static_cast<Eigen::Index>(c)) = J.col(sp.joints[c]);
