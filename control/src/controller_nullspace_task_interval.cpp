@@ -23,6 +23,10 @@ namespace sca::control {
 // - arm_move_blend (0.3 s) for a move of the arm alone (a shorter move;
 //   measured: 0.4 cost H1 7 of 200 targets, 0.3 for whole-body moves broke
 //   the qdot-jump bound).
+// - move_done (0.01 rad): the pull stops with the move, and on the yellow
+//   border the hold band then lets the centre follow q; a move ended 0.03
+//   rad short left the hand 4-9 mm off, to creep along the border at 1.2 mm
+//   (1,000 targets, seed 1: PR2 1,960 -> 1,974, Baxter 1,963 -> 1,969).
 // - move_diverge (0.3 rad): measured on H1, 1,000 targets: a move that
 //   avoidance drove 4 rad away ran to its timeout with the hands released,
 //   0.5 m off; ending it took seed 2007 from 1,985 to 1,993 of 2,000 and seed

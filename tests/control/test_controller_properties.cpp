@@ -4,6 +4,7 @@
 #include "controller_fixtures.hpp"
 
 #include <sca/control/kinematics.hpp>
+#include <sca/control/safety.hpp>
 #include <sca/control/whole_body.hpp>
 
 #include <algorithm>
@@ -118,6 +119,33 @@ TEST(Retreat, MovingAwayFromANearPairKeepsFullTaskSpeed) {
   }
   EXPECT_GT(compared, 3);
   std::printf("retreat: slowest step at %.3f of the speed without avoidance\n", min_ratio);
+}
+
+TEST(PrioritizedVelocity, ATaskTooFastForOneJointLeavesTheNullspaceShareItsRoom) {
+  // Joint a: task part twice its limit. Joint b: no task part, a nullspace
+  // share at half its limit. The task is scaled to a's limit, and b keeps its
+  // share: dropping the share whenever the task alone is too fast stops every
+  // nullspace motion (a reconfiguration move) while one slow joint is driven
+  // at its limit.
+  const control::KinematicModel& kin = asimo().kin;
+  const int a = 0, b = 1;
+  const double ma = kin.qdot_max[a], mb = kin.qdot_max[b];
+  const control::VecX q = asimo().q_rest;
+  control::VecX null_part = control::VecX::Zero(kin.nq), qdot = null_part;
+  null_part[b] = 0.5 * mb;
+  qdot[a] = 2.0 * ma;
+  qdot[b] = null_part[b];
+  control::applyJointSafetyPrioritized(kin, q, 1e-4, null_part, qdot);
+  EXPECT_NEAR(qdot[a], ma, 1e-12);
+  EXPECT_NEAR(qdot[b], 0.5 * mb, 1e-12);
+  // A share that pushes the saturated joint on is given up entirely, and the
+  // task part keeps its direction.
+  null_part[a] = 0.1 * ma;
+  qdot[a] = 2.0 * ma + null_part[a];
+  qdot[b] = 0.5 * mb + null_part[b];
+  control::applyJointSafetyPrioritized(kin, q, 1e-4, null_part, qdot);
+  EXPECT_NEAR(qdot[a], ma, 1e-12);
+  EXPECT_NEAR(qdot[b], 0.25 * mb, 1e-12);
 }
 
 TEST(Determinism, SameEpisodeTwiceIsBitIdentical) {

@@ -206,7 +206,11 @@ TEST(SafetySearchRegression, DexmateVegaShapedEpisodeStopsWithinTheQueryRadius) 
   if (!fs::exists(folder / urdf)) GTEST_SKIP() << "robot not available: " << folder << " is absent (../shared/robots)";
   Scratch s;
   const std::string model = prepare(s, Robot{"dexmate_vega", urdf, "dexmate-urdf"});
-  EXPECT_EQ(locateRed(s, model, 500, 31337, 205, {"--param", "command_shaping=1"}), "(no red row in the trace)");
-  EXPECT_NE(locateRed(s, model, 500, 31337, 205, {"--param", "command_shaping=1", "--param", "braking_reach=0"}),
+  // The moves end 0.03 rad from their posture (move_done): with the default
+  // 0.01 rad this episode's move runs on and no longer needs the braking.
+  EXPECT_EQ(locateRed(s, model, 500, 31337, 205, {"--param", "command_shaping=1", "--param", "move_done=0.03"}),
+            "(no red row in the trace)");
+  EXPECT_NE(locateRed(s, model, 500, 31337, 205,
+                      {"--param", "command_shaping=1", "--param", "move_done=0.03", "--param", "braking_reach=0"}),
             "(no red row in the trace)");
 }

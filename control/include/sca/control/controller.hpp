@@ -63,7 +63,7 @@ struct ControllerParams {
   double move_speed = 3.0;          ///< [rad/s] cap of that pull per joint
   double move_blend = 0.4;          ///< [s] blend-in/-out time of the pull (whole-body move)
   double arm_move_blend = 0.3;      ///< [s] blend-in/-out time of the pull (arm-only move)
-  double move_done = 0.03;          ///< [rad] the move ends this close to the found posture
+  double move_done = 0.01;          ///< [rad] the move ends this close to the found posture
   double move_timeout = 3.0;        ///< [s] ... or after this long
   double move_diverge = 0.3;        ///< [rad] ... or once pushed this much farther from it than it has been
   double move_task_fade = 1.0;      ///< [1/0] fade the moving arm's task out during the move (0: task stays at weight 1)

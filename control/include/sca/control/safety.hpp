@@ -18,10 +18,12 @@ int applyJointSafety(const KinematicModel& model, const VecX& q, double dt, VecX
 
 /// Same stages, but when the velocity limits bind, the nullspace share
 /// `null_part` of qdot is given up first (the largest s in [0, 1] such that
-/// qdot - (1 - s) null_part is within the limits); only when the task share
-/// alone is too fast is the whole vector scaled. The task then keeps its
-/// full speed whenever the joints allow it (a retreating hand is never slowed
-/// by the avoidance's nullspace push).
+/// qdot - (1 - s) null_part is within the limits). When the task share
+/// alone is too fast, it is scaled to the limits (by c < 1, keeping its
+/// direction) and the nullspace share keeps the room that leaves:
+/// c (qdot - null_part) + s null_part. The task then keeps its full speed
+/// whenever the joints allow it (a retreating hand is never slowed by the
+/// avoidance's nullspace push).
 int applyJointSafetyPrioritized(const KinematicModel& model, const VecX& q, double dt, const VecX& null_part,
                                 VecX& qdot) noexcept;
 
