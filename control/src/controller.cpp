@@ -69,6 +69,7 @@ const std::vector<ControllerParamField>& controllerParamFields() {
       {"move_done", &P::move_done, false, F::Real, reconf, keep},
       {"move_timeout", &P::move_timeout, false, F::Real, reconf, keep},
       {"move_diverge", &P::move_diverge, false, F::Real, reconf, keep},
+      {"move_carry_error", &P::move_carry_error, false, F::Real, reconf, keep},
       {"move_task_fade", &P::move_task_fade, false, F::Switch, reconf, 0.0},
       {"search_tolerance", &P::search_tolerance, true, F::Real, search, keep},
       {"search_max_seeds", &P::search_max_seeds, true, F::Count, search, keep},

@@ -205,10 +205,11 @@ void NullspaceTaskIntervalController::superviseArms(const StepInput& in, const C
     const bool act = T.active && T.x_W.allFinite();
     if (act != a.had_target || (act && T.x_W != a.target)) {  // a new target, or none: start afresh
       if (a.phase == Phase::Search) search_.cancel();
-      const double pull = a.pull;  // a task faded out by a move fades back in
+      const double pull = a.pull, ride = a.ride;  // a task faded out by a move fades back in
       const bool arm_only = a.arm_only;
       a = ArmState{};
       a.pull = pull;
+      a.ride = ride;
       a.arm_only = arm_only;
       a.had_target = act;
       a.target = T.x_W;
@@ -230,13 +231,36 @@ void NullspaceTaskIntervalController::superviseArms(const StepInput& in, const C
     advancePhase(e, err, in, P);
     const double blend = a.arm_only ? P.arm_move_blend : P.move_blend;
     a.pull = a.phase == Phase::Move ? std::min(1.0, a.pull + in.dt / blend) : std::max(0.0, a.pull - in.dt / blend);
+    // A whole-body move sets every arm to a posture that reaches its target.
+    // A hand held far from its target when the move starts is released for
+    // the move as well: its task would hold its arm, and through it the
+    // trunk, against the move (measured on PR2: a hand stalled 0.3 m off
+    // kept the torso at its velocity limit and the move never left its
+    // start). It is taken up again where the hand is once the move ends.
+    // The found posture is checked against the robot's own body only, so in
+    // a world with obstacles the other hands keep their targets.
+    bool carried = false;
+    for (size_t k = 0; k < arms_.size() && in.environment == nullptr; ++k)
+      carried = carried || (k != se && arms_[k].phase == Phase::Move && !arms_[k].arm_only);
+    if (a.phase != Phase::Track || !carried || !(P.move_carry_error > 0.0)) {
+      if (a.rides) {
+        a.rejoin = true;
+        a.best_err = std::numeric_limits<double>::infinity();
+        a.stall = 0.0;
+      }
+      a.rides = false;
+    } else if (a.ride == 0.0 && !a.rides && err > P.move_carry_error) {
+      a.rides = true;
+    }
+    a.ride = a.rides ? std::min(1.0, a.ride + in.dt / P.move_blend) : std::max(0.0, a.ride - in.dt / P.move_blend);
+    const double release = std::max(a.pull, a.ride);
     // The target is released and taken up again through the weight of its
     // task rows, s = (1 - pull) exp(-6 pull): the damped J# then behaves as
     // if its damping grew like lambda / s, so the task fades out (and back
     // in) over about a quarter of move_blend instead of in one step (an
     // abrupt release hands the full nullspace term to the arm at once).
     // move_task_fade = 0: the task keeps its full weight during the move.
-    core_.setTaskScale(e, P.move_task_fade != 0.0 ? (1.0 - a.pull) * std::exp(-6.0 * a.pull) : 1.0);
+    core_.setTaskScale(e, P.move_task_fade != 0.0 ? (1.0 - release) * std::exp(-6.0 * release) : 1.0);
     if (a.phase != Phase::Track) hold_walk = true;
   }
   // Section IV: the robot walks when a hand cannot get close enough. While a

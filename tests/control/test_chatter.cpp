@@ -126,6 +126,10 @@ TEST(ChatterInTheLoop, WithoutTheStepStableDampingTheStiffEpisodesChatter) {
   // overshoots the stiff equilibrium of these episodes by a factor below -1.
   sca::control::ControllerParams off;
   off.step_damping_length = 0.0;
+  // Without the release of the other hand in a whole-body move: with it,
+  // random-44 moves both arms to a found posture and no longer settles at
+  // its stiff equilibrium.
+  off.move_carry_error = 0.0;
   for (int e : kStiffEpisodes) {
     const ChatterStats s = sca::control::countChatter(runEpisode(e, off), kDt);
     std::printf("random-%d, step_damping_length 0: %ld chatter steps, longest run %d\n", e, s.steps, s.longest_run);

@@ -4,10 +4,10 @@
 // random targets for both hands with the paper's controller. Skips with a
 // message when a robot folder is absent.
 //
-// The reach floor is a rate: H1 reaches 99.1-99.2 % over 40,000 targets
-// (scripts/soak.sh, four seeds), so a sample of 200 targets (a standard
-// deviation of 0.65 %) cannot tell a rate above the floor from one below
-// it; 2,000 targets (0.2 %) can.
+// The reach floor is a rate: H1 reaches 99.6 % of these 2,000 targets (99.1 %
+// when a whole-body move leaves the other hand's task on, move_carry_error
+// 0). A sample of 200 targets (a standard deviation of 0.65 %) cannot tell
+// a rate above the floor from one below it; 2,000 targets (0.2 %) can.
 #include "../cli/cli_test_util.hpp"
 
 #include <sca/collision/backend.hpp>
@@ -97,7 +97,7 @@ TEST_P(RealRobotBatch, FitPairsThenThousandTargetsWithoutRedZone) {
 
 INSTANTIATE_TEST_SUITE_P(
     SharedRobots, RealRobotBatch,
-    ::testing::Values(BatchCase{"unitree_h1", "h1_description/urdf/h1.urdf", ".", 0.99},
+    ::testing::Values(BatchCase{"unitree_h1", "h1_description/urdf/h1.urdf", ".", 0.995},
                       BatchCase{"icub", "example-robot-data/robots/icub_description/robots/icub.urdf",
                                 "example-robot-data/robots", 0.995},
                       BatchCase{"unitree_g1", "g1_description/g1_29dof_rev_1_0.urdf", ".", 0.995}),
@@ -108,8 +108,8 @@ INSTANTIATE_TEST_SUITE_P(
 // measured with the rest posture `sca pairs` writes (the URDF's zero with
 // every joint 10 % of its range inside its limits, moved until the checked
 // pairs clear the yellow zone, the arms bent off the straight-arm
-// singularity, pairs between limbs pushed towards the warning zone): PR2 97.25 %, Baxter
-// 98.5 %, Vega 100 % (seed 1). Vega reaches 93.5 % when the straight-arm
+// singularity, pairs between limbs pushed towards the warning zone): PR2 99.25 %, Baxter
+// 99 %, Vega 100 % (seed 1). Vega reaches 93.5 % when the straight-arm
 // bound is measured at the hand point (its wrist pitches 0.44 rad and the
 // elbow stays 5 degrees off straight). PR2 reaches 79.75 % when the posture search
 // moves its slow torso lift as freely as the arm joints, and 96.75 % with its
@@ -147,9 +147,9 @@ TEST_P(MimicRobotBatch, FitPairsThenTwoHundredTargetsWithoutRedZone) {
 
 INSTANTIATE_TEST_SUITE_P(
     SharedRobots, MimicRobotBatch,
-    ::testing::Values(BatchCase{"pr2", "example-robot-data/robots/pr2_description/urdf/pr2.urdf", "example-robot-data", 0.96},
+    ::testing::Values(BatchCase{"pr2", "example-robot-data/robots/pr2_description/urdf/pr2.urdf", "example-robot-data", 0.99},
                       BatchCase{"baxter", "example-robot-data/robots/baxter_description/urdf/baxter.urdf",
-                                "example-robot-data", 0.97},
+                                "example-robot-data", 0.99},
                       BatchCase{"dexmate_vega", "dexmate-urdf/robots/humanoid/vega_1/vega.urdf", "dexmate-urdf", 0.99}),
     [](const auto& info) { return std::string(info.param.folder); });
 

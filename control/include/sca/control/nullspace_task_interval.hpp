@@ -75,6 +75,8 @@ class NullspaceTaskIntervalController final : public Controller {
     double pull = 0.0;    // blend factor of the pull towards the found posture
     double move_best = 0.0;  // closest joint distance to the found posture during the move [rad]
     bool rejoin = false;  // the move has just ended: the target is taken up again
+    bool rides = false;   // carried by another arm's whole-body move (move_carry_error)
+    double ride = 0.0;    // blend factor of that release
     int tries = 0;
     bool had_target = false;
     bool arm_only = false;  // the found posture sets this arm's joints only (PostureSearch::foundArmOnly)
