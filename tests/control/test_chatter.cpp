@@ -127,7 +127,7 @@ TEST(ChatterInTheLoop, WithoutTheStepStableDampingTheStiffEpisodesChatter) {
   sca::control::ControllerParams off;
   off.step_damping_length = 0.0;
   // Without the release of the other hand in a whole-body move: with it,
-  // random-44 moves both arms to a found posture and no longer settles at
+  // random-44 moves both arms to a found posture and does not settle at
   // its stiff equilibrium.
   off.move_carry_error = 0.0;
   for (int e : kStiffEpisodes) {

@@ -207,7 +207,7 @@ TEST(SafetySearchRegression, DexmateVegaShapedEpisodeStopsWithinTheQueryRadius) 
   Scratch s;
   const std::string model = prepare(s, Robot{"dexmate_vega", urdf, "dexmate-urdf"});
   // The moves end 0.03 rad from their posture (move_done): with the default
-  // 0.01 rad this episode's move runs on and no longer needs the braking.
+  // 0.01 rad this episode's move runs on and does not need the braking.
   EXPECT_EQ(locateRed(s, model, 500, 31337, 205, {"--param", "command_shaping=1", "--param", "move_done=0.03"}),
             "(no red row in the trace)");
   EXPECT_NE(locateRed(s, model, 500, 31337, 205,
