@@ -82,6 +82,7 @@ const std::vector<ControllerParamField>& controllerParamFields() {
       {"search_clearance_margin", &P::search_clearance_margin, false, F::Real, search, keep},
       {"search_path_step", &P::search_path_step, false, F::Real, search, 0.0},
       {"search_path_penetration", &P::search_path_penetration, false, F::Real, search, keep},
+      {"search_seed_wrists", &P::search_seed_wrists, false, F::Switch, search, 0.0},
       {"walk_stall_rate", &P::walk_stall_rate, false, F::Real, walk, keep},
       {"walk_stall_time", &P::walk_stall_time, false, F::Real, walk, 0.0},
       {"walk_give_up_time", &P::walk_give_up_time, false, F::Real, walk, 0.0},

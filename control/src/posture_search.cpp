@@ -29,7 +29,8 @@ PostureSearch::PostureSearch(const RobotDescription& robot, const ControllerPara
       settle_band_(params.search_settle_band),
       clearance_margin_(params.search_clearance_margin),
       path_step_(params.search_path_step),
-      path_penetration_(params.search_path_penetration) {
+      path_penetration_(params.search_path_penetration),
+      seed_wrists_(params.search_seed_wrists != 0.0) {
   const KinematicModel& kin = robot.kin;
   J_.setZero(3, kin.nq);
   // A joint whose axis passes through the effector point (ASIMO's wrist yaw)
@@ -203,6 +204,19 @@ void PostureSearch::newSeed() noexcept {
   ++seeds_;
   iter_ = 0;
   for (int i : arm) randomise(i);
+  // After the first cycle of four seeds (the trunk where it is, at rest,
+  // where it is, at rest and held), the stalled arm's wrists (its joints
+  // that turn the hand about its point, wrist_) start at random too
+  // (search_seed_wrists). Held where they are, only the clearance step turns
+  // them, and it pushes the closest pair alone: a gripper whose fingers lie
+  // around the head or the other shoulder swaps one finger's contact for
+  // the other's, and every seed ends on the target 2-3 cm inside the yellow
+  // zone (PR2, 1,000 episodes, seed 1: 14 of the 17 episodes with a missed
+  // target ended so). The first cycle keeps them where the controller
+  // holds them, which is clear in most searches and keeps the move short.
+  if (seed_wrists_ && seeds_ > 4)
+    for (int i : wrist_)
+      if (kin.moves(i, robot_.effector_links[static_cast<size_t>(effector_)])) randomise(i);
   const auto has = [](const std::vector<int>& v, int i) { return std::find(v.begin(), v.end(), i) != v.end(); };
   for (size_t c = 0; c < body_.size(); ++c)
     mask_[static_cast<Eigen::Index>(c)] =

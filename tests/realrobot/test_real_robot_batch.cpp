@@ -23,8 +23,10 @@
 #include <algorithm>
 #include <cstdio>
 #include <limits>
+#include <memory>
 #include <random>
 #include <regex>
+#include <utility>
 
 using sca::testing::Scratch;
 namespace fs = std::filesystem;
@@ -108,8 +110,9 @@ INSTANTIATE_TEST_SUITE_P(
 // measured with the rest posture `sca pairs` writes (the URDF's zero with
 // every joint 10 % of its range inside its limits, moved until the checked
 // pairs clear the yellow zone, the arms bent off the straight-arm
-// singularity, pairs between limbs pushed towards the warning zone): PR2 99.25 %, Baxter
-// 99 %, Vega 100 % (seed 1). Vega reaches 93.5 % when the straight-arm
+// singularity, pairs between limbs pushed towards the warning zone): PR2 99.75 %, Baxter
+// 99 %, Vega 100 % (seed 1). PR2 reaches 99.25 % when the posture search
+// holds the wrists where they are (search_seed_wrists 0). Vega reaches 93.5 % when the straight-arm
 // bound is measured at the hand point (its wrist pitches 0.44 rad and the
 // elbow stays 5 degrees off straight). PR2 reaches 79.75 % when the posture search
 // moves its slow torso lift as freely as the arm joints, and 96.75 % with its
@@ -147,24 +150,59 @@ TEST_P(MimicRobotBatch, FitPairsThenTwoHundredTargetsWithoutRedZone) {
 
 INSTANTIATE_TEST_SUITE_P(
     SharedRobots, MimicRobotBatch,
-    ::testing::Values(BatchCase{"pr2", "example-robot-data/robots/pr2_description/urdf/pr2.urdf", "example-robot-data", 0.99},
+    ::testing::Values(BatchCase{"pr2", "example-robot-data/robots/pr2_description/urdf/pr2.urdf", "example-robot-data", 0.995},
                       BatchCase{"baxter", "example-robot-data/robots/baxter_description/urdf/baxter.urdf",
                                 "example-robot-data", 0.99},
                       BatchCase{"dexmate_vega", "dexmate-urdf/robots/humanoid/vega_1/vega.urdf", "dexmate-urdf", 0.99}),
     [](const auto& info) { return std::string(info.param.folder); });
 
-/// `sca fit --pairs` of dexmate_vega into s / "model"; empty when the robot is absent.
-std::string fitVega(const Scratch& s) {
-  const fs::path folder = fs::path(SCA_SHARED_DIR) / "robots" / "dexmate_vega";
-  const fs::path urdf = folder / "dexmate-urdf/robots/humanoid/vega_1/vega.urdf";
+/// `sca fit --pairs` of a shared robot into s / "model"; empty when the robot is absent.
+std::string fitShared(const Scratch& s, const char* robot, const char* urdf_path, const char* package_root) {
+  const fs::path folder = fs::path(SCA_SHARED_DIR) / "robots" / robot;
+  const fs::path urdf = folder / urdf_path;
   if (!fs::exists(urdf)) return "";
   const std::string model = (s / "model").string();
   fs::create_directories(model);
-  const auto r = s.sca({"fit", urdf.string(), "--package-path", (folder / "dexmate-urdf").string(), "-o",
+  const auto r = s.sca({"fit", urdf.string(), "--package-path", (folder / package_root).string(), "-o",
                         model + "/m.collision.yaml", "--pairs"});
   EXPECT_EQ(r.code, 0) << r.err;
   return model;
 }
+
+std::string fitVega(const Scratch& s) {
+  return fitShared(s, "dexmate_vega", "dexmate-urdf/robots/humanoid/vega_1/vega.urdf", "dexmate-urdf");
+}
+
+/// The oracle of the posture-search tests: the smallest fine-layer distance,
+/// queried here through a backend of its own, over the pairs that touch a
+/// link one of `joints` moves.
+class FineClearance {
+ public:
+  FineClearance(const sca::control::RobotDescription& robot, std::vector<int> joints)
+      : robot_(robot), joints_(std::move(joints)), backend_(sca::collision::makeBackend("ssl", robot.collision)),
+        data_(robot.kin) {
+    rep_.entries.reserve(sca::collision::maxReportEntries(robot.collision));
+  }
+  double operator()(const sca::control::VecX& q) {
+    sca::control::forwardKinematics(robot_.kin, q, data_);
+    backend_->update(data_.X_WL);
+    backend_->query({0.3, 0.3}, rep_);
+    double d = std::numeric_limits<double>::infinity();
+    for (const auto& e : rep_.entries) {
+      bool moved = false;
+      for (int i : joints_) moved = moved || robot_.kin.moves(i, e.link_a) || robot_.kin.moves(i, e.link_b);
+      if (moved && e.layer == sca::collision::Layer::Fine) d = std::min(d, e.distance);
+    }
+    return d;
+  }
+
+ private:
+  const sca::control::RobotDescription& robot_;
+  std::vector<int> joints_;
+  std::unique_ptr<sca::collision::DistanceBackend> backend_;
+  sca::collision::ProximityReport rep_;
+  sca::control::KinematicData data_;
+};
 
 // The straight-arm bound is measured at the wrist, so the rest posture bends
 // the elbow: dexmate_vega's hand point lies 0.12 m beyond its wrist, off the
@@ -219,23 +257,9 @@ TEST(PostureSearchPath, AcceptsOnlyPosturesTheStraightPathReachesWithoutPassingT
   const double allowed = on.search_path_penetration + 1.0 * on.search_path_step / 2.0;
   PostureSearch s_on(robot, on), s_off(robot, off);
   sca::loop::BackendPostureCheck check("ssl", robot.collision, sca::loop::LoopConfig{}.queryOptions());
-  auto backend = sca::collision::makeBackend("ssl", robot.collision);
-  sca::collision::ProximityReport rep;
-  rep.entries.reserve(sca::collision::maxReportEntries(robot.collision));
   KinematicData data(robot.kin);
   const std::vector<int>& body = s_on.bodyJoints();
-  const auto clearance = [&](const VecX& q) {  // fine layer, pairs touching a link the body moves
-    forwardKinematics(robot.kin, q, data);
-    backend->update(data.X_WL);
-    backend->query({0.3, 0.3}, rep);
-    double d = std::numeric_limits<double>::infinity();
-    for (const auto& e : rep.entries) {
-      bool moved = false;
-      for (int i : body) moved = moved || robot.kin.moves(i, e.link_a) || robot.kin.moves(i, e.link_b);
-      if (moved && e.layer == sca::collision::Layer::Fine) d = std::min(d, e.distance);
-    }
-    return d;
-  };
+  FineClearance clearance(robot, body);  // fine layer, pairs touching a link the body moves
   const auto deepest = [&](const VecX& qa, const VecX& qb) {
     double span = 0.0;
     for (int i : body) span = std::max(span, std::abs(qb[i] - qa[i]));
@@ -284,6 +308,73 @@ TEST(PostureSearchPath, AcceptsOnlyPosturesTheStraightPathReachesWithoutPassingT
               found_off, through_off);
   EXPECT_GE(found_on, n / 2);
   EXPECT_GE(through_off, 1);
+}
+
+// The seeds turn the stalled arm's wrist as well (search_seed_wrists).
+// PR2's hand point is its palm, about which the wrist roll turns the
+// gripper. Held at the start's roll, the wrist is turned by the clearance
+// step alone, which pushes the closest pair only: around the head or the
+// other shoulder it swaps one finger's contact for the other's, and the seed
+// ends on its target 2-3 cm inside the yellow zone (1,000 episodes, seed 1:
+// 14 of the 17 episodes with a missed target ended so, every seed of their
+// searches on the target and short of the clearance). The targets here are
+// the palm positions of random clear postures of the right arm, wrist
+// included, each a witness that its target can be held clear of the yellow
+// zone, kept when the same arm with the wrist at rest is 2.5 cm inside the
+// yellow zone; the searches start at the rest posture. Oracle: the fine
+// distance of the found posture, queried here.
+TEST(PostureSearchWrists, FindsTargetsThatNeedTheGripperTurnedClear) {
+  Scratch s;
+  const std::string model =
+      fitShared(s, "pr2", "example-robot-data/robots/pr2_description/urdf/pr2.urdf", "example-robot-data");
+  if (model.empty()) GTEST_SKIP() << "robot not available: ../shared/robots/pr2 is absent";
+  using namespace sca::control;
+  const RobotDescription robot = loadRobot(model);
+  ControllerParams on, off;
+  off.search_seed_wrists = 0.0;
+  ASSERT_NE(on.search_seed_wrists, 0.0);
+  PostureSearch s_on(robot, on), s_off(robot, off);
+  sca::loop::BackendPostureCheck check("ssl", robot.collision, sca::loop::LoopConfig{}.queryOptions());
+  FineClearance clearance(robot, s_on.bodyJoints());
+  KinematicData data(robot.kin);
+  const int e = 1;
+  const int link = robot.effector_links[static_cast<std::size_t>(e)];
+  ASSERT_NE(robot.kin.link_names[static_cast<std::size_t>(link)].find("r_"), std::string::npos);
+  const auto has = [](const std::vector<int>& v, int i) { return std::find(v.begin(), v.end(), i) != v.end(); };
+  std::vector<int> hand;  // every joint that moves the right hand, the trunk aside
+  for (int i = 0; i < robot.kin.nq; ++i)
+    if (robot.kin.moves(i, link) && !has(s_on.trunkJoints(), i) && !has(robot.locked_q, i) && !has(robot.walking_q, i))
+      hand.push_back(i);
+  ASSERT_GT(hand.size(), s_on.armJoints(e).size()) << "the arm has a wrist that turns the hand about its point";
+  std::mt19937 rng(3);
+  const int n = 40;
+  int found_on = 0, found_off = 0;
+  for (int t = 0; t < n; ++t) {
+    VecX q = robot.q_rest, q_wrist_held = robot.q_rest;
+    do {
+      for (int i : hand) {  // continuous joints (forearm and wrist roll) over one turn
+        const bool bounded = std::isfinite(robot.kin.q_lower[i]) && std::isfinite(robot.kin.q_upper[i]);
+        q[i] = std::uniform_real_distribution<double>(bounded ? robot.kin.q_lower[i] : -M_PI,
+                                                      bounded ? robot.kin.q_upper[i] : M_PI)(rng);
+      }
+      for (int i : hand) q_wrist_held[i] = s_on.armJoints(e).end() != std::find(s_on.armJoints(e).begin(), s_on.armJoints(e).end(), i) ? q[i] : robot.q_rest[i];
+    } while (clearance(q) <= on.yellow_zone || clearance(q_wrist_held) > on.yellow_zone - 0.025);
+    forwardKinematics(robot.kin, q, data);
+    const Vec3 x = data.X_WL[static_cast<std::size_t>(link)].translation();
+    for (PostureSearch* ps : {&s_on, &s_off}) {
+      ps->start(e, robot.q_rest, x);
+      for (int it = 0; it < 100000 && ps->state() == PostureSearch::State::Running; ++it)
+        ps->iterate(1, &check, on.yellow_zone);
+      if (ps->state() != PostureSearch::State::Found) continue;
+      ++(ps == &s_on ? found_on : found_off);
+      forwardKinematics(robot.kin, ps->result(), data);
+      EXPECT_LT((data.X_WL[static_cast<std::size_t>(link)].translation() - x).norm(), 1e-3) << "target " << t;
+      EXPECT_GT(clearance(ps->result()), on.yellow_zone - 1e-9) << "target " << t;
+    }
+  }
+  std::printf("found %d of %d targets with the wrists seeded, %d without\n", found_on, n, found_off);
+  EXPECT_GE(found_on, n * 9 / 10);
+  EXPECT_GE(found_on, found_off + n / 10);
 }
 
 // A fitted folder is portable: `sca fit --pairs` writes the URDF's path

@@ -80,6 +80,7 @@ struct ControllerParams {
   double search_clearance_margin = 0.01;  ///< [m] the clearance step aims this far beyond the clearance
   double search_path_step = 0.1;    ///< [rad] a found posture's straight joint path is checked at this spacing (0: off)
   double search_path_penetration = 0.06;  ///< [m] ... and rejected if a sample sinks a pair deeper than this into each other
+  double search_seed_wrists = 1.0;  ///< [1/0] seeds also turn the stalled arm's wrists (joints that turn the hand about its point)
   // Walking supervision (whole-body core; the paper gives only walking_threshold).
   double walk_stall_rate = 0.01;    ///< [m/s] an error shrinking slower than this counts as stalled
   double walk_stall_time = 1.0;     ///< [s] stall time before walking starts (0: walk as soon as the error exceeds walking_threshold)

@@ -15,7 +15,8 @@
 // the wrists, which turn a hand about its point: only the clearance step
 // moves them),
 // with the tasks of all effectors that have targets stacked, from seeded
-// random starting postures of the stalled arm (the trunk alternately where it
+// random starting postures of the stalled arm, its wrists included
+// (search_seed_wrists) (the trunk alternately where it
 // is and at rest, every fourth seed held at rest; the other arms where they
 // are). The joints are weighted by
 // W (eq. 4), as the controller weighs them, and the joints that move no
@@ -93,6 +94,7 @@ class PostureSearch {
   int max_seeds_, max_iterations_;
   double lambda_, max_step_, seed_margin_, check_below_, settle_band_, clearance_margin_;
   double path_step_, path_penetration_;
+  bool seed_wrists_;
   std::vector<std::vector<int>> arm_;
   std::vector<int> trunk_;      // joints that move several effectors (walking DOFs excluded)
   std::vector<int> wrist_;      // arm joints that move an effector's link but not its point
