@@ -50,13 +50,45 @@ PostureSearch::PostureSearch(const RobotDescription& robot, const ControllerPara
     }
     return false;
   };
+  // A wrist that turns geometry: some capsule end of a link it carries lies
+  // off its axis (ASIMO's hand capsules lie on the wrist yaw axis, and
+  // turning it changes nothing a distance sees).
+  const collision::CollisionModel& cm = robot.collision;
+  auto turnsGeometry = [&](int i) {
+    const VecX* postures[2] = {&robot.q_rest, &q_mid};
+    for (const VecX* qp : postures) {
+      forwardKinematics(kin, *qp, data_);
+      for (int l = 0; l < cm.numLinks() && static_cast<size_t>(l) < kin.link_names.size(); ++l) {
+        if (!kin.moves(i, l)) continue;
+        const auto lu = static_cast<size_t>(l);
+        const auto ends = [&](const collision::Primitive& p) {
+          for (const Vec3& e_L : {p.p0_L, p.p1_L}) {
+            pointJacobian(kin, data_, l, data_.X_WL[lu] * e_L, J_);
+            if (J_.col(i).norm() > 1e-9) return true;
+          }
+          return false;
+        };
+        if (cm.coarse_of_link[lu] >= 0 && ends(cm.coarse[static_cast<size_t>(cm.coarse_of_link[lu])])) return true;
+        for (int f = cm.fine_range_of_link[lu].first; f < cm.fine_range_of_link[lu].second; ++f)
+          if (ends(cm.fine[static_cast<size_t>(f)])) return true;
+      }
+    }
+    return false;
+  };
   const size_t ne = robot.effector_links.size();
   const auto has = [](const std::vector<int>& v, int i) { return std::find(v.begin(), v.end(), i) != v.end(); };
   arm_.resize(ne);
+  seeded_wrist_.resize(ne);
   for (size_t e = 0; e < ne; ++e)
     for (int i = 0; i < kin.nq; ++i)
-      if (isArmJoint(robot, i) && kin.moves(i, robot.effector_links[e]))
-        (movesPoint(i, e) ? arm_[e] : wrist_).push_back(i);
+      if (isArmJoint(robot, i) && kin.moves(i, robot.effector_links[e])) {
+        if (movesPoint(i, e)) {
+          arm_[e].push_back(i);
+        } else {
+          wrist_.push_back(i);
+          if (turnsGeometry(i)) seeded_wrist_[e].push_back(i);
+        }
+      }
   // The search moves the whole upper body: the trunk (joints that move
   // several effectors) and every arm, so that the posture it finds is one the
   // body can hold with all targets at once (an arm-only search assumes the
@@ -206,8 +238,8 @@ void PostureSearch::newSeed() noexcept {
   for (int i : arm) randomise(i);
   // After the first cycle of four seeds (the trunk where it is, at rest,
   // where it is, at rest and held), the stalled arm's wrists (its joints
-  // that turn the hand about its point, wrist_) start at random too
-  // (search_seed_wrists). Held where they are, only the clearance step turns
+  // that turn the hand about its point, wrist_, and with it geometry) start
+  // at random too (search_seed_wrists). Held where they are, only the clearance step turns
   // them, and it pushes the closest pair alone: a gripper whose fingers lie
   // around the head or the other shoulder swaps one finger's contact for
   // the other's, and every seed ends on the target 2-3 cm inside the yellow
@@ -215,8 +247,7 @@ void PostureSearch::newSeed() noexcept {
   // target ended so). The first cycle keeps them where the controller
   // holds them, which is clear in most searches and keeps the move short.
   if (seed_wrists_ && seeds_ > 4)
-    for (int i : wrist_)
-      if (kin.moves(i, robot_.effector_links[static_cast<size_t>(effector_)])) randomise(i);
+    for (int i : seeded_wrist_[static_cast<size_t>(effector_)]) randomise(i);
   const auto has = [](const std::vector<int>& v, int i) { return std::find(v.begin(), v.end(), i) != v.end(); };
   for (size_t c = 0; c < body_.size(); ++c)
     mask_[static_cast<Eigen::Index>(c)] =

@@ -288,6 +288,40 @@ TEST(PostureSearch, GivesUpOnAnUnreachableTargetWithinItsBudget) {
   EXPECT_LE(iterations, control::PostureSearch::kMaxSeeds * (control::PostureSearch::kMaxIterations + 1));
 }
 
+// search_seed_wrists starts only the wrists that turn geometry at random:
+// ASIMO's hand capsules lie on its wrist yaw axis, so turning the yaw
+// changes no distance, and its searches are bit-identical with the switch on
+// and off (a draw for the yaw would change every later seed). Searches
+// with 3 iterations per seed, so that most run through more than the first
+// cycle of four seeds, after which the wrists would be drawn. Oracle: the
+// same searches with the switch off.
+TEST(PostureSearch, SeedsNoWristThatTurnsNoGeometry) {
+  const auto& robot = asimo();
+  const double clearance = control::ControllerParams{}.yellow_zone;
+  control::ControllerParams on, off;
+  on.search_max_iterations = off.search_max_iterations = 3;
+  off.search_seed_wrists = 0.0;
+  ASSERT_NE(on.search_seed_wrists, 0.0);
+  control::PostureSearch a(robot, on), b(robot, off);
+  SslCheck check_a(robot), check_b(robot);
+  const auto targets = reachableTargets(robot, a.armJoints(0), 20, clearance, 23);
+  int found = 0, long_searches = 0;
+  for (const auto& x : targets) {
+    a.start(0, robot.q_rest, x);
+    b.start(0, robot.q_rest, x);
+    int it_a = 0, it_b = 0;
+    const auto sa = runToEnd(a, &check_a, clearance, &it_a), sb = runToEnd(b, &check_b, clearance, &it_b);
+    ASSERT_EQ(sa, sb);
+    EXPECT_EQ(it_a, it_b);
+    long_searches += it_a > 4 * (on.search_max_iterations + 1) ? 1 : 0;
+    if (sa != control::PostureSearch::State::Found) continue;
+    ++found;
+    EXPECT_EQ(0, std::memcmp(a.result().data(), b.result().data(), sizeof(double) * static_cast<size_t>(robot.kin.nq)));
+  }
+  std::printf("%d of %zu found, %d past the first four seeds\n", found, targets.size(), long_searches);
+  EXPECT_GE(long_searches, 5);
+}
+
 TEST(PostureSearch, IsDeterministicAcrossResets) {
   const auto& robot = asimo();
   control::PostureSearch a(robot), b(robot);

@@ -98,6 +98,7 @@ class PostureSearch {
   std::vector<std::vector<int>> arm_;
   std::vector<int> trunk_;      // joints that move several effectors (walking DOFs excluded)
   std::vector<int> wrist_;      // arm joints that move an effector's link but not its point
+  std::vector<std::vector<int>> seeded_wrist_;  // per effector: its wrists that turn geometry
   std::vector<int> free_;       // joints that move no effector (set to their rest posture)
   std::vector<int> body_;       // trunk and arms: the search's variables
   std::vector<char> moved_;     // links the body joints move
