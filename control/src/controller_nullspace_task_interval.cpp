@@ -111,12 +111,15 @@ void NullspaceTaskIntervalController::advancePhase(int e, double err, const Step
       // counts as stalled: measured on the 2007 and seed-42 sets, hands
       // creeping along the yellow border at 0.2-0.5 mm per 0.5 s started
       // their search too late to finish within the episode. Farther out
-      // the ratio is not applied: a hand being deflected around the body
-      // (Fig. 6) makes slow progress for a while and needs no search.
+      // the ratio is stall_far_ratio (a time constant of about 10 s): a
+      // hand being deflected around the body (Fig. 6) makes slow progress
+      // for a while and needs no search, but one that creeps along a pair
+      // at 0.5 mm per 0.3 s, 0.28 m off, would need minutes (measured on
+      // dexmate_vega: the hand ended 0.28 m off with no search started).
       const double needed =
           a.best_err < P.stall_creep_band
               ? std::max(P.stall_progress, P.stall_progress_ratio * (a.best_err - P.stall_settle))
-              : P.stall_progress;
+              : std::max(P.stall_progress, P.stall_far_ratio * (a.best_err - P.stall_settle));
       if (!std::isfinite(a.best_err) || err < a.best_err - needed) {
         a.best_err = err;
         a.stall = 0.0;
@@ -129,7 +132,12 @@ void NullspaceTaskIntervalController::advancePhase(int e, double err, const Step
       if (P.reconfigure_after > 0.0 && err > P.stall_settle && a.stall >= P.reconfigure_after && a.tries < max_tries &&
           search_.state() != PostureSearch::State::Running && !others_busy && !core_.walking() && !latched_) {
         search_.start(e, q, *in.targets);
-        a.phase = Phase::Search;
+        if (search_.state() == PostureSearch::State::Running) {
+          a.phase = Phase::Search;
+        } else {  // beyond the arm's reach (search_reach_check): nothing to search, walking not held
+          a.tries = max_tries;
+          search_.cancel();
+        }
       }
       break;
     }

@@ -30,7 +30,8 @@ PostureSearch::PostureSearch(const RobotDescription& robot, const ControllerPara
       clearance_margin_(params.search_clearance_margin),
       path_step_(params.search_path_step),
       path_penetration_(params.search_path_penetration),
-      seed_wrists_(params.search_seed_wrists != 0.0) {
+      seed_wrists_(params.search_seed_wrists != 0.0),
+      search_reach_check_(params.search_reach_check != 0.0) {
   const KinematicModel& kin = robot.kin;
   J_.setZero(3, kin.nq);
   // A joint whose axis passes through the effector point (ASIMO's wrist yaw)
@@ -112,6 +113,49 @@ PostureSearch::PostureSearch(const RobotDescription& robot, const ControllerPara
     // 7 cm off; 1,000 targets, seed 2007: 1,979 -> 1,986 of 2,000 reached).
     if (in_arm || has(trunk_, i) || has(wrist_, i)) body_.push_back(i);
   }
+  // A bound on each effector's reach, for targets no posture can reach
+  // (beyond the paper; they would only hold walking while every seed fails).
+  // Along the path from the first joint the search moves to the effector,
+  // the distance between consecutive joint origins is constant (a revolute
+  // joint turns the next origin about an axis through its own; a prismatic
+  // one shifts it by at most its travel from rest), so by the triangle
+  // inequality the effector stays within their sum of that first origin,
+  // which only the joints above it (walking) move.
+  reach_joint_.assign(ne, -1);
+  reach_.assign(ne, std::numeric_limits<double>::infinity());
+  forwardKinematics(kin, robot.q_rest, data_);
+  const auto origin = [&](int j) {
+    const Joint& J = kin.joints[static_cast<size_t>(j)];
+    return Vec3(data_.X_WL[static_cast<size_t>(J.parent_link)] * J.X_PJ.translation());
+  };
+  for (size_t e = 0; e < ne; ++e) {
+    std::vector<int> path;  // moving joints, root first
+    for (int l = robot.effector_links[e]; l >= 0 && kin.parent_joint[static_cast<size_t>(l)] >= 0;
+         l = kin.parent_link[static_cast<size_t>(l)]) {
+      const int j = kin.parent_joint[static_cast<size_t>(l)];
+      if (kin.joints[static_cast<size_t>(j)].type != JointType::Fixed) path.insert(path.begin(), j);
+    }
+    size_t first = path.size();
+    for (size_t k = 0; k < path.size() && first == path.size(); ++k) {
+      const Joint& J = kin.joints[static_cast<size_t>(path[k])];
+      const int i = J.q_index >= 0 ? J.q_index : J.mimic_q;
+      if (i >= 0 && has(body_, i)) first = k;
+    }
+    if (first == path.size()) continue;
+    double bound = 0.0;
+    for (size_t k = first; k < path.size(); ++k) {
+      const Vec3 next = k + 1 < path.size() ? origin(path[k + 1])
+                                            : Vec3(data_.X_WL[static_cast<size_t>(robot.effector_links[e])].translation());
+      bound += (next - origin(path[k])).norm();
+      const Joint& J = kin.joints[static_cast<size_t>(path[k])];
+      if (J.type != JointType::Prismatic) continue;
+      const int i = J.q_index >= 0 ? J.q_index : J.mimic_q;
+      const double m = J.q_index >= 0 ? 1.0 : std::abs(J.mimic_multiplier);
+      bound += m * std::max(kin.q_upper[i] - robot.q_rest[i], robot.q_rest[i] - kin.q_lower[i]);
+    }
+    reach_joint_[e] = path[first];
+    reach_[e] = bound;
+  }
   moved_.assign(kin.link_names.size(), 0);
   for (size_t l = 0; l < kin.link_names.size(); ++l)
     for (int i : body_)
@@ -181,6 +225,15 @@ void PostureSearch::start(int e, const VecX& q, const std::vector<Target>& targe
   begin(e, q, e >= 0 && static_cast<size_t>(e) < targets.size() ? targets[static_cast<size_t>(e)].x_W : Vec3::Zero());
 }
 
+bool PostureSearch::beyondReach(int e, const VecX& q, const Vec3& x_target) noexcept {
+  const auto se = static_cast<size_t>(e);
+  if (se >= reach_joint_.size() || reach_joint_[se] < 0) return false;
+  forwardKinematics(robot_.kin, q, data_);
+  const Joint& J = robot_.kin.joints[static_cast<size_t>(reach_joint_[se])];
+  const Vec3 o = data_.X_WL[static_cast<size_t>(J.parent_link)] * J.X_PJ.translation();
+  return (x_target - o).norm() > reach_[se] + tolerance_;
+}
+
 void PostureSearch::begin(int e, const VecX& q, const Vec3& x_target) noexcept {
   effector_ = e;
   const bool valid = e >= 0 && static_cast<size_t>(e) < arm_.size() && x_target.allFinite();
@@ -195,6 +248,7 @@ void PostureSearch::begin(int e, const VecX& q, const Vec3& x_target) noexcept {
   for (int i : free_) q_start_[i] = robot_.q_rest[i];
   seeds_ = 0;
   state_ = valid && !arm_[static_cast<size_t>(e)].empty() ? State::Running : State::Failed;
+  if (state_ == State::Running && search_reach_check_ && beyondReach(e, q, x_target)) state_ = State::Failed;
   if (state_ == State::Running) newSeed();
 }
 

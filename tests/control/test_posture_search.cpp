@@ -3,6 +3,7 @@
 // kinematics of the result, the joint limits, and a distance query of the
 // ssl backend made here, independent of the search's own check.
 #include "controller_fixtures.hpp"
+#include "reach_bound_check.hpp"
 
 #include <sca/collision/backend.hpp>
 #include <sca/control/kinematics.hpp>
@@ -281,11 +282,25 @@ TEST(PostureSearch, LeavesASlowTrunkJointNearlyWhereItIs) {
 
 TEST(PostureSearch, GivesUpOnAnUnreachableTargetWithinItsBudget) {
   const auto& robot = asimo();
-  control::PostureSearch s(robot);
+  control::ControllerParams p;  // the budget itself: the reach bound would refuse this target at once
+  p.search_reach_check = 0.0;
+  control::PostureSearch s(robot, p);
   s.start(0, robot.q_rest, control::Vec3(2.0, 0.0, 1.0));  // 2 m in front: beyond the arm
   int iterations = 0;
   EXPECT_EQ(runToEnd(s, nullptr, 0.05, &iterations), control::PostureSearch::State::Failed);
   EXPECT_LE(iterations, control::PostureSearch::kMaxSeeds * (control::PostureSearch::kMaxIterations + 1));
+}
+
+// The reach bound (search_reach_check): over random postures of ASIMO's
+// body joints each hand stays within it, the farthest sample comes within
+// 20 % of it, and a target beyond it fails the search before any iteration.
+TEST(PostureSearch, RefusesOnlyTargetsBeyondTheBoundOnTheHandsReach) {
+  const auto& robot = asimo();
+  for (int e = 0; e < 2; ++e) {
+    const double tight = sca::test::expectReachBoundHolds(robot, e, 20000, 5 + static_cast<unsigned>(e));
+    std::printf("  effector %d: farthest sample %.3f of the bound\n", e, tight);
+    EXPECT_GT(tight, 0.8);
+  }
 }
 
 // search_seed_wrists starts only the wrists that turn geometry at random:

@@ -9,6 +9,7 @@
 // 0). A sample of 200 targets (a standard deviation of 0.65 %) cannot tell
 // a rate above the floor from one below it; 2,000 targets (0.2 %) can.
 #include "../cli/cli_test_util.hpp"
+#include "../control/reach_bound_check.hpp"
 
 #include <sca/collision/backend.hpp>
 #include <sca/control/kinematics.hpp>
@@ -375,6 +376,67 @@ TEST(PostureSearchWrists, FindsTargetsThatNeedTheGripperTurnedClear) {
   std::printf("found %d of %d targets with the wrists seeded, %d without\n", found_on, n, found_off);
   EXPECT_GE(found_on, n * 9 / 10);
   EXPECT_GE(found_on, found_off + n / 10);
+}
+
+// The reach bound of the posture search on a robot with a prismatic trunk
+// joint (PR2's torso lift) and one with mimic followers (dexmate_vega's
+// hands): every random posture's hand lies within it, and only targets
+// beyond it are refused.
+TEST(PostureSearchReach, BoundHoldsWithAPrismaticTrunkAndMimicFollowers) {
+  struct Case {
+    const char* name;
+    const char* urdf;
+    bool prismatic;
+  };
+  const Case robots[] = {{"pr2", "example-robot-data/robots/pr2_description/urdf/pr2.urdf", true},
+                         {"dexmate_vega", "dexmate-urdf/robots/humanoid/vega_1/vega.urdf", false}};
+  int tried = 0;
+  for (const Case& c : robots) {
+    Scratch s;
+    const std::string urdf = c.urdf;
+    const std::string model = fitShared(s, c.name, c.urdf, urdf.substr(0, urdf.find('/')).c_str());
+    if (model.empty()) continue;
+    ++tried;
+    const sca::control::RobotDescription robot = sca::control::loadRobot(model);
+    bool prismatic = false;
+    for (const auto& J : robot.kin.joints) prismatic = prismatic || J.type == sca::control::JointType::Prismatic;
+    EXPECT_EQ(prismatic, c.prismatic) << c.name;
+    EXPECT_FALSE(robot.kin.followers.empty()) << c.name;
+    for (int e = 0; e < 2; ++e) {
+      const double tight = sca::test::expectReachBoundHolds(robot, e, 20000, 3 + static_cast<unsigned>(e));
+      std::printf("  %s effector %d: farthest sample %.3f of the bound\n", c.name, e, tight);
+      EXPECT_GT(tight, 0.75) << c.name;
+    }
+  }
+  if (tried == 0) GTEST_SKIP() << "robots not available: ../shared/robots/pr2 and dexmate_vega are absent";
+}
+
+// Far from its target a hand must also make progress in proportion to its
+// error (stall_far_ratio): dexmate_vega, 1,000 targets, seed 1, episode
+// random-304. The right hand creeps along a pair of its own arm
+// (R_arm_l4-R_arm_l7, 48 mm) at 0.5 mm per 0.3 s, 0.28 m off; a fixed
+// progress of 0.2 mm per 0.5 s counts that as progress, no search starts and
+// the episode ends with the hand 0.28 m off. Oracle: the binary's own
+// summary of each run.
+TEST(StallTest, AHandCreepingFarOffIsReconfigured) {
+  Scratch s;
+  const std::string model = fitVega(s);
+  if (model.empty()) GTEST_SKIP() << "robot not available: ../shared/robots/dexmate_vega is absent";
+  sca::testing::writeText(s / "e.yaml", "robot: " + fs::absolute(model).string() +
+                                            "\nrandom: {n: 1000, seed: 1}\nduration: 6.0\n");
+  const auto run = [&](const std::string& out, std::vector<std::string> extra) {
+    std::vector<std::string> args{"run", (s / "e.yaml").string(), "--episode", "304", "--out", (s / out).string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const auto r = s.sca(args);
+    EXPECT_EQ(r.code, 0) << r.err;
+    return sca::testing::readText(s / out / "summary.json");
+  };
+  const std::string with = run("with", {}), without = run("without", {"--param", "stall_far_ratio=0"});
+  EXPECT_EQ(number(with, "targets_reached"), 2);
+  EXPECT_LT(number(with, "max_final_error_m"), 1e-3);
+  EXPECT_EQ(number(with, "red_zone_violations"), 0);
+  EXPECT_EQ(number(without, "targets_reached"), 1);
+  EXPECT_GT(number(without, "max_final_error_m"), 0.2);
 }
 
 // A fitted folder is portable: `sca fit --pairs` writes the URDF's path

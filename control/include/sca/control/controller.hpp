@@ -57,6 +57,7 @@ struct ControllerParams {
   double stall_progress = 2e-4;     ///< [m] improvement of the best error that counts as progress (at least)
   double stall_progress_ratio = 0.3;///< [-] ... and, within stall_creep_band, this fraction of its excess over stall_settle
   double stall_creep_band = 0.02;   ///< [m] error band in which the ratio test applies (a hand creeping in)
+  double stall_far_ratio = 0.05;    ///< [-] beyond stall_creep_band, progress must also be this fraction of the excess (0: off)
   double reconfigure_max_tries = 3; ///< [count] reconfigurations per target
   double search_iterations = 6;     ///< [count] posture-search IK iterations per control step
   double move_gain = 6.0;           ///< [1/s] joint-space pull towards the found posture
@@ -81,6 +82,7 @@ struct ControllerParams {
   double search_path_step = 0.1;    ///< [rad] a found posture's straight joint path is checked at this spacing (0: off)
   double search_path_penetration = 0.06;  ///< [m] ... and rejected if a sample sinks a pair deeper than this into each other
   double search_seed_wrists = 1.0;  ///< [1/0] seeds also turn the stalled arm's wrists (joints that turn the hand about its point)
+  double search_reach_check = 1.0;  ///< [1/0] a target beyond the effector's reach bound fails the search at once (walking is not held)
   // Walking supervision (whole-body core; the paper gives only walking_threshold).
   double walk_stall_rate = 0.01;    ///< [m/s] an error shrinking slower than this counts as stalled
   double walk_stall_time = 1.0;     ///< [s] stall time before walking starts (0: walk as soon as the error exceeds walking_threshold)

@@ -76,6 +76,16 @@ class PostureSearch {
   /// q indices the search moves: the trunk and every arm (result() differs from
   /// the start only there).
   const std::vector<int>& bodyJoints() const { return body_; }
+  /// Bound on effector e's reach: no posture of the body joints puts it
+  /// farther than this from the origin of reachJoint(e) (+inf: no bound).
+  double reach(int e) const { return reach_[static_cast<size_t>(e)]; }
+  /// Index into kin.joints of the first joint the search moves on effector
+  /// e's path (-1: none).
+  int reachJoint(int e) const { return reach_joint_[static_cast<size_t>(e)]; }
+  /// True when x_target lies beyond reach(e) + the search tolerance of
+  /// reachJoint(e)'s origin at posture q: no posture the search could find
+  /// reaches it (start() then fails at once, with search_reach_check).
+  bool beyondReach(int e, const VecX& q, const Vec3& x_target) noexcept;
   /// True when result() came from an arm-only seed: it changed the stalled arm's joints only, else the body's.
   bool foundArmOnly() const { return found_arm_only_; }
 
@@ -94,7 +104,7 @@ class PostureSearch {
   int max_seeds_, max_iterations_;
   double lambda_, max_step_, seed_margin_, check_below_, settle_band_, clearance_margin_;
   double path_step_, path_penetration_;
-  bool seed_wrists_;
+  bool seed_wrists_, search_reach_check_;
   std::vector<std::vector<int>> arm_;
   std::vector<int> trunk_;      // joints that move several effectors (walking DOFs excluded)
   std::vector<int> wrist_;      // arm joints that move an effector's link but not its point
@@ -102,6 +112,8 @@ class PostureSearch {
   std::vector<int> free_;       // joints that move no effector (set to their rest posture)
   std::vector<int> body_;       // trunk and arms: the search's variables
   std::vector<char> moved_;     // links the body joints move
+  std::vector<int> reach_joint_;  // per effector: see reachJoint
+  std::vector<double> reach_;     // per effector: see reach
   std::vector<char> active_;    // per effector: has a target in this search
   std::vector<Vec3> x_target_;  // per effector
   State state_ = State::Idle;
