@@ -8,6 +8,7 @@
 #include <sca/collision/backend.hpp>
 #include <sca/control/controller.hpp>
 #include <sca/control/kinematics.hpp>
+#include <sca/control/posture_search.hpp>
 #include <sca/control/robot.hpp>
 #include <sca/runner/episode.hpp>
 #include <sca/runner/obstacle_file.hpp>
@@ -76,6 +77,30 @@ void BM_BatchThroughput(benchmark::State& state) {
   state.counters["steps_per_s_per_core"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_BatchThroughput)->DenseRange(0, 1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+/// One control step's share of a posture search (search_iterations IK
+/// iterations with the self-distance check), on ASIMO: the extra cost of a
+/// step while a stalled arm is being reconfigured. Targets from the paper's
+/// random test; a search that ends is started again on the next target.
+void BM_PostureSearchStep(benchmark::State& state) {
+  const control::RobotDescription& robot = asimo();
+  const control::ControllerParams params;
+  control::PostureSearch search(robot, params);
+  loop::BackendPostureCheck check("ssl", robot.collision, loop::LoopConfig{}.queryOptions());
+  const auto episodes = runner::randomEpisodes(robot, 16, 2007, params.yellow_zone, 2.0);
+  std::size_t n = 0;
+  const auto iterations = static_cast<int>(state.range(0));
+  for (auto _ : state) {
+    if (search.state() != control::PostureSearch::State::Running) {
+      const auto& t = episodes[n % episodes.size()].targets[n % 2];
+      search.start(t.effector, robot.q_rest, t.x_W);
+      ++n;
+    }
+    benchmark::DoNotOptimize(search.iterate(iterations, &check, params.yellow_zone));
+  }
+  state.counters["searches"] = static_cast<double>(n);
+}
+BENCHMARK(BM_PostureSearchStep)->Arg(6)->Arg(12)->Arg(24)->Unit(benchmark::kMicrosecond);
 
 // ---- synthetic trees for the DOF sweep ----
 

@@ -62,6 +62,7 @@ const std::vector<ControllerParamField>& controllerParamFields() {
       {"stall_creep_band", &P::stall_creep_band, false, F::Real, reconf, keep},
       {"stall_far_ratio", &P::stall_far_ratio, false, F::Real, reconf, 0.0},
       {"reconfigure_max_tries", &P::reconfigure_max_tries, false, F::Count, reconf, keep},
+      {"search_after_walk", &P::search_after_walk, false, F::Switch, reconf, 0.0},
       {"search_iterations", &P::search_iterations, true, F::Count, reconf, keep},
       {"move_gain", &P::move_gain, false, F::Real, reconf, keep},
       {"move_speed", &P::move_speed, false, F::Real, reconf, keep},

@@ -14,11 +14,15 @@ namespace sca::control {
 // The constants of the additions beyond the paper are ControllerParams fields
 // (controller.hpp; docs/method.md, "Parameters of the additions"); the notes
 // on how their defaults were measured:
-// - search_iterations (6): the steps that search set the p99.9 of the control
-//   step (measured on ASIMO, `sca bench`: 8 gave 30.0-31.4 us, 6 gives
-//   27.6-27.9 us on quiet runs; reach, 1,000 targets seed 2007: H1 1,992 ->
-//   1,993, iCub 1,991, ASIMO 10,000 19,962 -> 19,958; seed 5: H1 1,988 ->
-//   1,984, iCub 1,987).
+// - search_iterations (12): a search through all its seeds takes 0.6 s of
+//   the episode instead of 1.2 s at 6 (bench_control BM_PostureSearchStep,
+//   ASIMO: a searching step costs 18.5 us at 6, 31 us at 12, 39 us at 24;
+//   the p99.9 of `sca bench`'s control step stays at 39 us either way).
+//   Reach, 1,000 episodes, seed 1 / seed 7, 6 -> 12: H1 1,994 -> 1,996 /
+//   1,986 -> 1,990, Baxter 1,978 -> 1,983 / 1,981 -> 1,985, dexmate_vega
+//   1,994 -> 1,993 / 1,996 -> 1,997, iCub, G1 and PR2 unchanged; ASIMO
+//   10,000 episodes, seeds 2007 / 5555: 19,953 -> 19,971 / 19,975 -> 19,973
+//   (with search_after_walk: 19,976 / 19,981).
 // - move_speed (3 rad/s): the safety stage scales qdot to the URDF limits.
 // - arm_move_blend (0.3 s) for a move of the arm alone (a shorter move;
 //   measured: 0.4 cost H1 7 of 200 targets, 0.3 for whole-body moves broke
@@ -93,6 +97,7 @@ void NullspaceTaskIntervalController::reset(const VecX& q0) {
   std::fill(arms_.begin(), arms_.end(), ArmState{});
   q_home_ = core_.robot().q_rest;
   reconfigurations_ = 0;
+  was_walking_ = false;
 }
 
 void NullspaceTaskIntervalController::advancePhase(int e, double err, const StepInput& in,
@@ -204,6 +209,21 @@ void NullspaceTaskIntervalController::superviseArms(const StepInput& in, const C
     return;
   }
   const RobotDescription& robot = core_.robot();
+  // After a walk the body stands elsewhere: a search that failed before it
+  // judged the target from the old stance, so every tracking arm may search
+  // again (search_after_walk = 0: the attempts stay used up; measured on
+  // Fig. 7: the left hand, walked onto its target, is pulled 2.8 cm off by
+  // the right arm reaching its own and stays there, short of the walking
+  // threshold, when its one failed search came before the walk).
+  const bool walking = core_.walking();
+  if (was_walking_ && !walking && P.search_after_walk != 0.0)
+    for (ArmState& a : arms_)
+      if (a.phase == Phase::Track) {
+        a.tries = 0;
+        a.best_err = std::numeric_limits<double>::infinity();
+        a.stall = 0.0;
+      }
+  was_walking_ = walking;
   bool hold_walk = false;
   for (int e = 0; e < core_.numEffectors(); ++e) {
     const auto se = static_cast<size_t>(e);

@@ -130,6 +130,10 @@ TEST(ChatterInTheLoop, WithoutTheStepStableDampingTheStiffEpisodesChatter) {
   // random-44 moves both arms to a found posture and does not settle at
   // its stiff equilibrium.
   off.move_carry_error = 0.0;
+  // Without the stall test far from the target: with it, random-44's slow
+  // approach counts as a stall and a reconfiguration takes the arm away
+  // from the stiff equilibrium.
+  off.stall_far_ratio = 0.0;
   for (int e : kStiffEpisodes) {
     const ChatterStats s = sca::control::countChatter(runEpisode(e, off), kDt);
     std::printf("random-%d, step_damping_length 0: %ld chatter steps, longest run %d\n", e, s.steps, s.longest_run);

@@ -74,6 +74,34 @@ TEST(Fig7, TargetInsideTheBodyHoldsOutsideRedAndWalks) {
               res.final_error, res.min_distance, res.walked ? 1 : 0);
 }
 
+// The bundled Fig. 7 file: the left-hand target inside the torso makes the
+// robot walk, and a right-hand target 0.3 m in front and to the right comes
+// at 4 s. Both end on their targets. The left arm's posture search fails
+// before the walk; once the walk ends, the right arm's reach pulls the left
+// hand 2.8 cm off, short of the walking threshold, and only a search from
+// the new stance brings it back (search_after_walk).
+TEST(Fig7, BothHandsEndOnTheirTargetsAfterTheWalk) {
+  const auto& robot = asimo();
+  runner::Episode ep = test::oneTarget("fig7", 0, kFig7Target, 10.0);
+  ep.targets.push_back({4.0, 1, control::Vec3(0.3, -0.3, 0.8)});
+  for (const bool after_walk : {true, false}) {
+    runner::RunConfig c = test::config("nullspace-task-interval");
+    c.params.search_after_walk = after_walk ? 1.0 : 0.0;
+    runner::EpisodeRunner run(robot, c);
+    const auto res = run.run(ep);
+    std::printf("fig7, search_after_walk %d: %d of 2 reached, final error %.4f m, walked %d\n", after_walk ? 1 : 0,
+                res.targets_reached, res.final_error, res.walked ? 1 : 0);
+    EXPECT_TRUE(res.walked);
+    EXPECT_FALSE(res.red_zone_entered);
+    if (after_walk) {
+      EXPECT_EQ(res.targets_reached, 2);
+      EXPECT_LT(res.final_error, 1e-3);
+    } else {
+      EXPECT_GT(res.final_error, 0.01);  // the oracle of the case: without the switch the hand stays off
+    }
+  }
+}
+
 TEST(RandomTargets, HundredBothArmsAllControllers) {
   const auto& robot = asimo();
   const auto episodes = runner::randomEpisodes(robot, 100, 42, control::ControllerParams{}.yellow_zone, 6.0);

@@ -93,6 +93,7 @@ class NullspaceTaskIntervalController final : public Controller {
   std::vector<ArmState> arms_;
   VecX q_home_;                  // centre outside avoidance: q_rest, or a found posture
   int reconfigurations_ = 0;
+  bool was_walking_ = false;     // walking in the previous step (search_after_walk)
 };
 
 }  // namespace sca::control
