@@ -79,6 +79,8 @@ const std::vector<ControllerParamField>& controllerParamFields() {
       {"search_lambda", &P::search_lambda, true, F::Real, search, keep},
       {"search_max_step", &P::search_max_step, true, F::Real, search, keep},
       {"search_seed_margin", &P::search_seed_margin, false, F::Real, search, keep},
+      {"search_near_seeds", &P::search_near_seeds, false, F::Count, search, 0.0},
+      {"search_near_radius", &P::search_near_radius, false, F::Real, search, keep},
       {"search_check_below", &P::search_check_below, false, F::Real, search, keep},
       {"search_settle_band", &P::search_settle_band, false, F::Real, search, keep},
       {"search_clearance_margin", &P::search_clearance_margin, false, F::Real, search, keep},

@@ -136,7 +136,13 @@ void NullspaceTaskIntervalController::advancePhase(int e, double err, const Step
         others_busy = others_busy || (k != se && arms_[k].phase != Phase::Track);
       if (P.reconfigure_after > 0.0 && err > P.stall_settle && a.stall >= P.reconfigure_after && a.tries < max_tries &&
           search_.state() != PostureSearch::State::Running && !others_busy && !core_.walking() && !latched_) {
-        search_.start(e, q, *in.targets);
+        // Near seeds first on the first try only (a near posture the hand
+        // did not reach from is not sought again), and only without
+        // obstacles: the search sees the body alone, and a hand held short
+        // by an object (a table edge between it and its target) finds a
+        // near posture on the blocked side, where the move stalls again
+        // (measured on the bundled table scenario: 2 -> 0 of 2 reached).
+        search_.start(e, q, *in.targets, a.tries == 0 && in.environment == nullptr);
         if (search_.state() == PostureSearch::State::Running) {
           a.phase = Phase::Search;
         } else {  // beyond the arm's reach (search_reach_check): nothing to search, walking not held

@@ -10,6 +10,9 @@ namespace sca::control {
 
 namespace {
 constexpr std::uint64_t kSeed = 0x5ca5eed2007ULL;
+// The near seeds draw from a stream of their own, so that the random seeds
+// after them are the same with and without them.
+constexpr std::uint64_t kNearStream = 0x6e656172ULL;
 constexpr double kPi = 3.141592653589793;
 // The tunable constants (DLS damping, step cap, seed margin, the clearance
 // check's bands, the tolerance and the iteration budget) are ControllerParams
@@ -21,10 +24,12 @@ PostureSearch::PostureSearch(const RobotDescription& robot, const ControllerPara
       data_(robot.kin),
       tolerance_(params.search_tolerance),
       max_seeds_(static_cast<int>(params.search_max_seeds)),
+      near_seeds_(static_cast<int>(params.search_near_seeds)),
       max_iterations_(static_cast<int>(params.search_max_iterations)),
       lambda_(params.search_lambda),
       max_step_(params.search_max_step),
       seed_margin_(params.search_seed_margin),
+      near_radius_(params.search_near_radius),
       check_below_(params.search_check_below),
       settle_band_(params.search_settle_band),
       clearance_margin_(params.search_clearance_margin),
@@ -199,12 +204,13 @@ void PostureSearch::reset() {
   effector_ = -1;
   arm_only_ = found_arm_only_ = false;
   rng_ = kSeed;
+  rng_near_ = kSeed ^ kNearStream;
 }
 
-double PostureSearch::uniform() noexcept {
+double PostureSearch::uniform(std::uint64_t& state) noexcept {
   // splitmix64: a fixed, portable sequence (determinism across platforms).
-  rng_ += 0x9E3779B97F4A7C15ULL;
-  std::uint64_t z = rng_;
+  state += 0x9E3779B97F4A7C15ULL;
+  std::uint64_t z = state;
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
   z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
   z ^= z >> 31;
@@ -216,13 +222,14 @@ void PostureSearch::start(int e, const VecX& q, const Vec3& x_target) noexcept {
   begin(e, q, x_target);
 }
 
-void PostureSearch::start(int e, const VecX& q, const std::vector<Target>& targets) noexcept {
+void PostureSearch::start(int e, const VecX& q, const std::vector<Target>& targets, bool near_first) noexcept {
   for (size_t k = 0; k < active_.size(); ++k) {
     const bool act = k < targets.size() && targets[k].active && targets[k].x_W.allFinite();
     active_[k] = act ? 1 : 0;
     if (act) x_target_[k] = targets[k].x_W;
   }
-  begin(e, q, e >= 0 && static_cast<size_t>(e) < targets.size() ? targets[static_cast<size_t>(e)].x_W : Vec3::Zero());
+  begin(e, q, e >= 0 && static_cast<size_t>(e) < targets.size() ? targets[static_cast<size_t>(e)].x_W : Vec3::Zero(),
+        near_first);
 }
 
 bool PostureSearch::beyondReach(int e, const VecX& q, const Vec3& x_target) noexcept {
@@ -234,8 +241,9 @@ bool PostureSearch::beyondReach(int e, const VecX& q, const Vec3& x_target) noex
   return (x_target - o).norm() > reach_[se] + tolerance_;
 }
 
-void PostureSearch::begin(int e, const VecX& q, const Vec3& x_target) noexcept {
+void PostureSearch::begin(int e, const VecX& q, const Vec3& x_target, bool near_first) noexcept {
   effector_ = e;
+  near_ = near_first ? near_seeds_ : 0;
   const bool valid = e >= 0 && static_cast<size_t>(e) < arm_.size() && x_target.allFinite();
   if (valid) {
     active_[static_cast<size_t>(e)] = 1;
@@ -261,7 +269,7 @@ void PostureSearch::newSeed() noexcept {
       hi = kPi;
     }
     const double m = seed_margin_ * (hi - lo);
-    q_s_[i] = lo + m + (hi - lo - 2.0 * m) * uniform();
+    q_s_[i] = lo + m + (hi - lo - 2.0 * m) * uniform(rng_);
   };
   // The stalled arm always starts at a random posture, the other arms where
   // they are. When the arm has redundancy of its own (more than three joints
@@ -284,12 +292,32 @@ void PostureSearch::newSeed() noexcept {
   // targets were reachable with the trunk at rest). 1,000 targets, seeds
   // 2007 / 5: iCub 1,988 -> 1,991 / 1,983 -> 1,987, H1 1,994 -> 1,992 /
   // 1,988, G1 unchanged, ASIMO 10,000: 19,964 -> 19,962.
-  const bool trunk_at_rest = seeds_ % 4 == 3;
-  if (arm_only_ || seeds_ % 2 == 1)
+  // The first search_near_seeds seeds start the stalled arm near where it
+  // is (each joint within search_near_radius of its range), the trunk where
+  // it is: a posture found there is a short move (measured with the command
+  // shaper on H1: hands 1-20 mm off, stalled, were sent to postures on
+  // another branch, swung 0.5-0.9 m away and were still coming back when
+  // the episode ended). The random seeds follow, their schedule unchanged.
+  const bool near = seeds_ < near_;
+  const int k = seeds_ - near_;  // index among the random seeds
+  const bool trunk_at_rest = !near && k % 4 == 3;
+  if (arm_only_ || (!near && k % 2 == 1))
     for (int i : trunk_) q_s_[i] = robot_.q_rest[i];
   ++seeds_;
   iter_ = 0;
-  for (int i : arm) randomise(i);
+  if (near) {
+    for (int i : arm) {
+      double lo = kin.q_lower[i], hi = kin.q_upper[i];
+      if (!std::isfinite(lo) || !std::isfinite(hi)) {
+        lo = q_start_[i] - kPi;
+        hi = q_start_[i] + kPi;
+      }
+      const double m = seed_margin_ * (hi - lo);
+      q_s_[i] = std::clamp(q_start_[i] + near_radius_ * (hi - lo) * (2.0 * uniform(rng_near_) - 1.0), lo + m, hi - m);
+    }
+  } else {
+    for (int i : arm) randomise(i);
+  }
   // After the first cycle of four seeds (the trunk where it is, at rest,
   // where it is, at rest and held), the stalled arm's wrists (its joints
   // that turn the hand about its point, wrist_, and with it geometry) start
@@ -300,7 +328,7 @@ void PostureSearch::newSeed() noexcept {
   // zone (PR2, 1,000 episodes, seed 1: 14 of the 17 episodes with a missed
   // target ended so). The first cycle keeps them where the controller
   // holds them, which is clear in most searches and keeps the move short.
-  if (seed_wrists_ && seeds_ > 4)
+  if (seed_wrists_ && k >= 4)
     for (int i : seeded_wrist_[static_cast<size_t>(effector_)]) randomise(i);
   const auto has = [](const std::vector<int>& v, int i) { return std::find(v.begin(), v.end(), i) != v.end(); };
   for (size_t c = 0; c < body_.size(); ++c)
@@ -368,7 +396,7 @@ PostureSearch::State PostureSearch::iterate(int iterations, PostureCheck* check,
       iter_ = max_iterations_;  // a path through the body ends this seed
     }
     if (iter_ >= max_iterations_) {
-      if (seeds_ >= max_seeds_) {
+      if (seeds_ >= max_seeds_ + near_) {
         state_ = State::Failed;
         return state_;
       }

@@ -288,7 +288,8 @@ TEST(PostureSearch, GivesUpOnAnUnreachableTargetWithinItsBudget) {
   s.start(0, robot.q_rest, control::Vec3(2.0, 0.0, 1.0));  // 2 m in front: beyond the arm
   int iterations = 0;
   EXPECT_EQ(runToEnd(s, nullptr, 0.05, &iterations), control::PostureSearch::State::Failed);
-  EXPECT_LE(iterations, control::PostureSearch::kMaxSeeds * (control::PostureSearch::kMaxIterations + 1));
+  EXPECT_LE(iterations, (control::PostureSearch::kMaxSeeds + static_cast<int>(p.search_near_seeds)) *
+                            (control::PostureSearch::kMaxIterations + 1));
 }
 
 // The reach bound (search_reach_check): over random postures of ASIMO's
@@ -301,6 +302,80 @@ TEST(PostureSearch, RefusesOnlyTargetsBeyondTheBoundOnTheHandsReach) {
     std::printf("  effector %d: farthest sample %.3f of the bound\n", e, tight);
     EXPECT_GT(tight, 0.8);
   }
+}
+
+// The near seeds (search_near_seeds): for an arm stalled at q0 with its
+// target reachable from a posture nearby (each arm joint within 0.15 rad),
+// the search finds a posture closer to q0 than the random seeds alone do.
+// They draw from a stream of their own: a search that goes on past them to
+// the random seeds finds bit for bit what it finds without them (targets
+// from random postures, searched from rest). Oracles: the same searches with
+// search_near_seeds 0, and joint distances of the results.
+TEST(PostureSearch, NearSeedsFindShortMovesAndLeaveTheRandomSeedsAsTheyWere) {
+  const auto& robot = asimo();
+  const double clearance = control::ControllerParams{}.yellow_zone;
+  control::ControllerParams on, off;
+  off.search_near_seeds = 0.0;
+  ASSERT_GT(on.search_near_seeds, 0.0);
+  const int near = static_cast<int>(on.search_near_seeds);
+  control::PostureSearch a(robot, on), b(robot, off);
+  SslCheck check(robot);
+  const auto& arm = a.armJoints(0);
+  std::mt19937 rng(31);
+  control::KinematicData data(robot.kin);
+  double dist_on = 0.0, dist_off = 0.0;
+  int both = 0, found_on = 0, found_off = 0;
+  for (int n = 0; both < 20 && n < 2000; ++n) {
+    control::VecX q0 = robot.q_rest, q1;
+    for (int i : arm) q0[i] = std::uniform_real_distribution<double>(robot.kin.q_lower[i], robot.kin.q_upper[i])(rng);
+    q1 = q0;
+    for (int i : arm)
+      q1[i] = std::clamp(q0[i] + std::uniform_real_distribution<double>(-0.15, 0.15)(rng), robot.kin.q_lower[i],
+                         robot.kin.q_upper[i]);
+    if (clearanceAt(robot, q0, arm) <= clearance || clearanceAt(robot, q1, arm) <= clearance) continue;
+    control::forwardKinematics(robot.kin, q1, data);
+    const control::Vec3 x = data.X_WL[static_cast<size_t>(robot.effector_links[0])].translation();
+    a.start(0, q0, x);
+    b.start(0, q0, x);
+    const bool fa = runToEnd(a, &check, clearance, nullptr) == control::PostureSearch::State::Found;
+    const bool fb = runToEnd(b, &check, clearance, nullptr) == control::PostureSearch::State::Found;
+    found_on += fa ? 1 : 0;
+    found_off += fb ? 1 : 0;
+    if (!fa || !fb) continue;
+    ++both;
+    double da = 0.0, db = 0.0;
+    for (int i : a.bodyJoints()) {
+      da = std::max(da, std::abs(a.result()[i] - q0[i]));
+      db = std::max(db, std::abs(b.result()[i] - q0[i]));
+    }
+    dist_on += da;
+    dist_off += db;
+  }
+  std::printf("near targets: found %d with near seeds, %d without; mean largest joint move %.3f vs %.3f rad over %d\n",
+              found_on, found_off, dist_on / both, dist_off / both, both);
+  ASSERT_EQ(both, 20);
+  EXPECT_GE(found_on, found_off);
+  EXPECT_LT(dist_on, 0.5 * dist_off);
+  // Past the near seeds, the same search: with 3 iterations per seed most
+  // seeds end unconverged, so most searches go on past the near ones.
+  on.search_max_iterations = off.search_max_iterations = 3;
+  control::PostureSearch c(robot, on), d(robot, off);
+  const auto targets = reachableTargets(robot, arm, 30, clearance, 37);
+  int past = 0;
+  for (const auto& x : targets) {
+    c.start(0, robot.q_rest, x);
+    d.start(0, robot.q_rest, x);
+    const auto sa = runToEnd(c, &check, clearance, nullptr), sb = runToEnd(d, &check, clearance, nullptr);
+    if (c.seeds() <= near) continue;  // found by a near seed
+    ++past;
+    EXPECT_EQ(sa, sb);
+    EXPECT_EQ(c.seeds() - near, d.seeds());
+    if (sa == control::PostureSearch::State::Found && sb == sa) {
+      EXPECT_TRUE(c.result() == d.result());
+    }
+  }
+  std::printf("%d of %zu far searches went past the near seeds\n", past, targets.size());
+  EXPECT_GE(past, 10);
 }
 
 // search_seed_wrists starts only the wrists that turn geometry at random:

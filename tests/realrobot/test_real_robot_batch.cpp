@@ -255,6 +255,9 @@ TEST(PostureSearchPath, AcceptsOnlyPosturesTheStraightPathReachesWithoutPassingT
   ControllerParams on, off;
   off.search_path_step = 0.0;
   ASSERT_GT(on.search_path_step, 0.0);
+  // The random seeds only: a near seed finds a posture next to the start,
+  // whose straight path passes through nothing either way.
+  on.search_near_seeds = off.search_near_seeds = 0.0;
   const double allowed = on.search_path_penetration + 1.0 * on.search_path_step / 2.0;
   PostureSearch s_on(robot, on), s_off(robot, off);
   sca::loop::BackendPostureCheck check("ssl", robot.collision, sca::loop::LoopConfig{}.queryOptions());

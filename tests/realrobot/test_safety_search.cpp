@@ -172,10 +172,14 @@ TEST(SafetySearchRegression, UnitreeH1Seed5555EpisodeFiftyNine) {
   Scratch s;
   const std::string model = prepare(s, Robot{"unitree_h1", "h1_description/urdf/h1.urdf", "."});
   searchSeed(s, "unitree_h1", model, 200, 5555);
-  // The episode itself, traced: its closest distance stays above the guard's stop.
-  const std::string where = locateRed(s, model, 200, 5555, 59);
+  // The episode itself, traced: its closest distance stays above the guard's
+  // stop. With the random seeds of the posture search only, as it ran when
+  // the stop happened: a near seed finds another posture, and the episode
+  // ends before 4.61 s.
+  const std::vector<std::string> as_then{"--param", "search_near_seeds=0"};
+  const std::string where = locateRed(s, model, 200, 5555, 59, as_then);
   EXPECT_EQ(where, "(no red row in the trace)");
-  std::istringstream trace(sca::testing::readText(s / "red-5555-59" / "run" / "trace.csv"));
+  std::istringstream trace(sca::testing::readText(s / "red-5555-59-x2" / "run" / "trace.csv"));
   std::string line;
   std::getline(trace, line);
   const std::vector<std::string> head = splitCsv(line);
@@ -207,10 +211,14 @@ TEST(SafetySearchRegression, DexmateVegaShapedEpisodeStopsWithinTheQueryRadius) 
   Scratch s;
   const std::string model = prepare(s, Robot{"dexmate_vega", urdf, "dexmate-urdf"});
   // The moves end 0.03 rad from their posture (move_done): with the default
-  // 0.01 rad this episode's move runs on and does not need the braking.
-  EXPECT_EQ(locateRed(s, model, 500, 31337, 205, {"--param", "command_shaping=1", "--param", "move_done=0.03"}),
+  // 0.01 rad this episode's move runs on and does not need the braking. The
+  // posture search uses its random seeds only: a near seed finds a short
+  // move, which needs no braking either.
+  EXPECT_EQ(locateRed(s, model, 500, 31337, 205,
+                      {"--param", "command_shaping=1", "--param", "move_done=0.03", "--param", "search_near_seeds=0"}),
             "(no red row in the trace)");
   EXPECT_NE(locateRed(s, model, 500, 31337, 205,
-                      {"--param", "command_shaping=1", "--param", "move_done=0.03", "--param", "braking_reach=0"}),
+                      {"--param", "command_shaping=1", "--param", "move_done=0.03", "--param", "search_near_seeds=0",
+                       "--param", "braking_reach=0"}),
             "(no red row in the trace)");
 }

@@ -77,6 +77,8 @@ struct ControllerParams {
   double search_lambda = 0.02;      ///< [m] damping of the search's DLS step
   double search_max_step = 0.3;     ///< [rad] largest joint step per search iteration
   double search_seed_margin = 0.05; ///< [fraction of range] seeds keep this much of each joint range off the limits
+  double search_near_seeds = 4;     ///< [count] seeds before the random ones that start the stalled arm near where it is (0: off)
+  double search_near_radius = 0.1;  ///< [fraction of range] how far from where it is a near seed starts each arm joint
   double search_check_below = 0.1;  ///< [m] the clearance is checked once every task error is below this
   double search_settle_band = 0.01; ///< [m] task errors below this: the clearance step only restores the clearance
   double search_clearance_margin = 0.01;  ///< [m] the clearance step aims this far beyond the clearance

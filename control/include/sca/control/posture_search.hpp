@@ -59,12 +59,16 @@ class PostureSearch {
   void start(int e, const VecX& q, const Vec3& x_target) noexcept;
   /// Search a posture for effector e reaching targets[e] while every other
   /// effector with an active target reaches it too, starting from q.
-  void start(int e, const VecX& q, const std::vector<Target>& targets) noexcept;
+  /// `near_first`: begin with the search_near_seeds seeds near q (the
+  /// controller passes false once a move to a near posture has been tried).
+  void start(int e, const VecX& q, const std::vector<Target>& targets, bool near_first = true) noexcept;
   /// Up to `iterations` IK iterations; `check` may be null (no distance test).
   State iterate(int iterations, PostureCheck* check, double clearance) noexcept;
   void cancel() noexcept { state_ = State::Idle; }
 
   State state() const { return state_; }
+  /// Seeds started by the present search (near seeds included).
+  int seeds() const { return seeds_; }
   int effector() const { return effector_; }
   const VecX& result() const { return q_found_; }
   /// q indices of the joints that move effector e and no other (walking DOFs
@@ -93,16 +97,17 @@ class PostureSearch {
   /// The straight joint path from the start to the candidate q_s_ sinks no
   /// pair deeper than search_path_penetration (true without a check).
   bool pathClear(PostureCheck* check) noexcept;
-  void begin(int e, const VecX& q, const Vec3& x_target) noexcept;
+  void begin(int e, const VecX& q, const Vec3& x_target, bool near_first = true) noexcept;
   void newSeed() noexcept;
-  double uniform() noexcept;
+  static double uniform(std::uint64_t& state) noexcept;
 
   const RobotDescription& robot_;
   KinematicData data_;
   // ControllerParams search_* (controller.hpp)
   double tolerance_;
-  int max_seeds_, max_iterations_;
-  double lambda_, max_step_, seed_margin_, check_below_, settle_band_, clearance_margin_;
+  int max_seeds_, near_seeds_, max_iterations_;
+  int near_ = 0;  // near seeds of this search (near_seeds_ or 0)
+  double lambda_, max_step_, seed_margin_, near_radius_, check_below_, settle_band_, clearance_margin_;
   double path_step_, path_penetration_;
   bool seed_wrists_, search_reach_check_;
   std::vector<std::vector<int>> arm_;
@@ -118,7 +123,7 @@ class PostureSearch {
   std::vector<Vec3> x_target_;  // per effector
   State state_ = State::Idle;
   int effector_ = -1, seeds_ = 0, iter_ = 0;
-  std::uint64_t rng_ = 0;
+  std::uint64_t rng_ = 0, rng_near_ = 0;
   VecX q_start_, q_s_, q_found_, q_path_;
   Eigen::Matrix<double, 3, Eigen::Dynamic> J_, Jtmp_;
   Eigen::MatrixXd Js_;  // (3 x effectors) x body joints: the stacked task Jacobian
