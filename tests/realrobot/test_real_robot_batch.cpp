@@ -414,6 +414,20 @@ TEST(PostureSearchReach, BoundHoldsWithAPrismaticTrunkAndMimicFollowers) {
   if (tried == 0) GTEST_SKIP() << "robots not available: ../shared/robots/pr2 and dexmate_vega are absent";
 }
 
+/// `sca run` of one episode of a fitted model's `random: {n: 1000, seed: 1}`
+/// set (6 s), with extra arguments; returns its summary.json.
+std::string runEpisode(const Scratch& s, const std::string& model, int episode, const std::string& out,
+                       const std::vector<std::string>& extra) {
+  sca::testing::writeText(s / "e.yaml", "robot: " + fs::absolute(model).string() +
+                                            "\nrandom: {n: 1000, seed: 1}\nduration: 6.0\n");
+  std::vector<std::string> args{"run", (s / "e.yaml").string(), "--episode", std::to_string(episode), "--out",
+                                (s / out).string()};
+  args.insert(args.end(), extra.begin(), extra.end());
+  const auto r = s.sca(args);
+  EXPECT_EQ(r.code, 0) << r.err;
+  return sca::testing::readText(s / out / "summary.json");
+}
+
 // Far from its target a hand must also make progress in proportion to its
 // error (stall_far_ratio): dexmate_vega, 1,000 targets, seed 1, episode
 // random-304. The right hand creeps along a pair of its own arm
@@ -425,20 +439,30 @@ TEST(StallTest, AHandCreepingFarOffIsReconfigured) {
   Scratch s;
   const std::string model = fitVega(s);
   if (model.empty()) GTEST_SKIP() << "robot not available: ../shared/robots/dexmate_vega is absent";
-  sca::testing::writeText(s / "e.yaml", "robot: " + fs::absolute(model).string() +
-                                            "\nrandom: {n: 1000, seed: 1}\nduration: 6.0\n");
-  const auto run = [&](const std::string& out, std::vector<std::string> extra) {
-    std::vector<std::string> args{"run", (s / "e.yaml").string(), "--episode", "304", "--out", (s / out).string()};
-    args.insert(args.end(), extra.begin(), extra.end());
-    const auto r = s.sca(args);
-    EXPECT_EQ(r.code, 0) << r.err;
-    return sca::testing::readText(s / out / "summary.json");
-  };
-  const std::string with = run("with", {}), without = run("without", {"--param", "stall_far_ratio=0"});
+  const std::string with = runEpisode(s, model, 304, "with", {}),
+                    without = runEpisode(s, model, 304, "without", {"--param", "stall_far_ratio=0"});
   EXPECT_EQ(number(with, "targets_reached"), 2);
   EXPECT_LT(number(with, "max_final_error_m"), 1e-3);
   EXPECT_EQ(number(with, "red_zone_violations"), 0);
   EXPECT_EQ(number(without, "targets_reached"), 1);
+  EXPECT_GT(number(without, "max_final_error_m"), 0.2);
+}
+
+// The near seeds of the posture search (search_near_seeds): dexmate_vega,
+// 1,000 targets, seed 1, episode random-540. With them both hands end on
+// their targets; with the random seeds alone the search sends the arm to a
+// posture on another branch and the episode ends with a hand half a metre
+// off. Oracle: the binary's own summary of each run.
+TEST(PostureSearchNear, ReachesWhereTheRandomSeedsAloneSendTheArmAway) {
+  Scratch s;
+  const std::string model = fitVega(s);
+  if (model.empty()) GTEST_SKIP() << "robot not available: ../shared/robots/dexmate_vega is absent";
+  const std::string with = runEpisode(s, model, 540, "with", {}),
+                    without = runEpisode(s, model, 540, "without", {"--param", "search_near_seeds=0"});
+  EXPECT_EQ(number(with, "targets_reached"), 2);
+  EXPECT_LT(number(with, "max_final_error_m"), 1e-3);
+  EXPECT_EQ(number(with, "red_zone_violations"), 0);
+  EXPECT_LT(number(without, "targets_reached"), 2);
   EXPECT_GT(number(without, "max_final_error_m"), 0.2);
 }
 
