@@ -60,7 +60,7 @@ struct ControllerParams {
   double stall_far_ratio = 0.05;    ///< [-] beyond stall_creep_band, progress must also be this fraction of the excess (0: off)
   double reconfigure_max_tries = 3; ///< [count] reconfigurations per target
   double search_after_walk = 1.0;   ///< [1/0] when a walk ends, arms whose attempts are used up may search again
-  double search_iterations = 12;     ///< [count] posture-search IK iterations per control step
+  double search_iterations = 12;    ///< [count] posture-search IK iterations per control step
   double move_gain = 6.0;           ///< [1/s] joint-space pull towards the found posture
   double move_speed = 3.0;          ///< [rad/s] cap of that pull per joint
   double move_blend = 0.4;          ///< [s] blend-in/-out time of the pull (whole-body move)

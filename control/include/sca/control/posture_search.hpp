@@ -60,7 +60,8 @@ class PostureSearch {
   /// Search a posture for effector e reaching targets[e] while every other
   /// effector with an active target reaches it too, starting from q.
   /// `near_first`: begin with the search_near_seeds seeds near q (the
-  /// controller passes false once a move to a near posture has been tried).
+  /// controller passes it on an arm's first try in a world without
+  /// obstacles only).
   void start(int e, const VecX& q, const std::vector<Target>& targets, bool near_first = true) noexcept;
   /// Up to `iterations` IK iterations; `check` may be null (no distance test).
   State iterate(int iterations, PostureCheck* check, double clearance) noexcept;
