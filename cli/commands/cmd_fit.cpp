@@ -116,9 +116,12 @@ int fitCommand(const FitOptions& o, std::ostream& out) {
       zones << "arm length: " << arm_length << " m (ASIMO's " << modeling::kReferenceArmLength << " m): zones ";
       if (zone_scale < 1.0) zones << "scaled by " << zone_scale;
       else zones << "the paper's";
+      // The effector speed cap sized to a long arm (modeling::speedScale).
+      const double speed_scale = modeling::speedScale(arm_length);
+      if (speed_scale > 1.0) zones << "; effector speed cap scaled by " << speed_scale;
       out << zones.str() << "\n";
       modeling::writeManifest(manifest.string(), kin.name, urdf_path, out_path.filename().string(), kin, arms,
-                              o.virtual_base, zone_scale);
+                              o.virtual_base, zone_scale, speed_scale);
       const control::RobotDescription robot = control::loadRobot(manifest.string());  // read back
       out << "wrote " << manifest.string() << " (" << robot.collision.allowed_pairs.size()
           << " allowed pairs before `sca pairs`)\n";

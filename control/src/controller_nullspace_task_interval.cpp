@@ -136,13 +136,19 @@ void NullspaceTaskIntervalController::advancePhase(int e, double err, const Step
         others_busy = others_busy || (k != se && arms_[k].phase != Phase::Track);
       if (P.reconfigure_after > 0.0 && err > P.stall_settle && a.stall >= P.reconfigure_after && a.tries < max_tries &&
           search_.state() != PostureSearch::State::Running && !others_busy && !core_.walking() && !latched_) {
-        // Near seeds first on the first try only (a near posture the hand
-        // did not reach from is not sought again), and only without
-        // obstacles: the search sees the body alone, and a hand held short
-        // by an object (a table edge between it and its target) finds a
-        // near posture on the blocked side, where the move stalls again
-        // (measured on the bundled table scenario: 2 -> 0 of 2 reached).
-        search_.start(e, q, *in.targets, a.tries == 0 && in.environment == nullptr);
+        // Near seeds first on the first try, and on a later one while the
+        // hand is within search_near_band of its target: after a move the
+        // arm is on another branch, and a hand that stalls a few millimetres
+        // short there needs a short move, not a random posture (measured on
+        // Baxter: hands 2-22 mm off after a move were sent 0.3-1 m away by
+        // the second search and were still coming back when the episode
+        // ended). Farther off, a near posture the hand did not reach from is
+        // not sought again. Only without obstacles: the search sees the body
+        // alone, and a hand held short by an object (a table edge between it
+        // and its target) finds a near posture on the blocked side, where
+        // the move stalls again (measured on the bundled table scenario: 2
+        // -> 0 of 2 reached).
+        search_.start(e, q, *in.targets, (a.tries == 0 || err < P.search_near_band) && in.environment == nullptr);
         if (search_.state() == PostureSearch::State::Running) {
           a.phase = Phase::Search;
         } else {  // beyond the arm's reach (search_reach_check): nothing to search, walking not held
@@ -406,7 +412,20 @@ void NullspaceTaskIntervalController::guardApproach(const StepInput& in, const C
     Jb_ -= Ja_;                                         // Jp of this pair (eq. 7)
     Jn_.noalias() = Jb_.transpose() * e.normal_W;       // (n^T Jp)^T: d' = Jn^T qdot
     for (int i : core_.robot().locked_q) Jn_[i] = 0.0;  // locked joints hold
-    if (fine) guard_.addRow(Jn_, -(e.distance - d_stop) / P.guard_brake_time);  // d' >= -(d - d_stop) / tau_brake
+    // Beyond the warning zone a coarse pair (with the jerk-limited stage)
+    // gets the damper row as well (guard_far_damper): the fine pair's row
+    // would otherwise come on at the warning zone, asking a pair closing
+    // faster than (warning_zone - d_stop) / tau_brake (0.63 m/s) to slow
+    // down within one step, which the jerk-limited command cannot; the
+    // infeasible rows then pull each other off, the braking rows with them
+    // (measured on Baxter at a task speed of 1 m/s: fingers closing on the
+    // torso at 0.93 m/s when their fine pair entered at 96 mm, and an elbow
+    // braking 7.9 mm from the head ended at 4.9 mm). Bounded by the coarse
+    // distance, the row lets a pair close no faster than 0.63 m/s at the
+    // warning zone and so hands it over to the fine row continuously (the
+    // fine distance is never smaller). It binds only on fast approaches.
+    if (fine || (far && P.guard_far_damper != 0.0))
+      guard_.addRow(Jn_, -(e.distance - d_stop) / P.guard_brake_time);  // d' >= -(d - d_stop) / tau_brake
     if (braking) {
       double rhs = d_stop - e.distance;
       for (int i = 0; i < core_.nq(); ++i) {

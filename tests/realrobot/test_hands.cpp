@@ -329,6 +329,30 @@ TEST(ZoneScale, AsimoIsTheReferenceAndShorterArmsShrinkTheZones) {
   EXPECT_NEAR(p.yellow_zone, 0.04, 1e-12);
   EXPECT_NEAR(p.warning_zone, 0.08, 1e-12);
   EXPECT_EQ(p.red_zone, ControllerParams{}.red_zone);
+  EXPECT_EQ(p.max_task_speed, ControllerParams{}.max_task_speed);
+}
+
+// The effector speed cap sized to the robot: ASIMO and shorter arms keep the
+// paper's 0.5 m/s; an arm 1.5 times ASIMO's gets 1.5 times the cap, written
+// into robot.yaml and read back, with the zones the paper's; the scale stops
+// at kMaxSpeedScale.
+TEST(SpeedScale, LongerArmsMoveTheHandAtAsimosAngularRates) {
+  const KinematicModel asimo = loadUrdf(std::string(SCA_SOURCE_DIR) + "/models/asimo/asimo.urdf");
+  const double length = armLength(asimo, guessArms(asimo));
+  EXPECT_EQ(speedScale(length), 1.0);
+  EXPECT_EQ(speedScale(0.5 * length), 1.0);
+  EXPECT_NEAR(speedScale(1.5 * length), 1.5, 1e-12);
+  EXPECT_EQ(speedScale(10.0 * length), kMaxSpeedScale);
+  EXPECT_EQ(speedScale(0.0), 1.0);
+  const std::string dir = writeFingerBotModel(sca::test::tempPath("fingerbot-speed"));
+  const KinematicModel kin = parseUrdf(fingerBot(), "f.urdf");
+  const ArmGuess g = guessArms(kin);
+  writeManifest(dir + "/robot.yaml", "fingerbot", "f.urdf", "f.collision.yaml", kin, g, false, 1.0, 1.5);
+  ControllerParams p;
+  applyRobotParams(loadRobot(dir), p);
+  EXPECT_NEAR(p.max_task_speed, 1.5 * ControllerParams{}.max_task_speed, 1e-12);
+  EXPECT_EQ(p.yellow_zone, ControllerParams{}.yellow_zone);
+  EXPECT_EQ(p.warning_zone, ControllerParams{}.warning_zone);
 }
 
 }  // namespace

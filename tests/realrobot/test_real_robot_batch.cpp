@@ -433,14 +433,17 @@ std::string runEpisode(const Scratch& s, const std::string& model, int episode, 
 // random-304. The right hand creeps along a pair of its own arm
 // (R_arm_l4-R_arm_l7, 48 mm) at 0.5 mm per 0.3 s, 0.28 m off; a fixed
 // progress of 0.2 mm per 0.5 s counts that as progress, no search starts and
-// the episode ends with the hand 0.28 m off. Oracle: the binary's own
-// summary of each run.
+// the episode ends with the hand 0.28 m off. The hand's speed cap is the
+// paper's 0.5 m/s, as when the case was found (the fit sizes it to the arm,
+// 0.83 m/s, and then the hand passes that pair on another path). Oracle: the
+// binary's own summary of each run.
 TEST(StallTest, AHandCreepingFarOffIsReconfigured) {
   Scratch s;
   const std::string model = fitVega(s);
   if (model.empty()) GTEST_SKIP() << "robot not available: ../shared/robots/dexmate_vega is absent";
-  const std::string with = runEpisode(s, model, 304, "with", {}),
-                    without = runEpisode(s, model, 304, "without", {"--param", "stall_far_ratio=0"});
+  const std::string with = runEpisode(s, model, 304, "with", {"--param", "max_task_speed=0.5"}),
+                    without = runEpisode(s, model, 304, "without",
+                                         {"--param", "max_task_speed=0.5", "--param", "stall_far_ratio=0"});
   EXPECT_EQ(number(with, "targets_reached"), 2);
   EXPECT_LT(number(with, "max_final_error_m"), 1e-3);
   EXPECT_EQ(number(with, "red_zone_violations"), 0);
@@ -452,13 +455,38 @@ TEST(StallTest, AHandCreepingFarOffIsReconfigured) {
 // 1,000 targets, seed 1, episode random-540. With them both hands end on
 // their targets; with the random seeds alone the search sends the arm to a
 // posture on another branch and the episode ends with a hand half a metre
-// off. Oracle: the binary's own summary of each run.
+// off. With the paper's speed cap, 0.5 m/s, as when the case was found (at
+// the fitted 0.83 m/s the hands are on their way back, 0.2 m off, at the
+// end). Oracle: the binary's own summary of each run.
 TEST(PostureSearchNear, ReachesWhereTheRandomSeedsAloneSendTheArmAway) {
   Scratch s;
   const std::string model = fitVega(s);
   if (model.empty()) GTEST_SKIP() << "robot not available: ../shared/robots/dexmate_vega is absent";
-  const std::string with = runEpisode(s, model, 540, "with", {}),
-                    without = runEpisode(s, model, 540, "without", {"--param", "search_near_seeds=0"});
+  const std::string with = runEpisode(s, model, 540, "with", {"--param", "max_task_speed=0.5"}),
+                    without = runEpisode(s, model, 540, "without",
+                                         {"--param", "max_task_speed=0.5", "--param", "search_near_seeds=0"});
+  EXPECT_EQ(number(with, "targets_reached"), 2);
+  EXPECT_LT(number(with, "max_final_error_m"), 1e-3);
+  EXPECT_EQ(number(with, "red_zone_violations"), 0);
+  EXPECT_LT(number(without, "targets_reached"), 2);
+  EXPECT_GT(number(without, "max_final_error_m"), 0.2);
+}
+
+// Near seeds on a later search too while the hand is close (search_near_band):
+// Baxter, jerk-limited stream, 1,000 targets, seed 1, episode random-477. The
+// left hand ends its first move 4 mm off and stalls; with near seeds the
+// second search finds a short move and both hands end on their targets. With
+// the random seeds alone it sends the arm to another branch, and the episode
+// ends with the hand almost a metre off. Oracle: the binary's own summary of
+// each run.
+TEST(PostureSearchNear, ALaterSearchOfAHandCloseByAlsoStartsNearby) {
+  Scratch s;
+  const std::string model =
+      fitShared(s, "baxter", "example-robot-data/robots/baxter_description/urdf/baxter.urdf", "example-robot-data");
+  if (model.empty()) GTEST_SKIP() << "robot not available: ../shared/robots/baxter is absent";
+  const std::string with = runEpisode(s, model, 477, "with", {"--param", "command_shaping=1"}),
+                    without = runEpisode(s, model, 477, "without",
+                                         {"--param", "command_shaping=1", "--param", "search_near_band=0"});
   EXPECT_EQ(number(with, "targets_reached"), 2);
   EXPECT_LT(number(with, "max_final_error_m"), 1e-3);
   EXPECT_EQ(number(with, "red_zone_violations"), 0);

@@ -222,3 +222,40 @@ TEST(SafetySearchRegression, DexmateVegaShapedEpisodeStopsWithinTheQueryRadius) 
                        "--param", "braking_reach=0"}),
             "(no red row in the trace)");
 }
+
+// The jerk-limited stream on a robot with long arms: Baxter, whose fit sizes
+// the hand's speed cap to its arm (1 m/s), seed 7, episode random-17. The
+// right gripper's fingers close on the torso at 0.93 m/s; had their pair's
+// damper row come on only at the warning zone, it would ask a stop faster
+// than the jerk-limited command can give, the guard's rows could not all
+// hold, and an elbow braking 8 mm from the head would end at 4.9 mm. With
+// guard_far_damper the coarse pair slows the fingers before the warning
+// zone; the second run shows the check can fail. Oracle: each trace.
+TEST(SafetySearchRegression, BaxterShapedFingersSlowDownBeforeTheWarningZone) {
+  const fs::path folder = fs::path(SCA_SHARED_DIR) / "robots" / "baxter";
+  const char* urdf = "example-robot-data/robots/baxter_description/urdf/baxter.urdf";
+  if (!fs::exists(folder / urdf)) GTEST_SKIP() << "robot not available: " << folder << " is absent (../shared/robots)";
+  Scratch s;
+  const std::string model = prepare(s, Robot{"baxter", urdf, "example-robot-data"});
+  const auto traceMin = [&](const std::vector<std::string>& extra) {
+    EXPECT_EQ(locateRed(s, model, 18, 7, 17, extra), "(no red row in the trace)");
+    const std::string tag = "-x" + std::to_string(extra.size());
+    std::istringstream trace(sca::testing::readText(s / ("red-7-17" + tag) / "run" / "trace.csv"));
+    std::string line;
+    std::getline(trace, line);
+    const std::vector<std::string> head = splitCsv(line);
+    size_t d = head.size();
+    for (size_t i = 0; i < head.size(); ++i)
+      if (head[i] == "min_distance") d = i;
+    EXPECT_LT(d, head.size());
+    double dmin = 1e9;
+    while (d < head.size() && std::getline(trace, line)) dmin = std::min(dmin, std::stod(splitCsv(line)[d]));
+    return dmin;
+  };
+  const double with = traceMin({"--param", "command_shaping=1"});
+  const double without = traceMin({"--param", "command_shaping=1", "--param", "guard_far_damper=0"});
+  std::printf("[baxter shaped] seed 7, random-17: closest %.2f mm, %.2f mm without the far damper rows\n", 1e3 * with,
+              1e3 * without);
+  EXPECT_GE(with, kGuardStop - kGuardSlack);
+  EXPECT_LT(without, kGuardStop - kGuardSlack);
+}

@@ -323,9 +323,14 @@ double zoneScale(double arm_length) {
   return std::clamp(arm_length / kReferenceArmLength, 0.5, 1.0);
 }
 
+double speedScale(double arm_length) {
+  if (!(arm_length > 0.0) || !std::isfinite(arm_length)) return 1.0;
+  return std::clamp(arm_length / kReferenceArmLength, 1.0, kMaxSpeedScale);
+}
+
 void writeManifest(const std::string& path, const std::string& name, const std::string& urdf,
                    const std::string& collision, const KinematicModel& kin, const ArmGuess& arms, bool virtual_base,
-                   double zone_scale) {
+                   double zone_scale, double speed_scale) {
   std::ostringstream os;
   auto list = [&](const std::vector<int>& q) {
     std::string s = "[";
@@ -358,12 +363,16 @@ void writeManifest(const std::string& path, const std::string& name, const std::
   os << "  left_arm: " << list(arms.arm_q[0]) << "\n"
      << "  right_arm: " << list(arms.arm_q[1]) << "\n"
      << "upper_body_joints: " << list(upper) << "\n";
+  const control::ControllerParams paper;
   if (zone_scale < 1.0) {
-    const control::ControllerParams paper;
     os << "# Zones sized to the robot: the paper's yellow and warning zones times its arm length over\n"
           "# ASIMO's (" << zone_scale << "); the red zone stays.\n"
        << "params: {yellow_zone: " << paper.yellow_zone * zone_scale << ", warning_zone: " << paper.warning_zone * zone_scale
        << "}\n";
+  } else if (speed_scale > 1.0) {
+    os << "# The effector speed cap sized to the robot: the paper's times its arm length over ASIMO's\n"
+          "# (" << speed_scale << ", at most " << kMaxSpeedScale << "); the zones stay the paper's.\n"
+       << "params: {max_task_speed: " << paper.max_task_speed * speed_scale << "}\n";
   }
   collision::writeOutputFile(path, os.str());  // a temporary renamed into place; WriteError on failure
 }

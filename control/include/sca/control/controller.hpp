@@ -46,6 +46,7 @@ struct ControllerParams {
   double guard_stop_factor = 2.0;   ///< [-] the guard's stop distance d_stop = guard_stop_factor * red_zone
   double guard_brake_time = 0.15;   ///< [s] time constant of the guard: d' >= -(d - d_stop) / guard_brake_time
   double guard_braking = 1.0;       ///< [1/0] with the jerk-limited stage: every guarded pair keeps room to stop above d_stop
+  double guard_far_damper = 1.0;    ///< [1/0] with the jerk-limited stage: coarse pairs beyond the warning zone get the damper row too
   double braking_reach = 0.19;      ///< [m] with the jerk-limited stage: a stop from the command moves no link farther (0: off)
   double guard_sweeps = 100;        ///< [count] sweeps of the guard's constraint solve at most (approach_guard.hpp)
   // Hold band of the joint centre above the yellow zone (nullspace-task-interval).
@@ -79,6 +80,7 @@ struct ControllerParams {
   double search_seed_margin = 0.05; ///< [fraction of range] seeds keep this much of each joint range off the limits
   double search_near_seeds = 4;     ///< [count] seeds before the random ones that start the stalled arm near where it is (0: off)
   double search_near_radius = 0.1;  ///< [fraction of range] how far from where it is a near seed starts each arm joint
+  double search_near_band = 0.02;   ///< [m] later searches start with near seeds too while the hand is this close (0: first search only)
   double search_check_below = 0.1;  ///< [m] the clearance is checked once every task error is below this
   double search_settle_band = 0.01; ///< [m] task errors below this: the clearance step only restores the clearance
   double search_clearance_margin = 0.01;  ///< [m] the clearance step aims this far beyond the clearance

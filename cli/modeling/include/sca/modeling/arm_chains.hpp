@@ -98,12 +98,23 @@ constexpr double kReferenceArmLength = 0.53;
 /// zone (3 mm, a margin for the model's error) is never scaled. Returns s.
 double zoneScale(double arm_length);
 
+/// The effector speed cap sized to a robot: the paper's controller caps the
+/// hand at max_task_speed (0.5 m/s, set on ASIMO); for arms longer than
+/// ASIMO's the cap is multiplied by s = armLength / kReferenceArmLength, at
+/// most kMaxSpeedScale, so the hand moves at ASIMO's angular rates (a long,
+/// slow arm otherwise spends most of an episode travelling: Baxter's arm is
+/// 2.4 times ASIMO's). Smaller robots keep the paper's cap. Returns s in
+/// [1, kMaxSpeedScale].
+constexpr double kMaxSpeedScale = 2.0;
+double speedScale(double arm_length);
+
 /// Writes robot.yaml for a fitted model: urdf, collision, effectors, chains
 /// (torso, left_arm, right_arm), upper_body_joints, floating_root: fixed, and
-/// with zone_scale < 1 the zones sized to the robot (params).
+/// with zone_scale < 1 the zones, with speed_scale > 1 the effector speed
+/// cap sized to the robot (params).
 /// Paths are written as given (relative to the manifest's folder, or absolute).
 void writeManifest(const std::string& path, const std::string& name, const std::string& urdf,
                    const std::string& collision, const control::KinematicModel& kin, const ArmGuess& arms,
-                   bool virtual_base, double zone_scale = 1.0);
+                   bool virtual_base, double zone_scale = 1.0, double speed_scale = 1.0);
 
 }  // namespace sca::modeling
