@@ -83,6 +83,7 @@ const std::vector<ControllerParamField>& controllerParamFields() {
       {"search_near_seeds", &P::search_near_seeds, false, F::Count, search, 0.0},
       {"search_near_radius", &P::search_near_radius, false, F::Real, search, keep},
       {"search_near_band", &P::search_near_band, false, F::Real, search, 0.0},
+      {"search_min_move", &P::search_min_move, false, F::Real, search, 0.0},
       {"search_check_below", &P::search_check_below, false, F::Real, search, keep},
       {"search_settle_band", &P::search_settle_band, false, F::Real, search, keep},
       {"search_clearance_margin", &P::search_clearance_margin, false, F::Real, search, keep},

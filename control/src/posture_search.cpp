@@ -35,6 +35,7 @@ PostureSearch::PostureSearch(const RobotDescription& robot, const ControllerPara
       clearance_margin_(params.search_clearance_margin),
       path_step_(params.search_path_step),
       path_penetration_(params.search_path_penetration),
+      min_move_(params.search_min_move),
       seed_wrists_(params.search_seed_wrists != 0.0),
       search_reach_check_(params.search_reach_check != 0.0) {
   const KinematicModel& kin = robot.kin;
@@ -387,13 +388,23 @@ PostureSearch::State PostureSearch::iterate(int iterations, PostureCheck* check,
     const bool near = check != nullptr && worst < check_below_ && check->closestPair(data_, moved_, pair_);
     const double d = near ? pair_.distance : std::numeric_limits<double>::infinity();
     if (worst < tolerance_ && d > clearance) {
-      if (pathClear(check)) {
+      // A posture within search_min_move of where the body is would be no
+      // move (the move ends at once, within move_done): the stall is not the
+      // posture's, and the try would be spent for nothing (measured on ASIMO:
+      // a near seed of a hand stalled 1.7 mm off found a posture 0.007 rad
+      // away, and the hand ended 1.4 mm off). The seed ends, the next runs.
+      double span = 0.0;
+      for (int i : body_) span = std::max(span, std::abs(q_s_[i] - q_start_[i]));
+      if (span < min_move_) {
+        iter_ = max_iterations_;
+      } else if (pathClear(check)) {
         q_found_ = q_s_;
         found_arm_only_ = arm_only_;
         state_ = State::Found;
         return state_;
+      } else {
+        iter_ = max_iterations_;  // a path through the body ends this seed
       }
-      iter_ = max_iterations_;  // a path through the body ends this seed
     }
     if (iter_ >= max_iterations_) {
       if (seeds_ >= max_seeds_ + near_) {

@@ -102,6 +102,34 @@ TEST(Fig7, BothHandsEndOnTheirTargetsAfterTheWalk) {
   }
 }
 
+// A found posture that would be no move is not accepted (search_min_move):
+// ASIMO, 10,000 targets of seed 2007, episode random-1411. The right hand
+// ends its first move 3 mm off and stalls 1.7 mm off; a near seed of the
+// second search finds a posture 0.007 rad from where the arm is, within
+// the move's own end tolerance, so the move would end at once and the try
+// be spent. With the bound the search runs on, and both hands end on their
+// targets; without it the hand stays 1.4 mm off.
+TEST(PostureSearchMove, APostureThatWouldBeNoMoveIsNotAccepted) {
+  const auto& robot = asimo();
+  const auto episodes = runner::randomEpisodes(robot, 1412, 2007, control::ControllerParams{}.yellow_zone, 6.0);
+  for (const double min_move : {control::ControllerParams{}.search_min_move, 0.0}) {
+    runner::RunConfig c = test::config("nullspace-task-interval");
+    c.params.search_min_move = min_move;
+    runner::EpisodeRunner run(robot, c);
+    const auto res = run.run(episodes.back());
+    std::printf("random-1411 (seed 2007), search_min_move %.3f: %d of 2 reached, final error %.4f m\n", min_move,
+                res.targets_reached, res.final_error);
+    EXPECT_FALSE(res.red_zone_entered);
+    if (min_move > 0.0) {
+      EXPECT_EQ(res.targets_reached, 2);
+      EXPECT_LT(res.final_error, 1e-3);
+    } else {
+      EXPECT_EQ(res.targets_reached, 1);
+      EXPECT_GT(res.final_error, 1e-3);
+    }
+  }
+}
+
 TEST(RandomTargets, HundredBothArmsAllControllers) {
   const auto& robot = asimo();
   const auto episodes = runner::randomEpisodes(robot, 100, 42, control::ControllerParams{}.yellow_zone, 6.0);

@@ -81,6 +81,7 @@ struct ControllerParams {
   double search_near_seeds = 4;     ///< [count] seeds before the random ones that start the stalled arm near where it is (0: off)
   double search_near_radius = 0.1;  ///< [fraction of range] how far from where it is a near seed starts each arm joint
   double search_near_band = 0.02;   ///< [m] later searches start with near seeds too while the hand is this close (0: first search only)
+  double search_min_move = 0.01;    ///< [rad] a posture closer than this (largest joint) to where the body is is not accepted (0: off)
   double search_check_below = 0.1;  ///< [m] the clearance is checked once every task error is below this
   double search_settle_band = 0.01; ///< [m] task errors below this: the clearance step only restores the clearance
   double search_clearance_margin = 0.01;  ///< [m] the clearance step aims this far beyond the clearance

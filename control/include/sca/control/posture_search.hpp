@@ -110,6 +110,7 @@ class PostureSearch {
   int near_ = 0;  // near seeds of this search (near_seeds_ or 0)
   double lambda_, max_step_, seed_margin_, near_radius_, check_below_, settle_band_, clearance_margin_;
   double path_step_, path_penetration_;
+  double min_move_;
   bool seed_wrists_, search_reach_check_;
   std::vector<std::vector<int>> arm_;
   std::vector<int> trunk_;      // joints that move several effectors (walking DOFs excluded)
