@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <limits>
 #include <regex>
 #include <sstream>
 
@@ -93,6 +94,29 @@ std::string locateRed(const Scratch& s, const std::string& model, int n, int see
       return "t=" + row[t] + " pair=" + row[a] + "-" + row[b] + " d=" + row[d];
   }
   return "(no red row in the trace)";
+}
+
+// The closest distance over a trace.csv written by the binary, and its rows
+// (the distance is +inf and rows 0 when the file has no min_distance column).
+struct TraceMin {
+  double d = std::numeric_limits<double>::infinity();
+  long rows = 0;
+};
+TraceMin traceMinDistance(const fs::path& trace_csv) {
+  std::istringstream trace(sca::testing::readText(trace_csv));
+  std::string line;
+  TraceMin out;
+  if (!std::getline(trace, line)) return out;
+  const std::vector<std::string> head = splitCsv(line);
+  size_t d = head.size();
+  for (size_t i = 0; i < head.size(); ++i)
+    if (head[i] == "min_distance") d = i;
+  if (d == head.size()) return out;
+  while (std::getline(trace, line)) {
+    out.d = std::min(out.d, std::stod(splitCsv(line)[d]));
+    ++out.rows;
+  }
+  return out;
 }
 
 // One seeded batch (extra: further arguments, such as a parameter); every
@@ -179,22 +203,9 @@ TEST(SafetySearchRegression, UnitreeH1Seed5555EpisodeFiftyNine) {
   const std::vector<std::string> as_then{"--param", "search_near_seeds=0"};
   const std::string where = locateRed(s, model, 200, 5555, 59, as_then);
   EXPECT_EQ(where, "(no red row in the trace)");
-  std::istringstream trace(sca::testing::readText(s / "red-5555-59-x2" / "run" / "trace.csv"));
-  std::string line;
-  std::getline(trace, line);
-  const std::vector<std::string> head = splitCsv(line);
-  size_t d = head.size();
-  for (size_t i = 0; i < head.size(); ++i)
-    if (head[i] == "min_distance") d = i;
-  ASSERT_LT(d, head.size());
-  double dmin = 1e9;
-  long rows = 0;
-  while (std::getline(trace, line)) {
-    dmin = std::min(dmin, std::stod(splitCsv(line)[d]));
-    ++rows;
-  }
-  EXPECT_GT(rows, 900);  // the episode ran past t = 4.61 s
-  EXPECT_GE(dmin, kGuardStop - kGuardSlack);
+  const TraceMin m = traceMinDistance(s / "red-5555-59-x2" / "run" / "trace.csv");
+  EXPECT_GT(m.rows, 900);  // the episode ran past t = 4.61 s
+  EXPECT_GE(m.d, kGuardStop - kGuardSlack);
 }
 
 // The jerk-limited stream on a robot whose reconfiguration moves turn ten
@@ -239,18 +250,10 @@ TEST(SafetySearchRegression, BaxterShapedFingersSlowDownBeforeTheWarningZone) {
   const std::string model = prepare(s, Robot{"baxter", urdf, "example-robot-data"});
   const auto traceMin = [&](const std::vector<std::string>& extra) {
     EXPECT_EQ(locateRed(s, model, 18, 7, 17, extra), "(no red row in the trace)");
-    const std::string tag = "-x" + std::to_string(extra.size());
-    std::istringstream trace(sca::testing::readText(s / ("red-7-17" + tag) / "run" / "trace.csv"));
-    std::string line;
-    std::getline(trace, line);
-    const std::vector<std::string> head = splitCsv(line);
-    size_t d = head.size();
-    for (size_t i = 0; i < head.size(); ++i)
-      if (head[i] == "min_distance") d = i;
-    EXPECT_LT(d, head.size());
-    double dmin = 1e9;
-    while (d < head.size() && std::getline(trace, line)) dmin = std::min(dmin, std::stod(splitCsv(line)[d]));
-    return dmin;
+    const TraceMin m =
+        traceMinDistance(s / ("red-7-17-x" + std::to_string(extra.size())) / "run" / "trace.csv");
+    EXPECT_GT(m.rows, 0);
+    return m.d;
   };
   const double with = traceMin({"--param", "command_shaping=1"});
   const double without = traceMin({"--param", "command_shaping=1", "--param", "guard_far_damper=0"});
