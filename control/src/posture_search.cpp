@@ -337,7 +337,13 @@ void PostureSearch::newSeed() noexcept {
         (!arm_only_ || has(arm, body_[c])) && !(trunk_at_rest && has(trunk_, body_[c])) ? 1.0 : 0.0;
 }
 
-bool PostureSearch::pathClear(PostureCheck* check) noexcept {
+double PostureSearch::largestMove() const noexcept {
+  double span = 0.0;
+  for (int i : body_) span = std::max(span, std::abs(q_s_[i] - q_start_[i]));
+  return span;
+}
+
+bool PostureSearch::pathClear(PostureCheck* check, double span) noexcept {
   // The move to a found posture runs about along the straight joint path to
   // it (the nullspace share of qdot is scaled as a whole, so its direction is
   // kept). A path that runs an arm through the other arm or the torso is
@@ -349,8 +355,6 @@ bool PostureSearch::pathClear(PostureCheck* check) noexcept {
   // spread over the following steps, the 10-50 ms the check then delays the
   // move cost H1 3 of 2,000 targets.
   if (check == nullptr || !(path_step_ > 0.0)) return true;
-  double span = 0.0;
-  for (int i : body_) span = std::max(span, std::abs(q_s_[i] - q_start_[i]));
   const int n = static_cast<int>(std::ceil(span / path_step_));
   q_path_ = q_start_;
   for (int k = 1; k < n; ++k) {  // the ends are the start and the checked candidate
@@ -393,11 +397,10 @@ PostureSearch::State PostureSearch::iterate(int iterations, PostureCheck* check,
       // posture's, and the try would be spent for nothing (measured on ASIMO:
       // a near seed of a hand stalled 1.7 mm off found a posture 0.007 rad
       // away, and the hand ended 1.4 mm off). The seed ends, the next runs.
-      double span = 0.0;
-      for (int i : body_) span = std::max(span, std::abs(q_s_[i] - q_start_[i]));
+      const double span = largestMove();
       if (span < min_move_) {
         iter_ = max_iterations_;
-      } else if (pathClear(check)) {
+      } else if (pathClear(check, span)) {
         q_found_ = q_s_;
         found_arm_only_ = arm_only_;
         state_ = State::Found;

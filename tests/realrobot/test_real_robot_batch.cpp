@@ -428,6 +428,17 @@ std::string runEpisode(const Scratch& s, const std::string& model, int episode, 
   return sca::testing::readText(s / out / "summary.json");
 }
 
+// The oracle of the near-seed tests, from each run's summary: with the
+// switch both hands end on their targets, without it a hand ends more than
+// 0.2 m off.
+void expectOnlyTheSwitchReaches(const std::string& with, const std::string& without) {
+  EXPECT_EQ(number(with, "targets_reached"), 2);
+  EXPECT_LT(number(with, "max_final_error_m"), 1e-3);
+  EXPECT_EQ(number(with, "red_zone_violations"), 0);
+  EXPECT_LT(number(without, "targets_reached"), 2);
+  EXPECT_GT(number(without, "max_final_error_m"), 0.2);
+}
+
 // Far from its target a hand must also make progress in proportion to its
 // error (stall_far_ratio): dexmate_vega, 1,000 targets, seed 1, episode
 // random-304. The right hand creeps along a pair of its own arm
@@ -465,11 +476,7 @@ TEST(PostureSearchNear, ReachesWhereTheRandomSeedsAloneSendTheArmAway) {
   const std::string with = runEpisode(s, model, 540, "with", {"--param", "max_task_speed=0.5"}),
                     without = runEpisode(s, model, 540, "without",
                                          {"--param", "max_task_speed=0.5", "--param", "search_near_seeds=0"});
-  EXPECT_EQ(number(with, "targets_reached"), 2);
-  EXPECT_LT(number(with, "max_final_error_m"), 1e-3);
-  EXPECT_EQ(number(with, "red_zone_violations"), 0);
-  EXPECT_LT(number(without, "targets_reached"), 2);
-  EXPECT_GT(number(without, "max_final_error_m"), 0.2);
+  expectOnlyTheSwitchReaches(with, without);
 }
 
 // Near seeds on a later search too while the hand is close (search_near_band):
@@ -487,11 +494,7 @@ TEST(PostureSearchNear, ALaterSearchOfAHandCloseByAlsoStartsNearby) {
   const std::string with = runEpisode(s, model, 477, "with", {"--param", "command_shaping=1"}),
                     without = runEpisode(s, model, 477, "without",
                                          {"--param", "command_shaping=1", "--param", "search_near_band=0"});
-  EXPECT_EQ(number(with, "targets_reached"), 2);
-  EXPECT_LT(number(with, "max_final_error_m"), 1e-3);
-  EXPECT_EQ(number(with, "red_zone_violations"), 0);
-  EXPECT_LT(number(without, "targets_reached"), 2);
-  EXPECT_GT(number(without, "max_final_error_m"), 0.2);
+  expectOnlyTheSwitchReaches(with, without);
 }
 
 // A fitted folder is portable: `sca fit --pairs` writes the URDF's path

@@ -97,7 +97,10 @@ class PostureSearch {
  private:
   /// The straight joint path from the start to the candidate q_s_ sinks no
   /// pair deeper than search_path_penetration (true without a check).
-  bool pathClear(PostureCheck* check) noexcept;
+  /// The largest body-joint distance of the candidate q_s_ from q_start_ [rad].
+  double largestMove() const noexcept;
+  /// The straight joint path to the candidate, `span` = largestMove(), sinks no pair too deep.
+  bool pathClear(PostureCheck* check, double span) noexcept;
   void begin(int e, const VecX& q, const Vec3& x_target, bool near_first = true) noexcept;
   void newSeed() noexcept;
   static double uniform(std::uint64_t& state) noexcept;
