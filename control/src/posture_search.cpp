@@ -36,7 +36,10 @@ PostureSearch::PostureSearch(const RobotDescription& robot, const ControllerPara
       path_step_(params.search_path_step),
       path_penetration_(params.search_path_penetration),
       min_move_(params.search_min_move),
+      max_move_time_(params.search_max_move_time),
+      move_speed_(params.move_speed),
       seed_wrists_(params.search_seed_wrists != 0.0),
+      clearance_first_(params.search_clearance_first != 0.0),
       search_reach_check_(params.search_reach_check != 0.0) {
   const KinematicModel& kin = robot.kin;
   J_.setZero(3, kin.nq);
@@ -302,6 +305,14 @@ void PostureSearch::newSeed() noexcept {
   const bool near = seeds_ < near_;
   const int k = seeds_ - near_;  // index among the random seeds
   const bool trunk_at_rest = !near && k % 4 == 3;
+  // From the third random seed on, a pair inside the clearance comes first
+  // in the step (search_clearance_first, see iterate). The near seeds and the
+  // first two random ones (the trunk where it is and at rest) keep the tasks
+  // first: where both find a posture the chain of moves after it is the one
+  // the other additions were measured with (with the pair first from the
+  // first seed, the bundled table scenario's second arm was sent to a
+  // posture its move could not reach past the table, and it ended 6 cm off).
+  pair_first_ = clearance_first_ && !near && k >= 2;
   if (arm_only_ || (!near && k % 2 == 1))
     for (int i : trunk_) q_s_[i] = robot_.q_rest[i];
   ++seeds_;
@@ -341,6 +352,15 @@ double PostureSearch::largestMove() const noexcept {
   double span = 0.0;
   for (int i : body_) span = std::max(span, std::abs(q_s_[i] - q_start_[i]));
   return span;
+}
+
+double PostureSearch::moveTime() const noexcept {
+  double t = 0.0;
+  for (int i : body_) {
+    const double v = std::min(robot_.kin.qdot_max[i], move_speed_);
+    if (v > 0.0) t = std::max(t, std::abs(q_s_[i] - q_start_[i]) / v);
+  }
+  return t;
 }
 
 bool PostureSearch::pathClear(PostureCheck* check, double span) noexcept {
@@ -400,6 +420,15 @@ PostureSearch::State PostureSearch::iterate(int iterations, PostureCheck* check,
       const double span = largestMove();
       if (span < min_move_) {
         iter_ = max_iterations_;
+      } else if (max_move_time_ > 0.0 && moveTime() > max_move_time_) {
+        // A move its slowest joint needs longer for than search_max_move_time
+        // (the move's share of qdot is scaled as a whole, so every joint
+        // waits for it) would leave the hand released for most of
+        // move_timeout (measured on PR2, torso lift 0.013 m/s: a whole-body
+        // posture asking the torso for 4-5 cm timed out after 3 s with the
+        // hand 0.15-0.25 m off). The seed ends, the next runs (every other
+        // seed holds the trunk at rest).
+        iter_ = max_iterations_;
       } else if (pathClear(check, span)) {
         q_found_ = q_s_;
         found_arm_only_ = arm_only_;
@@ -439,6 +468,40 @@ PostureSearch::State PostureSearch::iterate(int iterations, PostureCheck* check,
       pointJacobian(kin, data_, link, data_.X_WL[static_cast<size_t>(link)].translation(), J_);
       for (Eigen::Index c = 0; c < nb; ++c) Js_.block<3, 1>(r, c) = J_.col(body_[static_cast<size_t>(c)]) * (w_isqrt_[c] * mask_[c]);
     }
+    // The closest pair's distance row in the weighted coordinates,
+    // Jn = n^T (J_b - J_a) (eq. 7), a joint at a limit taken out.
+    const auto clearanceRow = [&]() {
+      pointJacobian(kin, data_, pair_.link_b, pair_.p_b_W, J_);
+      pointJacobian(kin, data_, pair_.link_a, pair_.p_a_W, Jtmp_);
+      J_ -= Jtmp_;
+      for (Eigen::Index c = 0; c < nb; ++c) {
+        const int i = body_[static_cast<size_t>(c)];
+        const bool at_limit = q_s_[i] <= kin.q_lower[i] || q_s_[i] >= kin.q_upper[i];
+        jn_[c] = at_limit ? 0.0 : pair_.normal_W.dot(J_.col(i)) * (w_isqrt_[c] * mask_[c]);
+      }
+      return jn_.squaredNorm();
+    };
+    // A pair inside the clearance comes first (search_clearance_first): the
+    // step restores the pair's distance with the minimum-norm step along Jn
+    // and does the tasks in what Jn leaves,
+    //   dq = Jn# gap + Jsp# (err - Js Jn# gap),  Jsp = Js (I - Jn# Jn),
+    // so the tasks can only move the body along the pair's border. With the
+    // tasks first, a pair whose distance the tasks' own directions decide
+    // (an elbow the hand's target pulls into the head) keeps only the part of
+    // its push the tasks leave (measured on Baxter: 5 % of it), and every
+    // seed ends on the target with the pair inside.
+    bool cleared = false;
+    if (pair_first_ && near && d < clearance) {
+      const double jj = clearanceRow();
+      if (jj > 1e-12) {
+        const double gap = clearance + clearance_margin_ - d;
+        w_.noalias() = Js_ * jn_;
+        err_.noalias() -= w_ * (gap / jj);
+        Js_.noalias() -= w_ * (jn_.transpose() / jj);
+        v_ = jn_ * (gap / jj);
+        cleared = true;
+      }
+    }
     for (int pass = 0; pass < 2; ++pass) {
       A_.noalias() = Js_ * Js_.transpose();
       A_.diagonal().array() += lambda_ * lambda_;
@@ -467,16 +530,10 @@ PostureSearch::State PostureSearch::iterate(int iterations, PostureCheck* check,
     // posture is never accepted (measured: iCub 194 -> 200 and G1 195 -> 200
     // of 200 targets).
     const bool push = d < clearance || worst > settle_band_;
-    if (near && d < clearance + clearance_margin_ && push) {
-      pointJacobian(kin, data_, pair_.link_b, pair_.p_b_W, J_);
-      pointJacobian(kin, data_, pair_.link_a, pair_.p_a_W, Jtmp_);
-      J_ -= Jtmp_;
-      for (Eigen::Index c = 0; c < nb; ++c) {
-        const int i = body_[static_cast<size_t>(c)];
-        const bool at_limit = q_s_[i] <= kin.q_lower[i] || q_s_[i] >= kin.q_upper[i];
-        jn_[c] = at_limit ? 0.0 : pair_.normal_W.dot(J_.col(i)) * (w_isqrt_[c] * mask_[c]);
-      }
-      const double jj = jn_.squaredNorm();
+    if (cleared) {
+      dq_ += v_;
+    } else if (near && d < clearance + clearance_margin_ && push) {
+      const double jj = clearanceRow();
       if (jj > 1e-12) {
         v_ = jn_ * ((clearance + clearance_margin_ - d) / jj);
         w_.noalias() = Js_ * v_;

@@ -417,9 +417,9 @@ TEST(PostureSearchReach, BoundHoldsWithAPrismaticTrunkAndMimicFollowers) {
 /// `sca run` of one episode of a fitted model's `random: {n: 1000, seed: 1}`
 /// set (6 s), with extra arguments; returns its summary.json.
 std::string runEpisode(const Scratch& s, const std::string& model, int episode, const std::string& out,
-                       const std::vector<std::string>& extra) {
-  sca::testing::writeText(s / "e.yaml", "robot: " + fs::absolute(model).string() +
-                                            "\nrandom: {n: 1000, seed: 1}\nduration: 6.0\n");
+                       const std::vector<std::string>& extra, int seed = 1) {
+  sca::testing::writeText(s / "e.yaml", "robot: " + fs::absolute(model).string() + "\nrandom: {n: 1000, seed: " +
+                                            std::to_string(seed) + "}\nduration: 6.0\n");
   std::vector<std::string> args{"run", (s / "e.yaml").string(), "--episode", std::to_string(episode), "--out",
                                 (s / out).string()};
   args.insert(args.end(), extra.begin(), extra.end());
@@ -468,14 +468,19 @@ TEST(StallTest, AHandCreepingFarOffIsReconfigured) {
 // posture on another branch and the episode ends with a hand half a metre
 // off. With the paper's speed cap, 0.5 m/s, as when the case was found (at
 // the fitted 0.83 m/s the hands are on their way back, 0.2 m off, at the
-// end). Oracle: the binary's own summary of each run.
+// end), and with the tasks first in the search's step
+// (search_clearance_first=0), as then: restoring the pair first, the random
+// seeds alone reach both targets too. Oracle: the binary's own summary of
+// each run.
 TEST(PostureSearchNear, ReachesWhereTheRandomSeedsAloneSendTheArmAway) {
   Scratch s;
   const std::string model = fitVega(s);
   if (model.empty()) GTEST_SKIP() << "robot not available: ../shared/robots/dexmate_vega is absent";
-  const std::string with = runEpisode(s, model, 540, "with", {"--param", "max_task_speed=0.5"}),
+  const std::string with = runEpisode(s, model, 540, "with",
+                                      {"--param", "max_task_speed=0.5", "--param", "search_clearance_first=0"}),
                     without = runEpisode(s, model, 540, "without",
-                                         {"--param", "max_task_speed=0.5", "--param", "search_near_seeds=0"});
+                                         {"--param", "max_task_speed=0.5", "--param", "search_clearance_first=0",
+                                          "--param", "search_near_seeds=0"});
   expectOnlyTheSwitchReaches(with, without);
 }
 
@@ -484,17 +489,61 @@ TEST(PostureSearchNear, ReachesWhereTheRandomSeedsAloneSendTheArmAway) {
 // left hand ends its first move 4 mm off and stalls; with near seeds the
 // second search finds a short move and both hands end on their targets. With
 // the random seeds alone it sends the arm to another branch, and the episode
-// ends with the hand almost a metre off. Oracle: the binary's own summary of
-// each run.
+// ends with the hand almost a metre off. With the tasks first in the search's
+// step (search_clearance_first=0), as when the case was found: restoring the
+// pair first, the random seeds alone reach both targets too. Oracle: the
+// binary's own summary of each run.
 TEST(PostureSearchNear, ALaterSearchOfAHandCloseByAlsoStartsNearby) {
   Scratch s;
   const std::string model =
       fitShared(s, "baxter", "example-robot-data/robots/baxter_description/urdf/baxter.urdf", "example-robot-data");
   if (model.empty()) GTEST_SKIP() << "robot not available: ../shared/robots/baxter is absent";
-  const std::string with = runEpisode(s, model, 477, "with", {"--param", "command_shaping=1"}),
+  const std::string with = runEpisode(s, model, 477, "with",
+                                      {"--param", "command_shaping=1", "--param", "search_clearance_first=0"}),
                     without = runEpisode(s, model, 477, "without",
-                                         {"--param", "command_shaping=1", "--param", "search_near_band=0"});
+                                         {"--param", "command_shaping=1", "--param", "search_clearance_first=0",
+                                          "--param", "search_near_band=0"});
   expectOnlyTheSwitchReaches(with, without);
+}
+
+// A pair inside the clearance comes first in the search's step
+// (search_clearance_first): Baxter, 1,000 targets, seed 1, episode random-9.
+// The left target puts the elbow beside the head; with the tasks first every
+// seed ends on the target with the elbow inside the head's spheres (the
+// tasks' directions take most of the clearance push), the search fails and
+// the hand ends 0.8 m off. Restored first, the elbow goes round the head and
+// both hands end on their targets. Oracle: the binary's own summary of each
+// run.
+TEST(PostureSearchClearance, APairTheTargetsPullInsideIsRestoredFirst) {
+  Scratch s;
+  const std::string model =
+      fitShared(s, "baxter", "example-robot-data/robots/baxter_description/urdf/baxter.urdf", "example-robot-data");
+  if (model.empty()) GTEST_SKIP() << "robot not available: ../shared/robots/baxter is absent";
+  const std::string with = runEpisode(s, model, 9, "with", {}),
+                    without = runEpisode(s, model, 9, "without", {"--param", "search_clearance_first=0"});
+  expectOnlyTheSwitchReaches(with, without);
+}
+
+// A found posture must be one the body can get to before move_timeout
+// (search_max_move_time): PR2, 1,000 targets, seed 7, episode random-717.
+// The left hand's first found posture asks the torso lift (0.013 m/s) for
+// several centimetres; the move, scaled as a whole to that joint, times out
+// after 3 s 2.1 rad short, and the episode ends with the hand 8 cm off. With
+// the bound that posture is passed over, another seed's move takes 1.2 s and
+// both hands end on their targets. Oracle: the binary's own summary of each
+// run.
+TEST(PostureSearchMoveTime, APostureTheSlowestJointCannotReachInTimeIsPassedOver) {
+  Scratch s;
+  const std::string model =
+      fitShared(s, "pr2", "example-robot-data/robots/pr2_description/urdf/pr2.urdf", "example-robot-data");
+  if (model.empty()) GTEST_SKIP() << "robot not available: ../shared/robots/pr2 is absent";
+  const std::string with = runEpisode(s, model, 717, "with", {}, 7),
+                    without = runEpisode(s, model, 717, "without", {"--param", "search_max_move_time=0"}, 7);
+  EXPECT_EQ(number(with, "targets_reached"), 2);
+  EXPECT_LT(number(with, "max_final_error_m"), 1e-3);
+  EXPECT_EQ(number(with, "red_zone_violations"), 0);
+  EXPECT_LT(number(without, "targets_reached"), 2);
+  EXPECT_GT(number(without, "max_final_error_m"), 0.05);
 }
 
 // A fitted folder is portable: `sca fit --pairs` writes the URDF's path

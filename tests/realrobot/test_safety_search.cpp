@@ -198,12 +198,13 @@ TEST(SafetySearchRegression, UnitreeH1Seed5555EpisodeFiftyNine) {
   searchSeed(s, "unitree_h1", model, 200, 5555);
   // The episode itself, traced: its closest distance stays above the guard's
   // stop. With the random seeds of the posture search only, as it ran when
-  // the stop happened: a near seed finds another posture, and the episode
-  // ends before 4.61 s.
-  const std::vector<std::string> as_then{"--param", "search_near_seeds=0"};
+  // the stop happened, with the tasks first in its step
+  // (search_clearance_first=0): a near seed, or a seed that restores the
+  // pair first, finds another posture, and the episode ends before 4.61 s.
+  const std::vector<std::string> as_then{"--param", "search_near_seeds=0", "--param", "search_clearance_first=0"};
   const std::string where = locateRed(s, model, 200, 5555, 59, as_then);
   EXPECT_EQ(where, "(no red row in the trace)");
-  const TraceMin m = traceMinDistance(s / "red-5555-59-x2" / "run" / "trace.csv");
+  const TraceMin m = traceMinDistance(s / ("red-5555-59-x" + std::to_string(as_then.size())) / "run" / "trace.csv");
   EXPECT_GT(m.rows, 900);  // the episode ran past t = 4.61 s
   EXPECT_GE(m.d, kGuardStop - kGuardSlack);
 }
@@ -223,15 +224,16 @@ TEST(SafetySearchRegression, DexmateVegaShapedEpisodeStopsWithinTheQueryRadius) 
   const std::string model = prepare(s, Robot{"dexmate_vega", urdf, "dexmate-urdf"});
   // The moves end 0.03 rad from their posture (move_done): with the default
   // 0.01 rad this episode's move runs on and does not need the braking. The
-  // posture search uses its random seeds only: a near seed finds a short
-  // move, which needs no braking either.
-  EXPECT_EQ(locateRed(s, model, 500, 31337, 205,
-                      {"--param", "command_shaping=1", "--param", "move_done=0.03", "--param", "search_near_seeds=0"}),
-            "(no red row in the trace)");
-  EXPECT_NE(locateRed(s, model, 500, 31337, 205,
-                      {"--param", "command_shaping=1", "--param", "move_done=0.03", "--param", "search_near_seeds=0",
-                       "--param", "braking_reach=0"}),
-            "(no red row in the trace)");
+  // posture search uses its random seeds only, with the tasks first in its
+  // step (search_clearance_first=0), as when the case was found: a near seed
+  // finds a short move, which needs no braking either, and with the pair
+  // restored first the search finds another posture, whose move needs none.
+  const std::vector<std::string> as_then{"--param", "command_shaping=1", "--param", "move_done=0.03",
+                                         "--param", "search_near_seeds=0", "--param", "search_clearance_first=0"};
+  EXPECT_EQ(locateRed(s, model, 500, 31337, 205, as_then), "(no red row in the trace)");
+  std::vector<std::string> without = as_then;
+  without.insert(without.end(), {"--param", "braking_reach=0"});
+  EXPECT_NE(locateRed(s, model, 500, 31337, 205, without), "(no red row in the trace)");
 }
 
 // The jerk-limited stream on a robot with long arms: Baxter, whose fit sizes

@@ -82,11 +82,13 @@ struct ControllerParams {
   double search_near_radius = 0.1;  ///< [fraction of range] how far from where it is a near seed starts each arm joint
   double search_near_band = 0.02;   ///< [m] later searches start with near seeds too while the hand is this close (0: first search only)
   double search_min_move = 0.01;    ///< [rad] a posture closer than this (largest joint) to where the body is is not accepted (0: off)
+  double search_max_move_time = 3.0;  ///< [s] a posture whose slowest joint needs longer than this to get there (at min(velocity limit, move_speed)) is not accepted (0: off)
   double search_check_below = 0.1;  ///< [m] the clearance is checked once every task error is below this
   double search_settle_band = 0.01; ///< [m] task errors below this: the clearance step only restores the clearance
   double search_clearance_margin = 0.01;  ///< [m] the clearance step aims this far beyond the clearance
   double search_path_step = 0.1;    ///< [rad] a found posture's straight joint path is checked at this spacing (0: off)
   double search_path_penetration = 0.06;  ///< [m] ... and rejected if a sample sinks a pair deeper than this into each other
+  double search_clearance_first = 1.0;  ///< [1/0] a pair inside the clearance is restored first, the tasks in what it leaves
   double search_seed_wrists = 1.0;  ///< [1/0] seeds also turn the stalled arm's wrists (joints that turn the hand about its point)
   double search_reach_check = 1.0;  ///< [1/0] a target beyond the effector's reach bound fails the search at once (walking is not held)
   // Walking supervision (whole-body core; the paper gives only walking_threshold).

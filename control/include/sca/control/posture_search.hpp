@@ -99,6 +99,9 @@ class PostureSearch {
   /// pair deeper than search_path_penetration (true without a check).
   /// The largest body-joint distance of the candidate q_s_ from q_start_ [rad].
   double largestMove() const noexcept;
+  /// The time the candidate's move needs at least: the largest body-joint
+  /// distance over min(velocity limit, move_speed) [s].
+  double moveTime() const noexcept;
   /// The straight joint path to the candidate, `span` = largestMove(), sinks no pair too deep.
   bool pathClear(PostureCheck* check, double span) noexcept;
   void begin(int e, const VecX& q, const Vec3& x_target, bool near_first = true) noexcept;
@@ -113,8 +116,8 @@ class PostureSearch {
   int near_ = 0;  // near seeds of this search (near_seeds_ or 0)
   double lambda_, max_step_, seed_margin_, near_radius_, check_below_, settle_band_, clearance_margin_;
   double path_step_, path_penetration_;
-  double min_move_;
-  bool seed_wrists_, search_reach_check_;
+  double min_move_, max_move_time_, move_speed_;
+  bool seed_wrists_, clearance_first_, search_reach_check_;
   std::vector<std::vector<int>> arm_;
   std::vector<int> trunk_;      // joints that move several effectors (walking DOFs excluded)
   std::vector<int> wrist_;      // arm joints that move an effector's link but not its point
@@ -137,6 +140,7 @@ class PostureSearch {
   Eigen::VectorXd err_, w_, dq_, jn_, v_;
   Eigen::VectorXd w_isqrt_;
   Eigen::VectorXd mask_;  // per body joint: 1 when this seed moves it
+  bool pair_first_ = false;  // this seed restores a pair inside the clearance first
   bool arm_only_ = false, found_arm_only_ = false;  // W^-1/2 of the body joints
   collision::PairDistance pair_;
 };
