@@ -71,6 +71,7 @@ const std::vector<ControllerParamField>& controllerParamFields() {
       {"arm_move_blend", &P::arm_move_blend, true, F::Real, reconf, keep},
       {"move_done", &P::move_done, false, F::Real, reconf, keep},
       {"move_timeout", &P::move_timeout, false, F::Real, reconf, keep},
+      {"move_stall_time", &P::move_stall_time, false, F::Real, reconf, 0.0},
       {"move_diverge", &P::move_diverge, false, F::Real, reconf, keep},
       {"move_carry_error", &P::move_carry_error, false, F::Real, reconf, keep},
       {"move_task_fade", &P::move_task_fade, false, F::Switch, reconf, 0.0},

@@ -166,6 +166,7 @@ void NullspaceTaskIntervalController::advancePhase(int e, double err, const Step
         a.phase = Phase::Move;
         a.t_phase = 0.0;
         a.move_best = std::numeric_limits<double>::infinity();
+        a.t_progress = 0.0;
         ++a.tries;
         ++reconfigurations_;
         search_.cancel();
@@ -182,7 +183,19 @@ void NullspaceTaskIntervalController::advancePhase(int e, double err, const Step
       double dist = 0.0;
       for (int i : movedJoints(e)) dist = std::max(dist, std::abs(q[i] - q_home_[i]));
       a.move_best = std::min(a.move_best, dist);
-      if (dist < P.move_done || a.t_phase > P.move_timeout || dist > a.move_best + P.move_diverge || latched_) {
+      // A move whose distance to its posture has changed by less than
+      // move_done, either way, for move_stall_time is held up (a pair at the
+      // approach guard's stop on its path: measured on H1, an elbow against
+      // the head camera at 6 mm held a move 0.85 rad short for 2.3 s until
+      // move_timeout): it ends, and the arm takes up its target again with
+      // the time the timeout would have spent. A move that avoidance pushes
+      // away is left to move_diverge.
+      if (std::abs(dist - a.move_ref) > P.move_done || a.t_phase <= in.dt) {
+        a.move_ref = dist;
+        a.t_progress = a.t_phase;
+      }
+      const bool held_up = P.move_stall_time > 0.0 && a.t_phase - a.t_progress > P.move_stall_time;
+      if (dist < P.move_done || a.t_phase > P.move_timeout || dist > a.move_best + P.move_diverge || held_up || latched_) {
         a.rejoin = true;
         a.phase = Phase::Track;
         a.best_err = std::numeric_limits<double>::infinity();

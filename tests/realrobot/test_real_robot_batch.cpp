@@ -546,6 +546,22 @@ TEST(PostureSearchMoveTime, APostureTheSlowestJointCannotReachInTimeIsPassedOver
   EXPECT_GT(number(without, "max_final_error_m"), 0.05);
 }
 
+// A move held up ends (move_stall_time): unitree_h1, 1,000 targets, seed 1,
+// episode random-520. The left arm's move runs its elbow against the head
+// camera, where the approach guard holds it at 6 mm, 0.85 rad short of the
+// found posture. Held until move_timeout, the arm's second search comes at
+// 5.6 s and the episode ends during its move with the hand 0.3 m off; ended
+// after 0.5 s without progress, the second search comes at 3.7 s and both
+// hands end on their targets. Oracle: the binary's own summary of each run.
+TEST(MoveStall, AMoveHeldUpEndsAndTheArmTriesAgainInTime) {
+  Scratch s;
+  const std::string model = fitShared(s, "unitree_h1", "h1_description/urdf/h1.urdf", ".");
+  if (model.empty()) GTEST_SKIP() << "robot not available: ../shared/robots/unitree_h1 is absent";
+  const std::string with = runEpisode(s, model, 520, "with", {}),
+                    without = runEpisode(s, model, 520, "without", {"--param", "move_stall_time=0"});
+  expectOnlyTheSwitchReaches(with, without);
+}
+
 // A fitted folder is portable: `sca fit --pairs` writes the URDF's path
 // absolute when the URDF lies outside the folder and relative when it lies
 // inside, so the folder still runs after it is moved to another place and

@@ -68,6 +68,7 @@ struct ControllerParams {
   double arm_move_blend = 0.3;      ///< [s] blend-in/-out time of the pull (arm-only move)
   double move_done = 0.01;          ///< [rad] the move ends this close to the found posture
   double move_timeout = 3.0;        ///< [s] ... or after this long
+  double move_stall_time = 0.5;     ///< [s] ... or once its distance to it has changed by less than move_done for this long (0: off)
   double move_diverge = 0.3;        ///< [rad] ... or once pushed this much farther from it than it has been
   double move_carry_error = 0.02;   ///< [m] a whole-body move also releases every other hand this far from its target (0: off)
   double move_task_fade = 1.0;      ///< [1/0] fade the moving arm's task out during the move (0: task stays at weight 1)

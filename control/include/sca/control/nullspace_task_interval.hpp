@@ -74,6 +74,8 @@ class NullspaceTaskIntervalController final : public Controller {
     double best_err = 0.0, stall = 0.0, t_phase = 0.0;
     double pull = 0.0;    // blend factor of the pull towards the found posture
     double move_best = 0.0;  // closest joint distance to the found posture during the move [rad]
+    double move_ref = 0.0;    // that distance when it last changed by move_done (move_stall_time) [rad]
+    double t_progress = 0.0;  // t_phase then [s]
     bool rejoin = false;  // the move has just ended: the target is taken up again
     bool rides = false;   // carried by another arm's whole-body move (move_carry_error)
     double ride = 0.0;    // blend factor of that release
