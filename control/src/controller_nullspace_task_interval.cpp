@@ -166,7 +166,6 @@ void NullspaceTaskIntervalController::advancePhase(int e, double err, const Step
         a.phase = Phase::Move;
         a.t_phase = 0.0;
         a.move_best = std::numeric_limits<double>::infinity();
-        a.t_progress = 0.0;
         ++a.tries;
         ++reconfigurations_;
         search_.cancel();
@@ -190,7 +189,7 @@ void NullspaceTaskIntervalController::advancePhase(int e, double err, const Step
       // move_timeout): it ends, and the arm takes up its target again with
       // the time the timeout would have spent. A move that avoidance pushes
       // away is left to move_diverge.
-      if (std::abs(dist - a.move_ref) > P.move_done || a.t_phase <= in.dt) {
+      if (std::abs(dist - a.move_ref) > P.move_done || a.t_phase <= in.dt) {  // first step: the reference
         a.move_ref = dist;
         a.t_progress = a.t_phase;
       }

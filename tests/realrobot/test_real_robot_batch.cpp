@@ -428,15 +428,15 @@ std::string runEpisode(const Scratch& s, const std::string& model, int episode, 
   return sca::testing::readText(s / out / "summary.json");
 }
 
-// The oracle of the near-seed tests, from each run's summary: with the
-// switch both hands end on their targets, without it a hand ends more than
-// 0.2 m off.
-void expectOnlyTheSwitchReaches(const std::string& with, const std::string& without) {
+// The oracle of the switch tests, from each run's summary: with the switch
+// both hands end on their targets, without it a hand ends more than `far_off`
+// off.
+void expectOnlyTheSwitchReaches(const std::string& with, const std::string& without, double far_off = 0.2) {
   EXPECT_EQ(number(with, "targets_reached"), 2);
   EXPECT_LT(number(with, "max_final_error_m"), 1e-3);
   EXPECT_EQ(number(with, "red_zone_violations"), 0);
   EXPECT_LT(number(without, "targets_reached"), 2);
-  EXPECT_GT(number(without, "max_final_error_m"), 0.2);
+  EXPECT_GT(number(without, "max_final_error_m"), far_off);
 }
 
 // Far from its target a hand must also make progress in proportion to its
@@ -539,11 +539,7 @@ TEST(PostureSearchMoveTime, APostureTheSlowestJointCannotReachInTimeIsPassedOver
   if (model.empty()) GTEST_SKIP() << "robot not available: ../shared/robots/pr2 is absent";
   const std::string with = runEpisode(s, model, 717, "with", {}, 7),
                     without = runEpisode(s, model, 717, "without", {"--param", "search_max_move_time=0"}, 7);
-  EXPECT_EQ(number(with, "targets_reached"), 2);
-  EXPECT_LT(number(with, "max_final_error_m"), 1e-3);
-  EXPECT_EQ(number(with, "red_zone_violations"), 0);
-  EXPECT_LT(number(without, "targets_reached"), 2);
-  EXPECT_GT(number(without, "max_final_error_m"), 0.05);
+  expectOnlyTheSwitchReaches(with, without, 0.05);
 }
 
 // A move held up ends (move_stall_time): unitree_h1, 1,000 targets, seed 1,

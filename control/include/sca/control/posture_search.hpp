@@ -95,14 +95,14 @@ class PostureSearch {
   bool foundArmOnly() const { return found_arm_only_; }
 
  private:
-  /// The straight joint path from the start to the candidate q_s_ sinks no
-  /// pair deeper than search_path_penetration (true without a check).
   /// The largest body-joint distance of the candidate q_s_ from q_start_ [rad].
   double largestMove() const noexcept;
   /// The time the candidate's move needs at least: the largest body-joint
   /// distance over min(velocity limit, move_speed) [s].
   double moveTime() const noexcept;
-  /// The straight joint path to the candidate, `span` = largestMove(), sinks no pair too deep.
+  /// The straight joint path from the start to the candidate q_s_, `span` =
+  /// largestMove(), sinks no pair deeper than search_path_penetration (true
+  /// without a check).
   bool pathClear(PostureCheck* check, double span) noexcept;
   void begin(int e, const VecX& q, const Vec3& x_target, bool near_first = true) noexcept;
   void newSeed() noexcept;
@@ -141,7 +141,7 @@ class PostureSearch {
   Eigen::VectorXd w_isqrt_;
   Eigen::VectorXd mask_;  // per body joint: 1 when this seed moves it
   bool pair_first_ = false;  // this seed restores a pair inside the clearance first
-  bool arm_only_ = false, found_arm_only_ = false;  // W^-1/2 of the body joints
+  bool arm_only_ = false, found_arm_only_ = false;  // this seed / the found posture moves the stalled arm alone
   collision::PairDistance pair_;
 };
 
