@@ -4,6 +4,7 @@
 #include <sca/control/filters.hpp>
 #include <sca/control/nullspace_task_interval.hpp>
 #include <sca/control/safety.hpp>
+#include <sca/collision/segment_distance.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -70,15 +71,30 @@ NullspaceTaskIntervalController::NullspaceTaskIntervalController(const RobotDesc
   brake_s_.setZero(nq);
   brake_g_.setZero(nq);
   lever_link_.clear();
+  lever_row_of_link_.assign(static_cast<size_t>(cm.numLinks()), -1);
   for (int l = 0; l < cm.numLinks(); ++l) {
     const auto lu = static_cast<size_t>(l);
     if (cm.coarse_of_link[lu] < 0 || lu >= robot.kin.supports.size()) continue;
     bool moved = false;
     for (int i = 0; i < nq; ++i) moved = moved || robot.kin.supports[lu][static_cast<size_t>(i)] != 0;
-    if (moved) lever_link_.push_back(l);
+    if (!moved) continue;
+    lever_row_of_link_[lu] = static_cast<int>(lever_link_.size());
+    lever_link_.push_back(l);
   }
   lever_.setZero(static_cast<Eigen::Index>(lever_link_.size()), nq);
   lever_reach_.setZero(static_cast<Eigen::Index>(lever_link_.size()));
+  brake_pairs_.clear();
+  for (const auto& [la, lb] : cm.allowed_pairs) {
+    const int ka = lever_row_of_link_[static_cast<size_t>(la)], kb = lever_row_of_link_[static_cast<size_t>(lb)];
+    const int ca = cm.coarse_of_link[static_cast<size_t>(la)], cb = cm.coarse_of_link[static_cast<size_t>(lb)];
+    if ((ka < 0 && kb < 0) || ca < 0 || cb < 0) continue;
+    // A link no joint moves has no lever row (its index is never read).
+    brake_pairs_.push_back(BrakePair{la, lb, ca, cb, std::max(ka, 0), std::max(kb, 0)});
+  }
+  pair_lever_.setZero(static_cast<Eigen::Index>(brake_pairs_.size()), nq);
+  pair_reach_.setZero(static_cast<Eigen::Index>(brake_pairs_.size()));
+  pair_room_.setZero(static_cast<Eigen::Index>(brake_pairs_.size()));
+  over_.reserve(brake_pairs_.size());
   guard_lo_.setZero(nq);
   guard_hi_.setZero(nq);
 }
@@ -205,6 +221,20 @@ void NullspaceTaskIntervalController::advancePhase(int e, double err, const Step
   }
 }
 
+bool NullspaceTaskIntervalController::armFar(int e, const ControllerParams& P) const noexcept {
+  // A hand on its target whose arm the whole-body posture puts far from
+  // where it is (move_carry_joint) is released for the move too: the posture
+  // may lie on another branch of that arm's inverse kinematics, which its
+  // task, holding the hand, cannot reach (measured on H1: the other arm stood
+  // 2.3-2.4 rad from its found posture until the move timed out or was held
+  // up, and the stalled hand ended 0.1-0.34 m off).
+  if (!(P.move_carry_joint > 0.0)) return false;
+  const VecX& q = core_.q();
+  double far = 0.0;
+  for (int i : search_.armJoints(e)) far = std::max(far, std::abs(q[i] - q_home_[i]));
+  return far > P.move_carry_joint;
+}
+
 void NullspaceTaskIntervalController::superviseArms(const StepInput& in, const ControllerParams& P) noexcept {
   // Beyond the paper: reconfiguration of a stalled arm. The controller is
   // local; from the rest posture it can end in a constrained local minimum
@@ -301,7 +331,7 @@ void NullspaceTaskIntervalController::superviseArms(const StepInput& in, const C
         a.stall = 0.0;
       }
       a.rides = false;
-    } else if (a.ride == 0.0 && !a.rides && err > P.move_carry_error) {
+    } else if (a.ride == 0.0 && !a.rides && (err > P.move_carry_error || armFar(e, P))) {
       a.rides = true;
     }
     a.ride = a.rides ? std::min(1.0, a.ride + in.dt / P.move_blend) : std::max(0.0, a.ride - in.dt / P.move_blend);
@@ -370,20 +400,77 @@ void NullspaceTaskIntervalController::limitBrakingReach(const StepInput& in, con
       lever_(k, i) = r;
     }
   }
-  const auto reach = [&](double scale) {
+  const auto brake = [&](double scale) {
     for (int i = 0; i < nq; ++i) {
       const double A = sh.brakingShare() * sh.accelerationLimit()[i], J = sh.brakingShare() * sh.jerkLimit()[i];
       brake_s_[i] = CommandShaper::brakingDistance(scale * std::abs(qdot[i]), 0.0, A, J);
     }
-    if (lever_.rows() == 0) return 0.0;
-    lever_reach_.noalias() = lever_ * brake_s_;
-    return lever_reach_.maxCoeff();
   };
-  if (reach(1.0) <= P.braking_reach) return;
-  double lo = 0.0, hi = 1.0;  // reach(lo) <= braking_reach < reach(hi); reach grows with the scale
+  if (P.braking_clearance == 0.0 || in.environment != nullptr) {
+    // Obstacles are seen only within their own radius: with an environment
+    // every link keeps braking_reach.
+    const auto within = [&](double scale) {
+      brake(scale);
+      if (lever_.rows() == 0) return true;
+      lever_reach_.noalias() = lever_ * brake_s_;
+      return lever_reach_.maxCoeff() <= P.braking_reach;
+    };
+    if (within(1.0)) return;
+    double lo = 0.0, hi = 1.0;  // within(lo), !within(hi); the reach grows with the scale
+    for (int it = 0; it < 30; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (within(mid) ? lo : hi) = mid;
+    }
+    qdot *= lo;
+    return;
+  }
+  // braking_clearance: the robot's own pairs, each by its coarse distance D.
+  // A joint that moves both links of a pair (the torso for an arm against
+  // the chest) does not change their distance, so a pair's braking
+  // displacement sums only the joints that move one of its links. The pair
+  // may brake over max(D, R) - d_stop, R the query radius: from where it is,
+  // or, once it is inside R, from where the guard first saw it, as with
+  // braking_reach (2 braking_reach = R - d_stop). An arm swinging through
+  // free space keeps its speed; the request slows as a pair closes to R.
+  const double d_stop = P.guard_stop_factor * P.red_zone;
+  const double floor_room = 2.0 * P.braking_reach;
+  Vec3 pa, pb, n;
+  for (size_t p = 0; p < brake_pairs_.size(); ++p) {
+    const BrakePair& bp = brake_pairs_[p];
+    const collision::Primitive& A = cm.coarse[static_cast<size_t>(bp.ca)];
+    const collision::Primitive& B = cm.coarse[static_cast<size_t>(bp.cb)];
+    const Pose& Xa = in.data->X_WL[static_cast<size_t>(bp.la)];
+    const Pose& Xb = in.data->X_WL[static_cast<size_t>(bp.lb)];
+    const double D =
+        collision::capsuleDistance(Xa * A.p0_L, Xa * A.p1_L, A.radius, Xb * B.p0_L, Xb * B.p1_L, B.radius, pa, pb, n);
+    pair_room_[static_cast<Eigen::Index>(p)] = std::max(D - d_stop, floor_room);
+    for (int i = 0; i < nq; ++i) {
+      const auto iu = static_cast<size_t>(i);
+      const bool on_a = kin.supports[static_cast<size_t>(bp.la)][iu] != 0;
+      const bool on_b = kin.supports[static_cast<size_t>(bp.lb)][iu] != 0;
+      pair_lever_(static_cast<Eigen::Index>(p), i) =
+          on_a == on_b ? 0.0 : (on_a ? lever_(bp.ka, i) : lever_(bp.kb, i));
+    }
+  }
+  if (pair_lever_.rows() == 0) return;
+  brake(1.0);
+  pair_reach_.noalias() = pair_lever_ * brake_s_;
+  // The reach grows with the scale, so only the pairs over their room at the
+  // full request can bind: the scale is bisected on those.
+  over_.clear();
+  for (Eigen::Index p = 0; p < pair_reach_.size(); ++p)
+    if (pair_reach_[p] > pair_room_[p]) over_.push_back(static_cast<int>(p));
+  if (over_.empty()) return;
+  const auto within = [&](double scale) {
+    brake(scale);
+    for (int p : over_)
+      if (pair_lever_.row(p).dot(brake_s_) > pair_room_[p]) return false;
+    return true;
+  };
+  double lo = 0.0, hi = 1.0;  // within(lo), !within(hi)
   for (int it = 0; it < 30; ++it) {
     const double mid = 0.5 * (lo + hi);
-    (reach(mid) <= P.braking_reach ? lo : hi) = mid;
+    (within(mid) ? lo : hi) = mid;
   }
   qdot *= lo;
 }

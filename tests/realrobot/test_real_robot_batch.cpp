@@ -490,20 +490,23 @@ TEST(PostureSearchNear, ReachesWhereTheRandomSeedsAloneSendTheArmAway) {
 // second search finds a short move and both hands end on their targets. With
 // the random seeds alone it sends the arm to another branch, and the episode
 // ends with the hand almost a metre off. With the tasks first in the search's
-// step (search_clearance_first=0), as when the case was found: restoring the
-// pair first, the random seeds alone reach both targets too. Oracle: the
-// binary's own summary of each run.
+// step (search_clearance_first=0) and every link held to braking_reach
+// (braking_clearance=0), as when the case was found: restoring the pair
+// first, or with the faster moves each pair's own room allows, the random
+// seeds alone reach both targets too. Oracle: the binary's own summary of
+// each run.
 TEST(PostureSearchNear, ALaterSearchOfAHandCloseByAlsoStartsNearby) {
   Scratch s;
   const std::string model =
       fitShared(s, "baxter", "example-robot-data/robots/baxter_description/urdf/baxter.urdf", "example-robot-data");
   if (model.empty()) GTEST_SKIP() << "robot not available: ../shared/robots/baxter is absent";
-  const std::string with = runEpisode(s, model, 477, "with",
-                                      {"--param", "command_shaping=1", "--param", "search_clearance_first=0"}),
-                    without = runEpisode(s, model, 477, "without",
-                                         {"--param", "command_shaping=1", "--param", "search_clearance_first=0",
-                                          "--param", "search_near_band=0"});
-  expectOnlyTheSwitchReaches(with, without);
+  const std::vector<std::string> as_then{"--param", "command_shaping=1", "--param", "search_clearance_first=0",
+                                         "--param", "braking_clearance=0"};
+  std::vector<std::string> without = as_then;
+  without.insert(without.end(), {"--param", "search_near_band=0"});
+  const std::string with = runEpisode(s, model, 477, "with", as_then),
+                    without_run = runEpisode(s, model, 477, "without", without);
+  expectOnlyTheSwitchReaches(with, without_run);
 }
 
 // A pair inside the clearance comes first in the search's step
@@ -556,6 +559,46 @@ TEST(MoveStall, AMoveHeldUpEndsAndTheArmTriesAgainInTime) {
   const std::string with = runEpisode(s, model, 520, "with", {}),
                     without = runEpisode(s, model, 520, "without", {"--param", "move_stall_time=0"});
   expectOnlyTheSwitchReaches(with, without);
+}
+
+// With the jerk-limited stream a pair may brake over its own coarse distance
+// (braking_clearance): unitree_h1, 1,000 targets, seed 1, episode
+// random-161. The left hand stalls 1.5 mm short and its search sends the arm
+// on a 2.8 rad swing through free space. Held to braking_reach, every link
+// stops within 0.19 m, which caps the swing at 1.5 rad/s; the hand is still
+// coming back when the episode ends, 1.8 mm off. With the room each pair
+// leaves the swing runs at 3.4 rad/s and both hands end on their targets,
+// within the acceleration and jerk limits and above the guard's stop.
+// Oracle: the binary's own summary of each run.
+TEST(BrakingClearance, AnArmSwingingThroughFreeSpaceKeepsItsSpeed) {
+  Scratch s;
+  const std::string model = fitShared(s, "unitree_h1", "h1_description/urdf/h1.urdf", ".");
+  if (model.empty()) GTEST_SKIP() << "robot not available: ../shared/robots/unitree_h1 is absent";
+  const std::string with = runEpisode(s, model, 161, "with", {"--param", "command_shaping=1"}),
+                    without = runEpisode(s, model, 161, "without",
+                                         {"--param", "command_shaping=1", "--param", "braking_clearance=0"});
+  expectOnlyTheSwitchReaches(with, without, 1e-3);
+  EXPECT_EQ(number(with, "acceleration_limit_violations"), 0);
+  EXPECT_EQ(number(with, "jerk_limit_violations"), 0);
+  EXPECT_GE(number(with, "min_distance_m"), 0.006 - 2e-4);
+}
+
+// A whole-body move releases a hand on its target whose arm it takes far
+// (move_carry_joint): unitree_h1, 1,000 targets, seed 7, episode random-706.
+// The left hand's found posture puts the right arm, whose hand is on its
+// target, 2.4 rad away on another branch of its inverse kinematics. Held by
+// its task, the right arm cannot get there, the move is held up 2.4 rad
+// short, and the episode ends with the left hand 9 cm off. Released, the
+// right arm goes to its posture, its hand comes back to its target, and
+// both hands end on their targets. Oracle: the binary's own summary of each
+// run.
+TEST(MoveCarry, AHandWhoseArmTheMoveTakesFarIsReleased) {
+  Scratch s;
+  const std::string model = fitShared(s, "unitree_h1", "h1_description/urdf/h1.urdf", ".");
+  if (model.empty()) GTEST_SKIP() << "robot not available: ../shared/robots/unitree_h1 is absent";
+  const std::string with = runEpisode(s, model, 706, "with", {}, 7),
+                    without = runEpisode(s, model, 706, "without", {"--param", "move_carry_joint=0"}, 7);
+  expectOnlyTheSwitchReaches(with, without, 0.05);
 }
 
 // A fitted folder is portable: `sca fit --pairs` writes the URDF's path

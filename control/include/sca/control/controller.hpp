@@ -48,6 +48,7 @@ struct ControllerParams {
   double guard_braking = 1.0;       ///< [1/0] with the jerk-limited stage: every guarded pair keeps room to stop above d_stop
   double guard_far_damper = 1.0;    ///< [1/0] with the jerk-limited stage: coarse pairs beyond the warning zone get the damper row too
   double braking_reach = 0.19;      ///< [m] with the jerk-limited stage: a stop from the command moves no link farther (0: off)
+  double braking_clearance = 1.0;   ///< [1/0] ... or, without obstacles, no pair farther than its coarse distance allows
   double guard_sweeps = 100;        ///< [count] sweeps of the guard's constraint solve at most (approach_guard.hpp)
   // Hold band of the joint centre above the yellow zone (nullspace-task-interval).
   double hold_band = 0.2;           ///< [fraction of yellow_zone] band above d_yz where the centre follows q (0: off)
@@ -71,6 +72,7 @@ struct ControllerParams {
   double move_stall_time = 0.5;     ///< [s] ... or once its distance to it has changed by less than move_done for this long (0: off)
   double move_diverge = 0.3;        ///< [rad] ... or once pushed this much farther from it than it has been
   double move_carry_error = 0.02;   ///< [m] a whole-body move also releases every other hand this far from its target (0: off)
+  double move_carry_joint = 1.0;    ///< [rad] ... and every other hand whose arm joints the move takes farther than this (0: off)
   double move_task_fade = 1.0;      ///< [1/0] fade the moving arm's task out during the move (0: task stays at weight 1)
   // Posture search (posture_search.hpp).
   double search_tolerance = 2e-4;   ///< [m] the search accepts a posture this close to every target

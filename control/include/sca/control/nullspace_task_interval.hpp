@@ -26,7 +26,8 @@ class NullspaceTaskIntervalController final : public Controller {
   void guardApproach(const StepInput& in, const ControllerParams& P, VecX& qdot) noexcept;
   /// Braking displacement and its slope per joint from the command qdot (guard_braking).
   void prepareBraking(const StepInput& in, const VecX& qdot) noexcept;
-  /// Scales the requested qdot so that a stop from it moves no link farther than braking_reach.
+  /// Scales the requested qdot so that a stop from it moves no link farther
+  /// than braking_reach, or than its coarse clearance allows (braking_clearance).
   void limitBrakingReach(const StepInput& in, const ControllerParams& P, VecX& qdot) noexcept;
   /// Eqs. (7)-(9): the joint-centre shift dq, and the centre the criterion pulls to.
   void shiftJointCentre(const StepInput& in, const ControllerParams& P, bool avoid_self, const Vec3& dx_virtual,
@@ -51,6 +52,14 @@ class NullspaceTaskIntervalController final : public Controller {
   Eigen::MatrixXd lever_;                            // [link with geometry][joint]: reach of the joint's motion on it
   std::vector<int> lever_link_;                      // row -> link id
   VecX lever_reach_;                                 // per row: the link's braking displacement bound
+  std::vector<int> lever_row_of_link_;               // link id -> row, -1 for links no joint moves
+  struct BrakePair {                                 // an allowed pair a joint moves (braking_clearance)
+    int la, lb, ca, cb, ka, kb;                      // links, coarse primitives, lever rows
+  };
+  std::vector<BrakePair> brake_pairs_;
+  Eigen::MatrixXd pair_lever_;                       // [pair][joint]: reach of the joint's motion on the pair
+  VecX pair_reach_, pair_room_;                      // per pair: braking displacement bound, and its room
+  std::vector<int> over_;                            // pairs over their room at the full request
   bool latched_ = false;
   bool obstacle_stop_ = false;  // the latch came from an obstacle pair
   int self_rows_ = 0;           // guard rows the robot's own pairs can take
@@ -87,6 +96,8 @@ class NullspaceTaskIntervalController final : public Controller {
   void superviseArms(const StepInput& in, const ControllerParams& P) noexcept;
   /// Track -> Search -> Move -> Track for effector e, whose error is err.
   void advancePhase(int e, double err, const StepInput& in, const ControllerParams& P) noexcept;
+  /// Effector e's arm stands farther than move_carry_joint from its found posture (q_home_).
+  bool armFar(int e, const ControllerParams& P) const noexcept;
   /// The joints a found posture of effector e sets: its arm's, or the whole body's.
   const std::vector<int>& movedJoints(int e) const {
     return arms_[static_cast<size_t>(e)].arm_only ? search_.armJoints(e) : search_.bodyJoints();
