@@ -89,7 +89,17 @@ NullspaceTaskIntervalController::NullspaceTaskIntervalController(const RobotDesc
     const int ca = cm.coarse_of_link[static_cast<size_t>(la)], cb = cm.coarse_of_link[static_cast<size_t>(lb)];
     if ((ka < 0 && kb < 0) || ca < 0 || cb < 0) continue;
     // A link no joint moves has no lever row (its index is never read).
-    brake_pairs_.push_back(BrakePair{la, lb, ca, cb, std::max(ka, 0), std::max(kb, 0)});
+    // Both links moved by joints of their own (an arm against the other
+    // arm), or only one (an arm against the chest, the torso joint moving
+    // both): see limitBrakingReach.
+    bool own_a = false, own_b = false;
+    for (int i = 0; i < nq; ++i) {
+      const bool on_a = robot.kin.supports[static_cast<size_t>(la)][static_cast<size_t>(i)] != 0;
+      const bool on_b = robot.kin.supports[static_cast<size_t>(lb)][static_cast<size_t>(i)] != 0;
+      own_a = own_a || (on_a && !on_b);
+      own_b = own_b || (on_b && !on_a);
+    }
+    brake_pairs_.push_back(BrakePair{la, lb, ca, cb, std::max(ka, 0), std::max(kb, 0), own_a && own_b});
   }
   pair_lever_.setZero(static_cast<Eigen::Index>(brake_pairs_.size()), nq);
   pair_reach_.setZero(static_cast<Eigen::Index>(brake_pairs_.size()));
@@ -428,12 +438,17 @@ void NullspaceTaskIntervalController::limitBrakingReach(const StepInput& in, con
   // A joint that moves both links of a pair (the torso for an arm against
   // the chest) does not change their distance, so a pair's braking
   // displacement sums only the joints that move one of its links. The pair
-  // may brake over max(D, R) - d_stop, R the query radius: from where it is,
-  // or, once it is inside R, from where the guard first saw it, as with
-  // braking_reach (2 braking_reach = R - d_stop). An arm swinging through
-  // free space keeps its speed; the request slows as a pair closes to R.
+  // may brake over D - d_stop, the room it has, and never over less than
+  // braking_reach allows it: 2 braking_reach when each link has joints of
+  // its own, braking_reach when one link has none (from beyond the query
+  // radius R = 2 braking_reach + d_stop both stop above d_stop, as before).
+  // Inside R the bound is then that of braking_reach alone, whose pairs the
+  // guard's braking rows take over; measured: a floor of 2 braking_reach
+  // for a pair with one link fixed let an H1 elbow reach the head lidar at
+  // 0.8 m/s from 0.11 m, where the guard was not yet on, and end at -23 mm.
+  // Beyond R the room grows with D, so an arm swinging through free space
+  // keeps its speed, and it falls continuously as a pair closes.
   const double d_stop = P.guard_stop_factor * P.red_zone;
-  const double floor_room = 2.0 * P.braking_reach;
   Vec3 pa, pb, n;
   for (size_t p = 0; p < brake_pairs_.size(); ++p) {
     const BrakePair& bp = brake_pairs_[p];
@@ -443,7 +458,7 @@ void NullspaceTaskIntervalController::limitBrakingReach(const StepInput& in, con
     const Pose& Xb = in.data->X_WL[static_cast<size_t>(bp.lb)];
     const double D =
         collision::capsuleDistance(Xa * A.p0_L, Xa * A.p1_L, A.radius, Xb * B.p0_L, Xb * B.p1_L, B.radius, pa, pb, n);
-    pair_room_[static_cast<Eigen::Index>(p)] = std::max(D - d_stop, floor_room);
+    pair_room_[static_cast<Eigen::Index>(p)] = std::max(D - d_stop, bp.both ? 2.0 * P.braking_reach : P.braking_reach);
     for (int i = 0; i < nq; ++i) {
       const auto iu = static_cast<size_t>(i);
       const bool on_a = kin.supports[static_cast<size_t>(bp.la)][iu] != 0;

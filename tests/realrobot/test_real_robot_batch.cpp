@@ -567,7 +567,7 @@ TEST(MoveStall, AMoveHeldUpEndsAndTheArmTriesAgainInTime) {
 // on a 2.8 rad swing through free space. Held to braking_reach, every link
 // stops within 0.19 m, which caps the swing at 1.5 rad/s; the hand is still
 // coming back when the episode ends, 1.8 mm off. With the room each pair
-// leaves the swing runs at 3.4 rad/s and both hands end on their targets,
+// leaves the swing runs at 2.4-2.9 rad/s and both hands end on their targets,
 // within the acceleration and jerk limits and above the guard's stop.
 // Oracle: the binary's own summary of each run.
 TEST(BrakingClearance, AnArmSwingingThroughFreeSpaceKeepsItsSpeed) {

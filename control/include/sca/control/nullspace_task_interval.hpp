@@ -55,6 +55,7 @@ class NullspaceTaskIntervalController final : public Controller {
   std::vector<int> lever_row_of_link_;               // link id -> row, -1 for links no joint moves
   struct BrakePair {                                 // an allowed pair a joint moves (braking_clearance)
     int la, lb, ca, cb, ka, kb;                      // links, coarse primitives, lever rows
+    bool both;                                       // each link has joints of its own
   };
   std::vector<BrakePair> brake_pairs_;
   Eigen::MatrixXd pair_lever_;                       // [pair][joint]: reach of the joint's motion on the pair
