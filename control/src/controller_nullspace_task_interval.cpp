@@ -84,6 +84,7 @@ NullspaceTaskIntervalController::NullspaceTaskIntervalController(const RobotDesc
   lever_.setZero(static_cast<Eigen::Index>(lever_link_.size()), nq);
   lever_reach_.setZero(static_cast<Eigen::Index>(lever_link_.size()));
   brake_pairs_.clear();
+  pair_side_.setZero(static_cast<Eigen::Index>(cm.allowed_pairs.size()), nq);
   for (const auto& [la, lb] : cm.allowed_pairs) {
     const int ka = lever_row_of_link_[static_cast<size_t>(la)], kb = lever_row_of_link_[static_cast<size_t>(lb)];
     const int ca = cm.coarse_of_link[static_cast<size_t>(la)], cb = cm.coarse_of_link[static_cast<size_t>(lb)];
@@ -92,15 +93,19 @@ NullspaceTaskIntervalController::NullspaceTaskIntervalController(const RobotDesc
     // Both links moved by joints of their own (an arm against the other
     // arm), or only one (an arm against the chest, the torso joint moving
     // both): see limitBrakingReach.
+    // pair_side_ row: which link each joint moves alone (1: a, 2: b, 0: both or neither).
+    const auto row = static_cast<Eigen::Index>(brake_pairs_.size());
     bool own_a = false, own_b = false;
     for (int i = 0; i < nq; ++i) {
       const bool on_a = robot.kin.supports[static_cast<size_t>(la)][static_cast<size_t>(i)] != 0;
       const bool on_b = robot.kin.supports[static_cast<size_t>(lb)][static_cast<size_t>(i)] != 0;
+      pair_side_(row, i) = static_cast<signed char>(on_a == on_b ? 0 : (on_a ? 1 : 2));
       own_a = own_a || (on_a && !on_b);
       own_b = own_b || (on_b && !on_a);
     }
     brake_pairs_.push_back(BrakePair{la, lb, ca, cb, std::max(ka, 0), std::max(kb, 0), own_a && own_b});
   }
+  pair_side_.conservativeResize(static_cast<Eigen::Index>(brake_pairs_.size()), nq);
   pair_lever_.setZero(static_cast<Eigen::Index>(brake_pairs_.size()), nq);
   pair_reach_.setZero(static_cast<Eigen::Index>(brake_pairs_.size()));
   pair_room_.setZero(static_cast<Eigen::Index>(brake_pairs_.size()));
@@ -416,6 +421,16 @@ void NullspaceTaskIntervalController::limitBrakingReach(const StepInput& in, con
       brake_s_[i] = CommandShaper::brakingDistance(scale * std::abs(qdot[i]), 0.0, A, J);
     }
   };
+  // The largest scale in [0, 1] at which `within` holds; it fails at 1, and
+  // the reach grows with the scale.
+  const auto largestScale = [](const auto& within) {
+    double lo = 0.0, hi = 1.0;  // within(lo), !within(hi)
+    for (int it = 0; it < 30; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (within(mid) ? lo : hi) = mid;
+    }
+    return lo;
+  };
   if (P.braking_clearance == 0.0 || in.environment != nullptr) {
     // Obstacles are seen only within their own radius: with an environment
     // every link keeps braking_reach.
@@ -425,13 +440,7 @@ void NullspaceTaskIntervalController::limitBrakingReach(const StepInput& in, con
       lever_reach_.noalias() = lever_ * brake_s_;
       return lever_reach_.maxCoeff() <= P.braking_reach;
     };
-    if (within(1.0)) return;
-    double lo = 0.0, hi = 1.0;  // within(lo), !within(hi); the reach grows with the scale
-    for (int it = 0; it < 30; ++it) {
-      const double mid = 0.5 * (lo + hi);
-      (within(mid) ? lo : hi) = mid;
-    }
-    qdot *= lo;
+    if (!within(1.0)) qdot *= largestScale(within);
     return;
   }
   // braking_clearance: the robot's own pairs, each by its coarse distance D.
@@ -460,11 +469,8 @@ void NullspaceTaskIntervalController::limitBrakingReach(const StepInput& in, con
         collision::capsuleDistance(Xa * A.p0_L, Xa * A.p1_L, A.radius, Xb * B.p0_L, Xb * B.p1_L, B.radius, pa, pb, n);
     pair_room_[static_cast<Eigen::Index>(p)] = std::max(D - d_stop, bp.both ? 2.0 * P.braking_reach : P.braking_reach);
     for (int i = 0; i < nq; ++i) {
-      const auto iu = static_cast<size_t>(i);
-      const bool on_a = kin.supports[static_cast<size_t>(bp.la)][iu] != 0;
-      const bool on_b = kin.supports[static_cast<size_t>(bp.lb)][iu] != 0;
-      pair_lever_(static_cast<Eigen::Index>(p), i) =
-          on_a == on_b ? 0.0 : (on_a ? lever_(bp.ka, i) : lever_(bp.kb, i));
+      const signed char side = pair_side_(static_cast<Eigen::Index>(p), i);
+      pair_lever_(static_cast<Eigen::Index>(p), i) = side == 0 ? 0.0 : lever_(side == 1 ? bp.ka : bp.kb, i);
     }
   }
   if (pair_lever_.rows() == 0) return;
@@ -482,12 +488,7 @@ void NullspaceTaskIntervalController::limitBrakingReach(const StepInput& in, con
       if (pair_lever_.row(p).dot(brake_s_) > pair_room_[p]) return false;
     return true;
   };
-  double lo = 0.0, hi = 1.0;  // within(lo), !within(hi)
-  for (int it = 0; it < 30; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    (within(mid) ? lo : hi) = mid;
-  }
-  qdot *= lo;
+  qdot *= largestScale(within);
 }
 
 void NullspaceTaskIntervalController::guardApproach(const StepInput& in, const ControllerParams& P,

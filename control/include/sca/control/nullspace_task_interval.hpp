@@ -58,6 +58,7 @@ class NullspaceTaskIntervalController final : public Controller {
     bool both;                                       // each link has joints of its own
   };
   std::vector<BrakePair> brake_pairs_;
+  Eigen::Matrix<signed char, Eigen::Dynamic, Eigen::Dynamic> pair_side_;  // [pair][joint]: 1 moves a alone, 2 b alone, else 0
   Eigen::MatrixXd pair_lever_;                       // [pair][joint]: reach of the joint's motion on the pair
   VecX pair_reach_, pair_room_;                      // per pair: braking displacement bound, and its room
   std::vector<int> over_;                            // pairs over their room at the full request
