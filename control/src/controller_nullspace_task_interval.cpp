@@ -39,7 +39,7 @@ namespace sca::control {
 
 NullspaceTaskIntervalController::NullspaceTaskIntervalController(const RobotDescription& robot,
                                                                  const ControllerParams& params)
-    : core_(robot, params), search_(robot, params) {
+    : core_(robot, params), brake_data_(robot.kin), search_(robot, params) {
   const int nq = core_.nq();
   arms_.assign(static_cast<size_t>(core_.numEffectors()), ArmState{});
   q_home_ = robot.q_rest;
@@ -109,6 +109,8 @@ NullspaceTaskIntervalController::NullspaceTaskIntervalController(const RobotDesc
   pair_lever_.setZero(static_cast<Eigen::Index>(brake_pairs_.size()), nq);
   pair_reach_.setZero(static_cast<Eigen::Index>(brake_pairs_.size()));
   pair_room_.setZero(static_cast<Eigen::Index>(brake_pairs_.size()));
+  pair_d_.setZero(static_cast<Eigen::Index>(brake_pairs_.size()));
+  q_brake_.setZero(nq);
   over_.reserve(brake_pairs_.size());
   guard_lo_.setZero(nq);
   guard_hi_.setZero(nq);
@@ -468,6 +470,7 @@ void NullspaceTaskIntervalController::limitBrakingReach(const StepInput& in, con
     const double D =
         collision::capsuleDistance(Xa * A.p0_L, Xa * A.p1_L, A.radius, Xb * B.p0_L, Xb * B.p1_L, B.radius, pa, pb, n);
     pair_room_[static_cast<Eigen::Index>(p)] = std::max(D - d_stop, bp.both ? 2.0 * P.braking_reach : P.braking_reach);
+    pair_d_[static_cast<Eigen::Index>(p)] = D;
     for (int i = 0; i < nq; ++i) {
       const signed char side = pair_side_(static_cast<Eigen::Index>(p), i);
       pair_lever_(static_cast<Eigen::Index>(p), i) = side == 0 ? 0.0 : lever_(side == 1 ? bp.ka : bp.kb, i);
@@ -482,10 +485,36 @@ void NullspaceTaskIntervalController::limitBrakingReach(const StepInput& in, con
   for (Eigen::Index p = 0; p < pair_reach_.size(); ++p)
     if (pair_reach_[p] > pair_room_[p]) over_.push_back(static_cast<int>(p));
   if (over_.empty()) return;
+  // braking_stop_check: a pair over its room may still brake safely when
+  // it is moving apart or past. With D_b its coarse distance at q_b, where
+  // braking every joint now would stop (each joint runs monotonically from
+  // q to q_b), any configuration on the way lies, in the lever bound, t from
+  // q and S - t from q_b (S = the pair's braking displacement), so its
+  // distance is at least max(D - t, D_b - (S - t)) >= (D + D_b - S) / 2; the
+  // pair stays above d_stop if S <= D + D_b - 2 d_stop.
+  const VecX& q = *in.q;
+  const bool stop_check = P.braking_stop_check != 0.0;
   const auto within = [&](double scale) {
     brake(scale);
-    for (int p : over_)
-      if (pair_lever_.row(p).dot(brake_s_) > pair_room_[p]) return false;
+    bool fk = false;
+    for (int p : over_) {
+      const double S = pair_lever_.row(p).dot(brake_s_);
+      if (S <= pair_room_[p]) continue;
+      if (!stop_check) return false;
+      if (!fk) {
+        for (int i = 0; i < nq; ++i) q_brake_[i] = q[i] + std::copysign(brake_s_[i], qdot[i]);
+        forwardKinematics(kin, q_brake_, brake_data_);
+        fk = true;
+      }
+      const BrakePair& bp = brake_pairs_[static_cast<size_t>(p)];
+      const collision::Primitive& A = cm.coarse[static_cast<size_t>(bp.ca)];
+      const collision::Primitive& B = cm.coarse[static_cast<size_t>(bp.cb)];
+      const Pose& Xa = brake_data_.X_WL[static_cast<size_t>(bp.la)];
+      const Pose& Xb = brake_data_.X_WL[static_cast<size_t>(bp.lb)];
+      const double Db =
+          collision::capsuleDistance(Xa * A.p0_L, Xa * A.p1_L, A.radius, Xb * B.p0_L, Xb * B.p1_L, B.radius, pa, pb, n);
+      if (S > pair_d_[p] + Db - 2.0 * d_stop) return false;
+    }
     return true;
   };
   qdot *= largestScale(within);
@@ -723,8 +752,15 @@ void NullspaceTaskIntervalController::shiftJointCentre(const StepInput& in, cons
   for (int e = 0; e < core_.numEffectors(); ++e) {
     const ArmState& a = arms_[static_cast<size_t>(e)];
     if (!(a.pull > 0.0)) continue;
-    for (int i : movedJoints(e))
-      core_.xi()[i] += a.pull * std::clamp(-P.move_gain * (q[i] - q_home_[i]), -P.move_speed, P.move_speed);
+    for (int i : movedJoints(e)) {
+      const double off = q[i] - q_home_[i];
+      double v = P.move_gain * std::abs(off);
+      if (in.shaper != nullptr && P.move_brake_gain > 0.0) {
+        const double A = in.shaper->brakingShare() * in.shaper->accelerationLimit()[i], c = A / P.move_brake_gain;
+        v = std::sqrt(2.0 * A * std::abs(off) + c * c) - c;
+      }
+      core_.xi()[i] += a.pull * std::copysign(std::min(v, P.move_speed), -off);
+    }
   }
 }
 

@@ -439,6 +439,16 @@ void expectOnlyTheSwitchReaches(const std::string& with, const std::string& with
   EXPECT_GT(number(without, "max_final_error_m"), far_off);
 }
 
+// The same on the jerk-limited stream: the run with the switch also keeps the
+// acceleration and jerk limits and the approach guard's stop (6 mm, less its
+// 0.2 mm tolerance).
+void expectOnlyTheShapedSwitchReaches(const std::string& with, const std::string& without, double far_off) {
+  expectOnlyTheSwitchReaches(with, without, far_off);
+  EXPECT_EQ(number(with, "acceleration_limit_violations"), 0);
+  EXPECT_EQ(number(with, "jerk_limit_violations"), 0);
+  EXPECT_GE(number(with, "min_distance_m"), 0.006 - 2e-4);
+}
+
 // Far from its target a hand must also make progress in proportion to its
 // error (stall_far_ratio): dexmate_vega, 1,000 targets, seed 1, episode
 // random-304. The right hand creeps along a pair of its own arm
@@ -568,19 +578,59 @@ TEST(MoveStall, AMoveHeldUpEndsAndTheArmTriesAgainInTime) {
 // stops within 0.19 m, which caps the swing at 1.5 rad/s; the hand is still
 // coming back when the episode ends, 1.8 mm off. With the room each pair
 // leaves the swing runs at 2.4-2.9 rad/s and both hands end on their targets,
-// within the acceleration and jerk limits and above the guard's stop.
-// Oracle: the binary's own summary of each run.
+// within the acceleration and jerk limits and above the guard's stop. The
+// pull is the linear one (move_brake_gain=0), as when the case was found: on
+// the stage's braking curve the held swing also ends in time. Oracle: the
+// binary's own summary of each run.
 TEST(BrakingClearance, AnArmSwingingThroughFreeSpaceKeepsItsSpeed) {
   Scratch s;
   const std::string model = fitShared(s, "unitree_h1", "h1_description/urdf/h1.urdf", ".");
   if (model.empty()) GTEST_SKIP() << "robot not available: ../shared/robots/unitree_h1 is absent";
-  const std::string with = runEpisode(s, model, 161, "with", {"--param", "command_shaping=1"}),
+  const std::string with = runEpisode(s, model, 161, "with",
+                                      {"--param", "command_shaping=1", "--param", "move_brake_gain=0"}),
                     without = runEpisode(s, model, 161, "without",
-                                         {"--param", "command_shaping=1", "--param", "braking_clearance=0"});
-  expectOnlyTheSwitchReaches(with, without, 1e-3);
-  EXPECT_EQ(number(with, "acceleration_limit_violations"), 0);
-  EXPECT_EQ(number(with, "jerk_limit_violations"), 0);
-  EXPECT_GE(number(with, "min_distance_m"), 0.006 - 2e-4);
+                                         {"--param", "command_shaping=1", "--param", "move_brake_gain=0", "--param",
+                                          "braking_clearance=0"});
+  expectOnlyTheShapedSwitchReaches(with, without, 1e-3);
+}
+
+// A pair over its room may still brake where braking would leave it clear
+// (braking_stop_check): unitree_h1, jerk-limited stream, 1,000 targets, seed
+// 1, episode random-90. Held to its pairs' coarse distances, the left arm's
+// approach is slow (0.23 m off at 2 s) and so, after it stalls 6 cm short,
+// is its reconfiguration swing (at most 3.4 rad/s, starting at 4.2 s): the
+// episode ends during the move with the hand 0.42 m off. Checked also where a stop
+// now would end, the arm moving past or away keeps its room: 0.12 m off at
+// 2 s, the swing at up to 4 rad/s from 3.5 s, and both hands end on their
+// targets, within the acceleration and jerk limits and above the guard's
+// stop. Oracle: the binary's own summary of each run.
+TEST(BrakingStopCheck, AnArmSwingingAwayFromAPairKeepsItsSpeed) {
+  Scratch s;
+  const std::string model = fitShared(s, "unitree_h1", "h1_description/urdf/h1.urdf", ".");
+  if (model.empty()) GTEST_SKIP() << "robot not available: ../shared/robots/unitree_h1 is absent";
+  const std::string with = runEpisode(s, model, 90, "with", {"--param", "command_shaping=1"}),
+                    without = runEpisode(s, model, 90, "without",
+                                         {"--param", "command_shaping=1", "--param", "braking_stop_check=0"});
+  expectOnlyTheShapedSwitchReaches(with, without, 0.2);
+}
+
+// With the jerk-limited stream a move's pull follows the stage's braking
+// curve (move_brake_gain): unitree_h1, 1,000 targets, seed 1, episode
+// random-32. The left hand stalls 3.4 mm short and its search sends the arm
+// on a 5.4 rad swing. The linear pull, 6 (q - q_found) capped at 3 rad/s,
+// asks the arm to slow down faster than the stage may near the posture: the
+// arm overshoots, the hand passes its target by 1.6 cm and creeps back, and
+// the episode ends with the hand 1.8 mm off. On the braking curve the arm
+// slows down in time, stops on the posture, and both hands
+// end on their targets. Oracle: the binary's own summary of each run.
+TEST(MoveBrakeGain, AMoveOnTheBrakingCurveEndsInTime) {
+  Scratch s;
+  const std::string model = fitShared(s, "unitree_h1", "h1_description/urdf/h1.urdf", ".");
+  if (model.empty()) GTEST_SKIP() << "robot not available: ../shared/robots/unitree_h1 is absent";
+  const std::string with = runEpisode(s, model, 32, "with", {"--param", "command_shaping=1"}),
+                    without = runEpisode(s, model, 32, "without",
+                                         {"--param", "command_shaping=1", "--param", "move_brake_gain=0"});
+  expectOnlyTheShapedSwitchReaches(with, without, 1e-3);
 }
 
 // A whole-body move releases a hand on its target whose arm it takes far

@@ -49,6 +49,7 @@ struct ControllerParams {
   double guard_far_damper = 1.0;    ///< [1/0] with the jerk-limited stage: coarse pairs beyond the warning zone get the damper row too
   double braking_reach = 0.19;      ///< [m] with the jerk-limited stage: a stop from the command moves no link farther (0: off)
   double braking_clearance = 1.0;   ///< [1/0] ... or, without obstacles, no pair farther than its coarse distance allows
+  double braking_stop_check = 1.0;  ///< [1/0] ... a pair over its room may still brake if it also clears d_stop at where the brake would stop it
   double guard_sweeps = 100;        ///< [count] sweeps of the guard's constraint solve at most (approach_guard.hpp)
   // Hold band of the joint centre above the yellow zone (nullspace-task-interval).
   double hold_band = 0.2;           ///< [fraction of yellow_zone] band above d_yz where the centre follows q (0: off)
@@ -65,6 +66,7 @@ struct ControllerParams {
   double search_iterations = 12;    ///< [count] posture-search IK iterations per control step
   double move_gain = 6.0;           ///< [1/s] joint-space pull towards the found posture
   double move_speed = 3.0;          ///< [rad/s] cap of that pull per joint
+  double move_brake_gain = 20.0;    ///< [1/s] with the jerk-limited stage the pull follows its braking curve, sqrt(2 A e + c^2) - c, c = A / this (0: move_gain e)
   double move_blend = 0.4;          ///< [s] blend-in/-out time of the pull (whole-body move)
   double arm_move_blend = 0.3;      ///< [s] blend-in/-out time of the pull (arm-only move)
   double move_done = 0.01;          ///< [rad] the move ends this close to the found posture

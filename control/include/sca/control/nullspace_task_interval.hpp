@@ -61,6 +61,9 @@ class NullspaceTaskIntervalController final : public Controller {
   Eigen::Matrix<signed char, Eigen::Dynamic, Eigen::Dynamic> pair_side_;  // [pair][joint]: 1 moves a alone, 2 b alone, else 0
   Eigen::MatrixXd pair_lever_;                       // [pair][joint]: reach of the joint's motion on the pair
   VecX pair_reach_, pair_room_;                      // per pair: braking displacement bound, and its room
+  VecX pair_d_;                                      // per pair: its coarse distance now
+  VecX q_brake_;                                     // where braking every joint from the request would stop
+  KinematicData brake_data_;                         // forward kinematics at q_brake_
   std::vector<int> over_;                            // pairs over their room at the full request
   bool latched_ = false;
   bool obstacle_stop_ = false;  // the latch came from an obstacle pair
