@@ -35,10 +35,11 @@ const char* const kBackends[] = {"ssl", "fcl"};
 /// the paper's random test, so postures, zones and fine passes are those of
 /// a real run. Each benchmark iteration is one full control step.
 void controlLoop(benchmark::State& state, const control::RobotDescription& robot, const std::string& controller_name,
-                 const std::string& backend_name) {
+                 const std::string& backend_name, bool shaped = false) {
   loop::LoopConfig config;
   config.controller = controller_name;
   config.backend = backend_name;
+  config.params.command_shaping = shaped ? 1.0 : 0.0;
   loop::Loop loop(robot, config);
   const auto episodes = runner::randomEpisodes(robot, 16, 2007, config.params.yellow_zone, 2.0);
   long k = 0;
@@ -54,7 +55,7 @@ void controlLoop(benchmark::State& state, const control::RobotDescription& robot
     step();
     benchmark::DoNotOptimize(loop.qdot().data());
   }
-  state.SetLabel(controller_name + "/" + backend_name);
+  state.SetLabel(controller_name + "/" + backend_name + (shaped ? "/shaped" : ""));
   state.counters["dof"] = robot.kin.nq;
   state.counters["steps_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
@@ -220,6 +221,10 @@ int main(int argc, char** argv) {
       benchmark::RegisterBenchmark(("BM_ControlStep_Asimo/" + c + "/" + b).c_str(),
                                    [c, b](benchmark::State& s) { sca::bench::controlLoop(s, sca::bench::asimo(), c, b); })
           ->Unit(benchmark::kMicrosecond);
+  // The same loop with the jerk-limited output stage (command_shaping=1).
+  benchmark::RegisterBenchmark("BM_ControlStep_Asimo_Shaped/nullspace-task-interval/ssl", [](benchmark::State& s) {
+    sca::bench::controlLoop(s, sca::bench::asimo(), "nullspace-task-interval", "ssl", true);
+  })->Unit(benchmark::kMicrosecond);
   for (const auto& e : sca::collision::environmentBackendNames())
     benchmark::RegisterBenchmark(("BM_ControlStep_Obstacles/" + e).c_str(),
                                  [e](benchmark::State& s) { sca::bench::controlLoopObstacles(s, e); })
