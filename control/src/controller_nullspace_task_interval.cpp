@@ -460,15 +460,19 @@ void NullspaceTaskIntervalController::limitBrakingReach(const StepInput& in, con
   // Beyond R the room grows with D, so an arm swinging through free space
   // keeps its speed, and it falls continuously as a pair closes.
   const double d_stop = P.guard_stop_factor * P.red_zone;
-  Vec3 pa, pb, n;
-  for (size_t p = 0; p < brake_pairs_.size(); ++p) {
-    const BrakePair& bp = brake_pairs_[p];
+  // The coarse distance of a pair with its links at the poses X_WL.
+  const auto coarseDistance = [&cm](const BrakePair& bp, const std::vector<Pose>& X_WL) {
     const collision::Primitive& A = cm.coarse[static_cast<size_t>(bp.ca)];
     const collision::Primitive& B = cm.coarse[static_cast<size_t>(bp.cb)];
-    const Pose& Xa = in.data->X_WL[static_cast<size_t>(bp.la)];
-    const Pose& Xb = in.data->X_WL[static_cast<size_t>(bp.lb)];
-    const double D =
-        collision::capsuleDistance(Xa * A.p0_L, Xa * A.p1_L, A.radius, Xb * B.p0_L, Xb * B.p1_L, B.radius, pa, pb, n);
+    const Pose& Xa = X_WL[static_cast<size_t>(bp.la)];
+    const Pose& Xb = X_WL[static_cast<size_t>(bp.lb)];
+    Vec3 pa, pb, n;
+    return collision::capsuleDistance(Xa * A.p0_L, Xa * A.p1_L, A.radius, Xb * B.p0_L, Xb * B.p1_L, B.radius, pa, pb,
+                                      n);
+  };
+  for (size_t p = 0; p < brake_pairs_.size(); ++p) {
+    const BrakePair& bp = brake_pairs_[p];
+    const double D = coarseDistance(bp, in.data->X_WL);
     pair_room_[static_cast<Eigen::Index>(p)] = std::max(D - d_stop, bp.both ? 2.0 * P.braking_reach : P.braking_reach);
     pair_d_[static_cast<Eigen::Index>(p)] = D;
     for (int i = 0; i < nq; ++i) {
@@ -506,13 +510,7 @@ void NullspaceTaskIntervalController::limitBrakingReach(const StepInput& in, con
         forwardKinematics(kin, q_brake_, brake_data_);
         fk = true;
       }
-      const BrakePair& bp = brake_pairs_[static_cast<size_t>(p)];
-      const collision::Primitive& A = cm.coarse[static_cast<size_t>(bp.ca)];
-      const collision::Primitive& B = cm.coarse[static_cast<size_t>(bp.cb)];
-      const Pose& Xa = brake_data_.X_WL[static_cast<size_t>(bp.la)];
-      const Pose& Xb = brake_data_.X_WL[static_cast<size_t>(bp.lb)];
-      const double Db =
-          collision::capsuleDistance(Xa * A.p0_L, Xa * A.p1_L, A.radius, Xb * B.p0_L, Xb * B.p1_L, B.radius, pa, pb, n);
+      const double Db = coarseDistance(brake_pairs_[static_cast<size_t>(p)], brake_data_.X_WL);
       if (S > pair_d_[p] + Db - 2.0 * d_stop) return false;
     }
     return true;
