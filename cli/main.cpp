@@ -193,6 +193,8 @@ void addBenchCommand(CLI::App& app, Action& action) {
   c_bench->add_option("--samples", bench->samples, "Timed calls per row (default 20000)");
   c_bench->add_option("--seed", bench->seed, "Seed of the postures and targets")
       ->check(seedValidator());
+  c_bench->add_option("--param", bench->params,
+                      "Set a controller parameter NAME=VALUE for the control steps (repeatable; names as in params:)");
   c_bench->add_option("--obstacles", bench->obstacles,
                       "Time the robot against a table top of N spheres instead (ssl, fcl, brute; default samples 2000)");
   c_bench->add_option("--obstacle-radius", bench->obstacle_radius, "Radius of those spheres [m] (default 0.015)");

@@ -95,10 +95,12 @@ Percentiles timeQuery(const control::RobotDescription& robot, const std::string&
 /// Full control steps in a closed loop towards the paper's random targets
 /// (new targets every 2 s of simulated time).
 Percentiles timeControl(const control::RobotDescription& robot, const std::string& controller_name,
-                        const std::string& backend_name, long n, std::uint64_t seed) {
+                        const std::string& backend_name, const control::ControllerParams& params, long n,
+                        std::uint64_t seed) {
   loop::LoopConfig config;
   config.controller = controller_name;
   config.backend = backend_name;
+  config.params = params;
   loop::Loop loop(robot, config);
   const auto episodes = randomEpisodes(robot, 8, seed, config.params.yellow_zone, 2.0);
   std::vector<double> us;
@@ -305,10 +307,16 @@ int benchCommand(const BenchOptions& o, std::ostream& out) {
 
   Percentiles query[2];
   std::vector<std::vector<Percentiles>> step(2, std::vector<Percentiles>(controllers.size()));
+  // The steps run with the robot's parameters (robot.yaml `params`), then --param.
+  RunConfig run;
+  control::applyRobotParams(robot, run.params);
+  applyParamOverrides("", o.params, run);
+  checkRunConfig(run, "--param");
   for (int b = 0; b < 2; ++b) {
     query[b] = timeQuery(robot, backends[b], o.samples, o.seed);
     for (std::size_t c = 0; c < controllers.size(); ++c)
-      step[static_cast<std::size_t>(b)][c] = timeControl(robot, controllers[c], backends[b], o.samples, o.seed);
+      step[static_cast<std::size_t>(b)][c] =
+          timeControl(robot, controllers[c], backends[b], run.params, o.samples, o.seed);
   }
 
   char line[256];
@@ -341,6 +349,12 @@ int benchCommand(const BenchOptions& o, std::ostream& out) {
         .value("pairs", static_cast<long>(robot.collision.allowed_pairs.size()));
     j.beginObject("distance_query_us");
     for (int b = 0; b < 2; ++b) writeStats(j, backends[b], query[b]);
+    j.endObject();
+    // The control steps' parameters that differ from the defaults (robot.yaml, --param).
+    j.beginObject("params");
+    const control::ControllerParams defaults;
+    for (const auto& f : control::controllerParamFields())
+      if (run.params.*f.member != defaults.*f.member) j.value(f.name, run.params.*f.member);
     j.endObject();
     j.beginObject("control_step_us");
     for (int b = 0; b < 2; ++b) {

@@ -53,6 +53,7 @@ const std::vector<ControllerParamField>& controllerParamFields() {
       {"guard_brake_time", &P::guard_brake_time, true, F::Real, guard, keep},
       {"guard_braking", &P::guard_braking, false, F::Switch, guard, 0.0},
       {"guard_far_damper", &P::guard_far_damper, false, F::Switch, guard, 0.0},
+      {"guard_skip_slack", &P::guard_skip_slack, false, F::Switch, guard, 0.0},
       {"braking_reach", &P::braking_reach, false, F::Real, guard, 0.0},
       {"braking_clearance", &P::braking_clearance, false, F::Switch, guard, 0.0},
       {"braking_stop_check", &P::braking_stop_check, false, F::Switch, guard, 0.0},

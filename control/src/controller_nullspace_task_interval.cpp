@@ -105,6 +105,14 @@ NullspaceTaskIntervalController::NullspaceTaskIntervalController(const RobotDesc
     }
     brake_pairs_.push_back(BrakePair{la, lb, ca, cb, std::max(ka, 0), std::max(kb, 0), own_a && own_b});
   }
+  brake_pair_of_.assign(static_cast<size_t>(cm.numLinks()) * static_cast<size_t>(cm.numLinks()), -1);
+  for (size_t p = 0; p < brake_pairs_.size(); ++p) {
+    const auto a = static_cast<size_t>(brake_pairs_[p].la), b = static_cast<size_t>(brake_pairs_[p].lb);
+    const auto nl = static_cast<size_t>(cm.numLinks());
+    brake_pair_of_[a * nl + b] = brake_pair_of_[b * nl + a] = static_cast<int>(p);
+  }
+  guard_move_.setZero(nq);
+  guard_speed_.setZero(nq);
   pair_side_.conservativeResize(static_cast<Eigen::Index>(brake_pairs_.size()), nq);
   pair_lever_.setZero(static_cast<Eigen::Index>(brake_pairs_.size()), nq);
   pair_reach_.setZero(static_cast<Eigen::Index>(brake_pairs_.size()));
@@ -420,7 +428,7 @@ void NullspaceTaskIntervalController::limitBrakingReach(const StepInput& in, con
   const auto brake = [&](double scale) {
     for (int i = 0; i < nq; ++i) {
       const double A = sh.brakingShare() * sh.accelerationLimit()[i], J = sh.brakingShare() * sh.jerkLimit()[i];
-      brake_s_[i] = CommandShaper::brakingDistance(scale * std::abs(qdot[i]), 0.0, A, J);
+      brake_s_[i] = CommandShaper::stopDistance(scale * std::abs(qdot[i]), A, J);
     }
   };
   // The largest scale in [0, 1] at which `within` holds; it fails at 1, and
@@ -472,22 +480,28 @@ void NullspaceTaskIntervalController::limitBrakingReach(const StepInput& in, con
   };
   for (size_t p = 0; p < brake_pairs_.size(); ++p) {
     const BrakePair& bp = brake_pairs_[p];
-    const double D = coarseDistance(bp, in.data->X_WL);
-    pair_room_[static_cast<Eigen::Index>(p)] = std::max(D - d_stop, bp.both ? 2.0 * P.braking_reach : P.braking_reach);
-    pair_d_[static_cast<Eigen::Index>(p)] = D;
     for (int i = 0; i < nq; ++i) {
       const signed char side = pair_side_(static_cast<Eigen::Index>(p), i);
       pair_lever_(static_cast<Eigen::Index>(p), i) = side == 0 ? 0.0 : lever_(side == 1 ? bp.ka : bp.kb, i);
     }
   }
   if (pair_lever_.rows() == 0) return;
+  pair_levers_now_ = true;
   brake(1.0);
   pair_reach_.noalias() = pair_lever_ * brake_s_;
   // The reach grows with the scale, so only the pairs over their room at the
-  // full request can bind: the scale is bisected on those.
+  // full request can bind: the scale is bisected on those. A pair within its
+  // floor is never over its room, so its distance is not needed.
   over_.clear();
-  for (Eigen::Index p = 0; p < pair_reach_.size(); ++p)
+  for (Eigen::Index p = 0; p < pair_reach_.size(); ++p) {
+    const BrakePair& bp = brake_pairs_[static_cast<size_t>(p)];
+    const double floor = bp.both ? 2.0 * P.braking_reach : P.braking_reach;
+    if (pair_reach_[p] <= floor) continue;
+    const double D = coarseDistance(bp, in.data->X_WL);
+    pair_room_[p] = std::max(D - d_stop, floor);
+    pair_d_[p] = D;
     if (pair_reach_[p] > pair_room_[p]) over_.push_back(static_cast<int>(p));
+  }
   if (over_.empty()) return;
   // braking_stop_check: a pair over its room may still brake safely when
   // it is moving apart or past. With D_b its coarse distance at q_b, where
@@ -545,10 +559,37 @@ void NullspaceTaskIntervalController::guardApproach(const StepInput& in, const C
   if (braking) prepareBraking(in, qdot);
   guard_.clear();
   if (in.environment != nullptr) addObstacleRows(in, P, qdot, braking);
+  // A coarse pair beyond the warning zone whose rows hold for every command
+  // in the shaper's box gets none (guard_skip_slack): with |Jn_i| bounded by
+  // the pair's lever r_i (limitBrakingReach), its damper row holds when
+  // sum_i r_i max|qdot_i| <= (d - d_stop) / tau_brake, and its braking row
+  // when sum_i r_i (max|qdot_i| dt + |s_i| + |g_i| (hi_i - lo_i)) <= d - d_stop
+  // (the linearised braking displacement over the box). Such rows cannot bind,
+  // so the solution is the same without them and their Jacobians.
+  const bool skip_slack = braking && pair_levers_now_ && P.guard_skip_slack != 0.0;
+  if (skip_slack)
+    for (int i = 0; i < core_.nq(); ++i) {
+      const double lo = in.shaper->lower()[i], hi = in.shaper->upper()[i];
+      guard_speed_[i] = std::max(std::abs(lo), std::abs(hi));
+      guard_move_[i] = guard_speed_[i] * in.dt + std::abs(brake_s_[i]) + std::abs(brake_g_[i]) * (hi - lo);
+    }
+  const auto nl = static_cast<size_t>(core_.robot().collision.numLinks());
   for (const collision::PairDistance& e : in.report->entries) {
     const bool fine = e.layer == collision::Layer::Fine && e.distance < P.warning_zone;
     const bool far = braking && e.layer == collision::Layer::Coarse && !(e.distance < P.warning_zone);
     if (!fine && !far) continue;
+    if (far && skip_slack) {
+      const int bp = brake_pair_of_[static_cast<size_t>(e.link_a) * nl + static_cast<size_t>(e.link_b)];
+      if (bp >= 0) {
+        const double slack = e.distance - d_stop;
+        const auto row = pair_lever_.row(bp);
+        const bool damper_holds = P.guard_far_damper == 0.0 || row.dot(guard_speed_) * P.guard_brake_time < slack;
+        if (damper_holds && row.dot(guard_move_) < slack) {
+          ++guard_skipped_;
+          continue;
+        }
+      }
+    }
     pointJacobian(*in.model, *in.data, e.link_b, e.p_b_W, Jb_);
     pointJacobian(*in.model, *in.data, e.link_a, e.p_a_W, Ja_);
     Jb_ -= Ja_;                                         // Jp of this pair (eq. 7)
@@ -831,6 +872,8 @@ int NullspaceTaskIntervalController::commandSafety(const StepInput& in, const Co
                                                    Zone obstacle_zone, VecX& qdot) noexcept {
   const RobotDescription& robot = core_.robot();
   const VecX& q = core_.q();
+  guard_.clear();  // no rows in a step without the guard (Diagnostics::guard_rows)
+  guard_skipped_ = 0;
   // Beyond the paper: an approach-speed guard (a velocity damper in the sense
   // of Faverjon and Tournassoud) on the closest pair inside the yellow zone.
   // The joint centre and the task interval act through filters and the
@@ -871,6 +914,7 @@ int NullspaceTaskIntervalController::commandSafety(const StepInput& in, const Co
     // braking room to the position limits. A latched stop is not corrected:
     // the upper body comes to rest and stays there.
     if (latched_) freezeUpperBody(robot, qdot);
+    pair_levers_now_ = false;
     if (!latched_ && P.braking_reach > 0.0) limitBrakingReach(in, P, qdot);
     bad += finishCommand(in, q, qdot);
     if (!latched_ && P.approach_guard != 0.0 && ((pair_.valid && pair_.d < P.warning_zone) || guard_obstacle))
@@ -937,6 +981,8 @@ void NullspaceTaskIntervalController::step(const StepInput& in, VecX& qdot, Diag
   diag.obstacle_distance = obstacle_.valid ? obstacle_.d : 0.0;
   diag.obstacle_stop = obstacle_stop_;
   diag.nan_replaced = bad;
+  diag.guard_rows = guard_.rows();
+  diag.guard_pairs_skipped = guard_skipped_;
 }
 
 }  // namespace sca::control

@@ -41,6 +41,25 @@ TEST(Bench, JsonHasPercentilesPerBackendAndController) {
   }
 }
 
+TEST(Bench, ParamSetsTheTimedControlSteps) {
+  Scratch s;
+  const Result r = s.sca({"bench", "--robot", asimoDir(), "--samples", "50", "--param", "command_shaping=1", "--json",
+                          (s / "b.json").string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const YAML::Node j = YAML::LoadFile((s / "b.json").string());
+  ASSERT_TRUE(j["params"].IsMap());
+  EXPECT_EQ(j["params"].size(), 1u);
+  EXPECT_EQ(j["params"]["command_shaping"].as<double>(), 1.0);
+  expectOrderedStats(j["control_step_us"]["ssl"], "control_step_us.ssl");
+  for (const char* bad : {"bogus=1", "command_shaping=2", "red_zone"}) {
+    const Result b = s.sca({"bench", "--robot", asimoDir(), "--param", bad, "--json", (s / "c.json").string()});
+    EXPECT_EQ(b.code, 2) << bad;
+    EXPECT_EQ(lines(b.err).size(), 1u) << b.err;
+    EXPECT_NE(b.err.find("--param"), std::string::npos) << b.err;
+    EXPECT_FALSE(fs::exists(s / "c.json")) << bad;
+  }
+}
+
 TEST(Bench, BadInputIsExitCode2WithOneLine) {
   Scratch s;
   const Result r = s.sca({"bench", "--robot", asimoDir(), "--samples", "0"});

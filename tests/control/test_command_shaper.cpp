@@ -102,6 +102,11 @@ TEST(CommandShaper, BrakingDistanceMatchesAFineStepSimulation) {
     const double sim = simulatedBraking(v, a, 8.0, 400.0);
     EXPECT_NEAR(exact, sim, 1e-5 + 1e-4 * sim) << "v " << v << " a " << a;
   }
+  for (const double v : {0.0, 0.01, 0.16, 0.5, 3.0}) {  // both sides of j v = amax^2 (0.16)
+    const double sim = simulatedBraking(v, 0.0, 8.0, 400.0);
+    EXPECT_NEAR(CommandShaper::stopDistance(v, 8.0, 400.0), sim, 1e-5 + 1e-4 * sim) << "v " << v;
+    EXPECT_NEAR(CommandShaper::stopDistance(v, 8.0, 400.0), CommandShaper::brakingDistance(v, 0.0, 8.0, 400.0), 1e-12);
+  }
   EXPECT_EQ(CommandShaper::brakingDistance(-1.0, -2.0, 8.0, 400.0), 0.0);  // moving away, not turning
   EXPECT_GT(CommandShaper::brakingDistance(-0.01, 9.0, 8.0, 400.0), 0.0);  // turning towards the limit
 }

@@ -17,6 +17,7 @@
 #include <sca/control/robot.hpp>
 #include <sca/loop/loop.hpp>
 #include <sca/modeling/collision_pairs.hpp>
+#include <sca/runner/episode.hpp>
 
 #include <gtest/gtest.h>
 
@@ -612,6 +613,47 @@ TEST(BrakingStopCheck, AnArmSwingingAwayFromAPairKeepsItsSpeed) {
                     without = runEpisode(s, model, 90, "without",
                                          {"--param", "command_shaping=1", "--param", "braking_stop_check=0"});
   expectOnlyTheShapedSwitchReaches(with, without, 0.2);
+}
+
+// A coarse pair whose guard rows hold for every command in the shaper's box
+// is left out (guard_skip_slack): the solution is the same. unitree_h1,
+// jerk-limited stream, seed 1, three episodes in which the coarse rows beyond
+// the warning zone bind (left out altogether, they change the command of
+// each), through the loop with and without it: every command bit for bit
+// equal, pairs were left out, and the solve had fewer rows.
+TEST(GuardSkipSlack, LeavesOutOnlyRowsThatCannotBind) {
+  Scratch s;
+  const std::string model = fitShared(s, "unitree_h1", "h1_description/urdf/h1.urdf", ".");
+  if (model.empty()) GTEST_SKIP() << "robot not available: ../shared/robots/unitree_h1 is absent";
+  const sca::control::RobotDescription robot = sca::control::loadRobot(model);
+  sca::loop::LoopConfig on, off;
+  on.params.command_shaping = off.params.command_shaping = 1.0;
+  off.params.guard_skip_slack = 0.0;
+  sca::loop::Loop a(robot, on), b(robot, off);
+  long skipped = 0, rows_a = 0, rows_b = 0, steps = 0;
+  const auto episodes = sca::runner::randomEpisodes(robot, 331, 1, on.params.yellow_zone, 6.0);
+  for (const int e : {178, 321, 330}) {
+    const auto& ep = episodes[static_cast<std::size_t>(e)];
+    a.reset(robot.q_rest);
+    b.reset(robot.q_rest);
+    for (const auto& t : ep.targets) {
+      a.setTarget(t.effector, t.x_W);
+      b.setTarget(t.effector, t.x_W);
+    }
+    for (int k = 0; k < 1200; ++k, ++steps) {
+      a.step();
+      b.step();
+      skipped += a.diagnostics().guard_pairs_skipped;
+      EXPECT_EQ(b.diagnostics().guard_pairs_skipped, 0);
+      rows_a += a.diagnostics().guard_rows;
+      rows_b += b.diagnostics().guard_rows;
+      for (int i = 0; i < robot.kin.nq; ++i)
+        ASSERT_EQ(a.qdot()[i], b.qdot()[i]) << ep.name << " step " << k << " joint " << i;
+    }
+  }
+  std::printf("  %ld steps: %ld pairs left out, guard rows %ld with, %ld without\n", steps, skipped, rows_a, rows_b);
+  EXPECT_GT(skipped, 0);
+  EXPECT_LT(rows_a, rows_b);
 }
 
 // With the jerk-limited stream a move's pull follows the stage's braking

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <ostream>
 #include <string>
+#include <vector>
 
 namespace sca::runner {
 
@@ -16,6 +17,8 @@ struct BenchOptions {
   long samples = 20000;     ///< timed calls per measurement
   std::uint64_t seed = 1;
   bool samples_given = false;  ///< --samples was on the command line
+  /// --param NAME=VALUE of the timed control steps (over robot.yaml's params)
+  std::vector<std::string> params;
   // The robot against obstacles (--obstacles N > 0 times this instead).
   long obstacles = 0;             ///< spheres of the table top under the hands
   double obstacle_radius = 0.015; ///< [m]
@@ -26,7 +29,8 @@ struct BenchOptions {
 /// Prints a table (median, p99, p99.9 in microseconds); writes JSON with
 /// distance_query_us.{ssl,fcl} and control_step_us.{ssl,fcl}, each with
 /// median, p99, p999 (control_step_us.<backend> is the paper's controller;
-/// every controller is under control_step_us.<backend>.controllers).
+/// every controller is under control_step_us.<backend>.controllers), and
+/// params: the steps' controller parameters that differ from the defaults.
 /// With o.obstacles > 0: the environment backends ("ssl", "fcl", "brute") on a table top of o.obstacles spheres under the
 /// hands, in postures near rest, update() + query() per call; the fcl/ssl
 /// ratio of the medians; the cost for 100 .. 100,000 spheres with the fitted

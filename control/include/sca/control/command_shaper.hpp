@@ -28,6 +28,8 @@
 // Sized once (configure); no allocation per step; deterministic.
 #include <sca/control/kinematic_model.hpp>
 
+#include <cmath>
+
 namespace sca::control {
 
 struct RobotDescription;
@@ -69,6 +71,12 @@ class CommandShaper {
   /// a, braked with jerk j (to an acceleration of at most -amax) until it
   /// stops: the braking distance the position limits are kept with (>= 0).
   static double brakingDistance(double v, double a, double amax, double j) noexcept;
+  /// brakingDistance(v, 0, amax, j) in closed form, for v >= 0: v sqrt(v/j)
+  /// while the triangular profile's peak sqrt(j v) stays within amax, else
+  /// v^2 / 2amax + v amax / 2j (ramp, hold, release).
+  static double stopDistance(double v, double amax, double j) noexcept {
+    return j * v <= amax * amax ? v * std::sqrt(v / j) : v * (v / (2.0 * amax) + amax / (2.0 * j));
+  }
 
  private:
   double upperFromLimit(int i, double q, double v_lo, double v_hi) const noexcept;

@@ -47,6 +47,7 @@ struct ControllerParams {
   double guard_brake_time = 0.15;   ///< [s] time constant of the guard: d' >= -(d - d_stop) / guard_brake_time
   double guard_braking = 1.0;       ///< [1/0] with the jerk-limited stage: every guarded pair keeps room to stop above d_stop
   double guard_far_damper = 1.0;    ///< [1/0] with the jerk-limited stage: coarse pairs beyond the warning zone get the damper row too
+  double guard_skip_slack = 1.0;    ///< [1/0] ... and no rows for such a pair when they hold for every command in the box
   double braking_reach = 0.19;      ///< [m] with the jerk-limited stage: a stop from the command moves no link farther (0: off)
   double braking_clearance = 1.0;   ///< [1/0] ... or, without obstacles, no pair farther than its coarse distance allows
   double braking_stop_check = 1.0;  ///< [1/0] ... a pair over its room may still brake if it also clears d_stop at where the brake would stop it
@@ -212,6 +213,8 @@ struct Diagnostics {
   bool walking = false;
   bool emergency_stop = false;
   int nan_replaced = 0;            ///< non-finite qdot entries replaced by zero in this step
+  int guard_rows = 0;              ///< rows of the approach guard's solve in this step
+  int guard_pairs_skipped = 0;     ///< coarse pairs whose rows could not bind (guard_skip_slack)
   // The closest robot-obstacle pair (StepInput::environment; Free without one).
   Zone obstacle_zone = Zone::Free;
   bool has_obstacle = false;

@@ -65,6 +65,10 @@ class NullspaceTaskIntervalController final : public Controller {
   VecX q_brake_;                                     // where braking every joint from the request would stop
   KinematicData brake_data_;                         // forward kinematics at q_brake_
   std::vector<int> over_;                            // pairs over their room at the full request
+  std::vector<int> brake_pair_of_;                   // [link a * links + link b] -> brake pair, -1 for none
+  bool pair_levers_now_ = false;                     // pair_lever_ holds this step's levers
+  int guard_skipped_ = 0;                            // pairs guard_skip_slack left out this step
+  VecX guard_move_, guard_speed_;                    // per joint: bounds of a guarded row's terms over the box
   bool latched_ = false;
   bool obstacle_stop_ = false;  // the latch came from an obstacle pair
   int self_rows_ = 0;           // guard rows the robot's own pairs can take
