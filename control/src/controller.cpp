@@ -71,6 +71,7 @@ const std::vector<ControllerParamField>& controllerParamFields() {
       {"move_gain", &P::move_gain, false, F::Real, reconf, keep},
       {"move_speed", &P::move_speed, false, F::Real, reconf, keep},
       {"move_brake_gain", &P::move_brake_gain, false, F::Real, reconf, 0.0},
+      {"move_sync", &P::move_sync, false, F::Switch, reconf, 0.0},
       {"move_blend", &P::move_blend, true, F::Real, reconf, keep},
       {"arm_move_blend", &P::arm_move_blend, true, F::Real, reconf, keep},
       {"move_done", &P::move_done, false, F::Real, reconf, keep},

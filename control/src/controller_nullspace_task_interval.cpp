@@ -791,14 +791,28 @@ void NullspaceTaskIntervalController::shiftJointCentre(const StepInput& in, cons
   for (int e = 0; e < core_.numEffectors(); ++e) {
     const ArmState& a = arms_[static_cast<size_t>(e)];
     if (!(a.pull > 0.0)) continue;
-    for (int i : movedJoints(e)) {
-      const double off = q[i] - q_home_[i];
-      double v = P.move_gain * std::abs(off);
+    const auto speed = [&](int i) {
+      const double off = std::abs(q[i] - q_home_[i]);
+      double v = P.move_gain * off;
       if (in.shaper != nullptr && P.move_brake_gain > 0.0) {
         const double A = in.shaper->brakingShare() * in.shaper->accelerationLimit()[i], c = A / P.move_brake_gain;
-        v = std::sqrt(2.0 * A * std::abs(off) + c * c) - c;
+        v = std::sqrt(2.0 * A * off + c * c) - c;
       }
-      core_.xi()[i] += a.pull * std::copysign(std::min(v, P.move_speed), -off);
+      return std::min(v, P.move_speed);
+    };
+    // move_sync: every moved joint at the same fraction of its offset per
+    // second, the smallest any joint allows, so the arm runs the straight
+    // path to the found posture that the search checked for clearance.
+    double rate = std::numeric_limits<double>::infinity();
+    if (in.shaper != nullptr && P.move_sync != 0.0)
+      for (int i : movedJoints(e)) {
+        const double off = std::abs(q[i] - q_home_[i]);
+        if (off > P.move_done) rate = std::min(rate, speed(i) / off);
+      }
+    for (int i : movedJoints(e)) {
+      const double off = q[i] - q_home_[i];
+      const double v = std::isfinite(rate) ? std::min(speed(i), rate * std::abs(off)) : speed(i);
+      core_.xi()[i] += a.pull * std::copysign(v, -off);
     }
   }
 }

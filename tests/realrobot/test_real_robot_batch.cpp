@@ -502,9 +502,10 @@ TEST(PostureSearchNear, ReachesWhereTheRandomSeedsAloneSendTheArmAway) {
 // the random seeds alone it sends the arm to another branch, and the episode
 // ends with the hand almost a metre off. With the tasks first in the search's
 // step (search_clearance_first=0) and every link held to braking_reach
-// (braking_clearance=0), as when the case was found: restoring the pair
-// first, or with the faster moves each pair's own room allows, the random
-// seeds alone reach both targets too. Oracle: the binary's own summary of
+// (braking_clearance=0) and each moved joint pulled at its own speed
+// (move_sync=0), as when the case was found: restoring the pair first, with
+// the faster moves each pair's own room allows, or along the straight path,
+// the random seeds alone reach both targets too. Oracle: the binary's own summary of
 // each run.
 TEST(PostureSearchNear, ALaterSearchOfAHandCloseByAlsoStartsNearby) {
   Scratch s;
@@ -512,7 +513,7 @@ TEST(PostureSearchNear, ALaterSearchOfAHandCloseByAlsoStartsNearby) {
       fitShared(s, "baxter", "example-robot-data/robots/baxter_description/urdf/baxter.urdf", "example-robot-data");
   if (model.empty()) GTEST_SKIP() << "robot not available: ../shared/robots/baxter is absent";
   const std::vector<std::string> as_then{"--param", "command_shaping=1", "--param", "search_clearance_first=0",
-                                         "--param", "braking_clearance=0"};
+                                         "--param", "braking_clearance=0", "--param", "move_sync=0"};
   std::vector<std::string> without = as_then;
   without.insert(without.end(), {"--param", "search_near_band=0"});
   const std::string with = runEpisode(s, model, 477, "with", as_then),
@@ -604,14 +605,17 @@ TEST(BrakingClearance, AnArmSwingingThroughFreeSpaceKeepsItsSpeed) {
 // now would end, the arm moving past or away keeps its room: 0.12 m off at
 // 2 s, the swing at up to 4 rad/s from 3.5 s, and both hands end on their
 // targets, within the acceleration and jerk limits and above the guard's
-// stop. Oracle: the binary's own summary of each run.
+// stop. Each moved joint is pulled at its own speed (move_sync=0), as when
+// the case was found: along the straight path the swing reaches both targets
+// without the check too. Oracle: the binary's own summary of each run.
 TEST(BrakingStopCheck, AnArmSwingingAwayFromAPairKeepsItsSpeed) {
   Scratch s;
   const std::string model = fitShared(s, "unitree_h1", "h1_description/urdf/h1.urdf", ".");
   if (model.empty()) GTEST_SKIP() << "robot not available: ../shared/robots/unitree_h1 is absent";
-  const std::string with = runEpisode(s, model, 90, "with", {"--param", "command_shaping=1"}),
+  const std::string with = runEpisode(s, model, 90, "with", {"--param", "command_shaping=1", "--param", "move_sync=0"}),
                     without = runEpisode(s, model, 90, "without",
-                                         {"--param", "command_shaping=1", "--param", "braking_stop_check=0"});
+                                         {"--param", "command_shaping=1", "--param", "move_sync=0", "--param",
+                                          "braking_stop_check=0"});
   expectOnlyTheShapedSwitchReaches(with, without, 0.2);
 }
 
@@ -664,15 +668,38 @@ TEST(GuardSkipSlack, LeavesOutOnlyRowsThatCannotBind) {
 // arm overshoots, the hand passes its target by 1.6 cm and creeps back, and
 // the episode ends with the hand 1.8 mm off. On the braking curve the arm
 // slows down in time, stops on the posture, and both hands
-// end on their targets. Oracle: the binary's own summary of each run.
+// end on their targets. Each moved joint is pulled at its own speed
+// (move_sync=0), as when the case was found: along the straight path the
+// linear pull ends in time too. Oracle: the binary's own summary of each run.
 TEST(MoveBrakeGain, AMoveOnTheBrakingCurveEndsInTime) {
   Scratch s;
   const std::string model = fitShared(s, "unitree_h1", "h1_description/urdf/h1.urdf", ".");
   if (model.empty()) GTEST_SKIP() << "robot not available: ../shared/robots/unitree_h1 is absent";
-  const std::string with = runEpisode(s, model, 32, "with", {"--param", "command_shaping=1"}),
+  const std::string with = runEpisode(s, model, 32, "with", {"--param", "command_shaping=1", "--param", "move_sync=0"}),
                     without = runEpisode(s, model, 32, "without",
-                                         {"--param", "command_shaping=1", "--param", "move_brake_gain=0"});
+                                         {"--param", "command_shaping=1", "--param", "move_sync=0", "--param",
+                                          "move_brake_gain=0"});
   expectOnlyTheShapedSwitchReaches(with, without, 1e-3);
+}
+
+// With the jerk-limited stream the moved joints are pulled in proportion
+// (move_sync): Baxter, 1,000 targets, seed 1, episode random-351. The left
+// target lies 1.4 m from the hand; the arm stalls 0.8 m off and its search
+// sends it on a whole-arm swing past the right arm. Pulled joint by joint,
+// each at its own speed, the arm leaves the straight path the search checked,
+// its gripper runs into the right forearm, both arms end held at the guard's
+// 6 mm and the hands 1.13 m and 0.33 m off. Pulled along the straight path,
+// the arm passes the right arm and both hands end on their targets. Oracle:
+// the binary's own summary of each run.
+TEST(MoveSync, AMoveAlongTheCheckedPathPassesTheOtherArm) {
+  Scratch s;
+  const std::string model =
+      fitShared(s, "baxter", "example-robot-data/robots/baxter_description/urdf/baxter.urdf", "example-robot-data");
+  if (model.empty()) GTEST_SKIP() << "robot not available: ../shared/robots/baxter is absent";
+  const std::string with = runEpisode(s, model, 351, "with", {"--param", "command_shaping=1"}),
+                    without = runEpisode(s, model, 351, "without",
+                                         {"--param", "command_shaping=1", "--param", "move_sync=0"});
+  expectOnlyTheShapedSwitchReaches(with, without, 0.5);
 }
 
 // A whole-body move releases a hand on its target whose arm it takes far

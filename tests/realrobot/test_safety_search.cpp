@@ -228,11 +228,12 @@ TEST(SafetySearchRegression, DexmateVegaShapedEpisodeStopsWithinTheQueryRadius) 
   // step (search_clearance_first=0), as when the case was found: a near seed
   // finds a short move, which needs no braking either, and with the pair
   // restored first the search finds another posture, whose move needs none.
-  // The pull is the linear one (move_brake_gain=0): on the stage's braking
-  // curve this move stays out of the red zone without the braking reach too.
+  // The pull is the linear one (move_brake_gain=0), each joint at its own
+  // speed (move_sync=0): on the stage's braking curve, or along the straight
+  // path, this move stays out of the red zone without the braking reach too.
   const std::vector<std::string> as_then{"--param", "command_shaping=1",    "--param", "move_done=0.03",
                                          "--param", "search_near_seeds=0",  "--param", "search_clearance_first=0",
-                                         "--param", "move_brake_gain=0"};
+                                         "--param", "move_brake_gain=0",    "--param", "move_sync=0"};
   EXPECT_EQ(locateRed(s, model, 500, 31337, 205, as_then), "(no red row in the trace)");
   std::vector<std::string> without = as_then;
   without.insert(without.end(), {"--param", "braking_reach=0"});

@@ -67,6 +67,7 @@ struct ControllerParams {
   double search_iterations = 12;    ///< [count] posture-search IK iterations per control step
   double move_gain = 6.0;           ///< [1/s] joint-space pull towards the found posture
   double move_speed = 3.0;          ///< [rad/s] cap of that pull per joint
+  double move_sync = 1.0;           ///< [1/0] with the jerk-limited stage the moved joints are pulled in proportion, along the straight path the search checked
   double move_brake_gain = 20.0;    ///< [1/s] with the jerk-limited stage the pull follows its braking curve, sqrt(2 A e + c^2) - c, c = A / this (0: move_gain e)
   double move_blend = 0.4;          ///< [s] blend-in/-out time of the pull (whole-body move)
   double arm_move_blend = 0.3;      ///< [s] blend-in/-out time of the pull (arm-only move)
