@@ -85,6 +85,7 @@ const std::vector<ControllerParamField>& controllerParamFields() {
       {"search_max_seeds", &P::search_max_seeds, true, F::Count, search, keep},
       {"search_max_iterations", &P::search_max_iterations, false, F::Count, search, keep},
       {"search_lambda", &P::search_lambda, true, F::Real, search, keep},
+      {"search_polish", &P::search_polish, false, F::Real, search, 0.0},
       {"search_max_step", &P::search_max_step, true, F::Real, search, keep},
       {"search_seed_margin", &P::search_seed_margin, false, F::Real, search, keep},
       {"search_near_seeds", &P::search_near_seeds, false, F::Count, search, 0.0},

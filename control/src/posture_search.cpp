@@ -35,6 +35,7 @@ PostureSearch::PostureSearch(const RobotDescription& robot, const ControllerPara
       clearance_margin_(params.search_clearance_margin),
       path_step_(params.search_path_step),
       path_penetration_(params.search_path_penetration),
+      polish_(params.search_polish),
       min_move_(params.search_min_move),
       max_move_time_(params.search_max_move_time),
       move_speed_(params.move_speed),
@@ -502,9 +503,17 @@ PostureSearch::State PostureSearch::iterate(int iterations, PostureCheck* check,
         cleared = true;
       }
     }
+    // Damping that falls with the error (search_polish): within polish_ of
+    // every target lambda shrinks in proportion, to a twentieth at the
+    // least, so the last millimetre converges. With a fixed lambda the
+    // step along a weak direction (singular value sigma) keeps only
+    // sigma^2 / (sigma^2 + lambda^2) of the error per iteration (measured on
+    // PR2: every seed of a search ended 0.7-0.9 mm off after 60 iterations
+    // against the 0.2 mm tolerance, and the search failed).
+    const double lambda = polish_ > 0.0 ? lambda_ * std::clamp(worst / polish_, 0.05, 1.0) : lambda_;
     for (int pass = 0; pass < 2; ++pass) {
       A_.noalias() = Js_ * Js_.transpose();
-      A_.diagonal().array() += lambda_ * lambda_;
+      A_.diagonal().array() += lambda * lambda;
       ldlt_.compute(A_);
       w_ = ldlt_.solve(err_);
       dq_.noalias() = Js_.transpose() * w_;

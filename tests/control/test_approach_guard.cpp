@@ -263,9 +263,16 @@ struct RateWatch final : sca::loop::StepObserver {
   }
 };
 
+// The guard's rate bound on the unshaped stream (command_shaping = 0), where
+// every command of the box is admissible: with the jerk-limited stage the
+// command is also bounded by the stage's box, which the rate bound cannot
+// always be met in, and the guard's promise there is its braking rows (the
+// shaped runs of tests/realrobot/test_safety_search.cpp hold the distance at
+// the stop).
 sca::loop::LoopConfig paperConfig(bool guard) {
   sca::loop::LoopConfig c;
   c.params.approach_guard = guard ? 1.0 : 0.0;
+  c.params.command_shaping = 0.0;
   return c;
 }
 

@@ -111,14 +111,23 @@ TEST(ChatterCount, StepsOfSeveralJointsCountOnce) {
 }
 
 TEST(ChatterInTheLoop, StiffEpisodesOfTheBundledSetCommandNoPeriodTwoOscillation) {
+  // With the defaults, and on the unshaped stream (command_shaping = 0):
+  // the cause is removed in the control law, not hidden by the stage.
   const sca::control::ControllerParams defaults;
-  for (int e : kStiffEpisodes) {
-    const std::vector<VecX> qdot = runEpisode(e, defaults);
-    const ChatterStats s = sca::control::countChatter(qdot, kDt);
-    std::printf("random-%d: %ld chatter steps (%ld joint-steps, longest run %d), peak qdot jump %.3f rad/s\n", e,
-                s.steps, s.joint_steps, s.longest_run, peakJump(qdot));
-    EXPECT_EQ(s.steps, 0) << "random-" << e;
-  }
+  const sca::control::ControllerParams unshaped = [] {
+    sca::control::ControllerParams p;
+    p.command_shaping = 0.0;
+    return p;
+  }();
+  for (const sca::control::ControllerParams* params : {&defaults, &unshaped})
+    for (int e : kStiffEpisodes) {
+      const std::vector<VecX> qdot = runEpisode(e, *params);
+      const ChatterStats s = sca::control::countChatter(qdot, kDt);
+      std::printf("random-%d, command_shaping %.0f: %ld chatter steps (%ld joint-steps, longest run %d), peak qdot "
+                  "jump %.3f rad/s\n",
+                  e, params->command_shaping, s.steps, s.joint_steps, s.longest_run, peakJump(qdot));
+      EXPECT_EQ(s.steps, 0) << "random-" << e << ", command_shaping " << params->command_shaping;
+    }
 }
 
 TEST(ChatterInTheLoop, WithoutTheStepStableDampingTheStiffEpisodesChatter) {
@@ -126,6 +135,9 @@ TEST(ChatterInTheLoop, WithoutTheStepStableDampingTheStiffEpisodesChatter) {
   // overshoots the stiff equilibrium of these episodes by a factor below -1.
   sca::control::ControllerParams off;
   off.step_damping_length = 0.0;
+  // On the unshaped stream, where the fault of the law shows: the
+  // jerk-limited stage bounds every change of the command and would mask it.
+  off.command_shaping = 0.0;
   // Without the release of the other hand in a whole-body move: with it,
   // random-44 moves both arms to a found posture and does not settle at
   // its stiff equilibrium.

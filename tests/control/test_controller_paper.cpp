@@ -115,6 +115,11 @@ TEST(PostureSearchMove, APostureThatWouldBeNoMoveIsNotAccepted) {
   for (const double min_move : {control::ControllerParams{}.search_min_move, 0.0}) {
     runner::RunConfig c = test::config("nullspace-task-interval");
     c.params.search_min_move = min_move;
+    // As when the case was found: on the unshaped stream, with the fixed
+    // damping of the search's step (with search_polish the later search
+    // finds another posture and both runs reach).
+    c.params.command_shaping = 0.0;
+    c.params.search_polish = 0.0;
     runner::EpisodeRunner run(robot, c);
     const auto res = run.run(episodes.back());
     std::printf("random-1411 (seed 2007), search_min_move %.3f: %d of 2 reached, final error %.4f m\n", min_move,

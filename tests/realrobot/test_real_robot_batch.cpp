@@ -338,6 +338,10 @@ TEST(PostureSearchWrists, FindsTargetsThatNeedTheGripperTurnedClear) {
   ControllerParams on, off;
   off.search_seed_wrists = 0.0;
   ASSERT_NE(on.search_seed_wrists, 0.0);
+  // With the fixed damping of the search's step, as when the case was found:
+  // with search_polish the seeds that end 0.2-1 mm off converge as well, and
+  // the search without the wrists finds 37 of the 40 (40 with them).
+  on.search_polish = off.search_polish = 0.0;
   PostureSearch s_on(robot, on), s_off(robot, off);
   sca::loop::BackendPostureCheck check("ssl", robot.collision, sca::loop::LoopConfig{}.queryOptions());
   FineClearance clearance(robot, s_on.bodyJoints());
@@ -545,15 +549,16 @@ TEST(PostureSearchClearance, APairTheTargetsPullInsideIsRestoredFirst) {
 // several centimetres; the move, scaled as a whole to that joint, times out
 // after 3 s 2.1 rad short, and the episode ends with the hand 8 cm off. With
 // the bound that posture is passed over, another seed's move takes 1.2 s and
-// both hands end on their targets. Oracle: the binary's own summary of each
-// run.
+// both hands end on their targets. On the unshaped stream (command_shaping=0),
+// where the case was found. Oracle: the binary's own summary of each run.
 TEST(PostureSearchMoveTime, APostureTheSlowestJointCannotReachInTimeIsPassedOver) {
   Scratch s;
   const std::string model =
       fitShared(s, "pr2", "example-robot-data/robots/pr2_description/urdf/pr2.urdf", "example-robot-data");
   if (model.empty()) GTEST_SKIP() << "robot not available: ../shared/robots/pr2 is absent";
-  const std::string with = runEpisode(s, model, 717, "with", {}, 7),
-                    without = runEpisode(s, model, 717, "without", {"--param", "search_max_move_time=0"}, 7);
+  const std::string with = runEpisode(s, model, 717, "with", {"--param", "command_shaping=0"}, 7),
+                    without = runEpisode(s, model, 717, "without",
+                                         {"--param", "command_shaping=0", "--param", "search_max_move_time=0"}, 7);
   expectOnlyTheSwitchReaches(with, without, 0.05);
 }
 
@@ -563,13 +568,15 @@ TEST(PostureSearchMoveTime, APostureTheSlowestJointCannotReachInTimeIsPassedOver
 // found posture. Held until move_timeout, the arm's second search comes at
 // 5.6 s and the episode ends during its move with the hand 0.3 m off; ended
 // after 0.5 s without progress, the second search comes at 3.7 s and both
-// hands end on their targets. Oracle: the binary's own summary of each run.
+// hands end on their targets. On the unshaped stream (command_shaping=0),
+// where the case was found. Oracle: the binary's own summary of each run.
 TEST(MoveStall, AMoveHeldUpEndsAndTheArmTriesAgainInTime) {
   Scratch s;
   const std::string model = fitShared(s, "unitree_h1", "h1_description/urdf/h1.urdf", ".");
   if (model.empty()) GTEST_SKIP() << "robot not available: ../shared/robots/unitree_h1 is absent";
-  const std::string with = runEpisode(s, model, 520, "with", {}),
-                    without = runEpisode(s, model, 520, "without", {"--param", "move_stall_time=0"});
+  const std::string with = runEpisode(s, model, 520, "with", {"--param", "command_shaping=0"}),
+                    without = runEpisode(s, model, 520, "without",
+                                         {"--param", "command_shaping=0", "--param", "move_stall_time=0"});
   expectOnlyTheSwitchReaches(with, without);
 }
 
@@ -709,14 +716,17 @@ TEST(MoveSync, AMoveAlongTheCheckedPathPassesTheOtherArm) {
 // its task, the right arm cannot get there, the move is held up 2.4 rad
 // short, and the episode ends with the left hand 9 cm off. Released, the
 // right arm goes to its posture, its hand comes back to its target, and
-// both hands end on their targets. Oracle: the binary's own summary of each
-// run.
+// both hands end on their targets. On the unshaped stream (command_shaping=0),
+// where the case was found: with the stage the first move of this episode
+// comes 1.1 s later and neither run ends on its targets (docs/results.md).
+// Oracle: the binary's own summary of each run.
 TEST(MoveCarry, AHandWhoseArmTheMoveTakesFarIsReleased) {
   Scratch s;
   const std::string model = fitShared(s, "unitree_h1", "h1_description/urdf/h1.urdf", ".");
   if (model.empty()) GTEST_SKIP() << "robot not available: ../shared/robots/unitree_h1 is absent";
-  const std::string with = runEpisode(s, model, 706, "with", {}, 7),
-                    without = runEpisode(s, model, 706, "without", {"--param", "move_carry_joint=0"}, 7);
+  const std::string with = runEpisode(s, model, 706, "with", {"--param", "command_shaping=0"}, 7),
+                    without = runEpisode(s, model, 706, "without",
+                                         {"--param", "command_shaping=0", "--param", "move_carry_joint=0"}, 7);
   expectOnlyTheSwitchReaches(with, without, 0.05);
 }
 

@@ -201,7 +201,9 @@ TEST(SafetySearchRegression, UnitreeH1Seed5555EpisodeFiftyNine) {
   // the stop happened, with the tasks first in its step
   // (search_clearance_first=0): a near seed, or a seed that restores the
   // pair first, finds another posture, and the episode ends before 4.61 s.
-  const std::vector<std::string> as_then{"--param", "search_near_seeds=0", "--param", "search_clearance_first=0"};
+  // On the unshaped stream (command_shaping=0), as then.
+  const std::vector<std::string> as_then{"--param", "search_near_seeds=0", "--param", "search_clearance_first=0",
+                                         "--param", "command_shaping=0"};
   const std::string where = locateRed(s, model, 200, 5555, 59, as_then);
   EXPECT_EQ(where, "(no red row in the trace)");
   const TraceMin m = traceMinDistance(s / ("red-5555-59-x" + std::to_string(as_then.size())) / "run" / "trace.csv");

@@ -83,6 +83,7 @@ struct ControllerParams {
   double search_max_seeds = 24;     ///< [count] random starting postures per search
   double search_max_iterations = 60;///< [count] DLS iterations per starting posture
   double search_lambda = 0.02;      ///< [m] damping of the search's DLS step
+  double search_polish = 0.01;      ///< [m] within this of every target the damping falls in proportion, to 5 % of search_lambda (0: fixed)
   double search_max_step = 0.3;     ///< [rad] largest joint step per search iteration
   double search_seed_margin = 0.05; ///< [fraction of range] seeds keep this much of each joint range off the limits
   double search_near_seeds = 4;     ///< [count] seeds before the random ones that start the stalled arm near where it is (0: off)

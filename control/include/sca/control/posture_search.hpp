@@ -115,7 +115,7 @@ class PostureSearch {
   int max_seeds_, near_seeds_, max_iterations_;
   int near_ = 0;  // near seeds of this search (near_seeds_ or 0)
   double lambda_, max_step_, seed_margin_, near_radius_, check_below_, settle_band_, clearance_margin_;
-  double path_step_, path_penetration_;
+  double path_step_, path_penetration_, polish_;
   double min_move_, max_move_time_, move_speed_;
   bool seed_wrists_, clearance_first_, search_reach_check_;
   std::vector<std::vector<int>> arm_;
