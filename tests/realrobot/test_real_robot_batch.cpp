@@ -718,7 +718,7 @@ TEST(MoveSync, AMoveAlongTheCheckedPathPassesTheOtherArm) {
 // right arm goes to its posture, its hand comes back to its target, and
 // both hands end on their targets. On the unshaped stream (command_shaping=0),
 // where the case was found: with the stage the first move of this episode
-// comes 1.1 s later and neither run ends on its targets (docs/results.md).
+// comes 1.1 s later and neither run ends on its targets.
 // Oracle: the binary's own summary of each run.
 TEST(MoveCarry, AHandWhoseArmTheMoveTakesFarIsReleased) {
   Scratch s;
