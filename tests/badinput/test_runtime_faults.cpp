@@ -125,33 +125,33 @@ TEST(RuntimeFaults, SingularStretchedArmKeepsQdotBounded) {
 
 // A target beyond any posture: the episode ends unreachable, close to the
 // best sampled posture, and settled. On the unshaped stream within 6 s; with
-// the jerk-limited stage (the default) within 7 s: the robot walks towards
+// the jerk-limited stage (command_shaping = 1) within 7 s: the robot walks towards
 // the target and gives up, and the base's stop at its acceleration and jerk
 // limits (1 m/s^2, 10 m/s^3) and the trunk's return after it take longer
 // (measured: the waist still turns at 0.021 rad/s at 5.0 s, 0.0015 rad/s at
 // 5.9 s).
 TEST(RuntimeFaults, TargetOutsideWorkspaceEndsUnreachableSettledAndClose) {
   const auto& robot = asimo();
+  const Vec3 target(0.1, 0.25, 2.6);  // 1.3 m above a 1.30 m robot: beyond any posture
+  // Oracle: the best error over 20000 random postures within the limits (FK only).
+  std::mt19937_64 rng(11);
+  sca::control::KinematicData data(robot.kin);
+  double best = 1e9;
+  for (int n = 0; n < 20000; ++n) {
+    VecX q = robot.q_rest;
+    for (int i = 0; i < robot.kin.nq; ++i) {
+      const double lo = std::max(robot.kin.q_lower[i], -3.2), hi = std::min(robot.kin.q_upper[i], 3.2);
+      q[i] = std::uniform_real_distribution<double>(lo, hi)(rng);
+    }
+    sca::control::forwardKinematics(robot.kin, q, data);
+    best = std::min(best, (data.X_WL[static_cast<std::size_t>(robot.effector_links[0])].translation() - target).norm());
+  }
   for (const bool shaped : {false, true}) {
     SCOPED_TRACE(shaped ? "jerk-limited stream" : "unshaped stream");
     sca::runner::RunConfig config;
     config.params.command_shaping = shaped ? 1.0 : 0.0;
     config.duration = shaped ? 7.0 : 6.0;
     sca::runner::EpisodeRunner runner(robot, config);
-    const Vec3 target(0.1, 0.25, 2.6);  // 1.3 m above a 1.30 m robot: beyond any posture
-    // Oracle: the best error over 20000 random postures within the limits (FK only).
-    std::mt19937_64 rng(11);
-    sca::control::KinematicData data(robot.kin);
-    double best = 1e9;
-    for (int n = 0; n < 20000; ++n) {
-      VecX q = robot.q_rest;
-      for (int i = 0; i < robot.kin.nq; ++i) {
-        const double lo = std::max(robot.kin.q_lower[i], -3.2), hi = std::min(robot.kin.q_upper[i], 3.2);
-        q[i] = std::uniform_real_distribution<double>(lo, hi)(rng);
-      }
-      sca::control::forwardKinematics(robot.kin, q, data);
-      best = std::min(best, (data.X_WL[static_cast<std::size_t>(robot.effector_links[0])].translation() - target).norm());
-    }
     Recorder rec;
     const auto r = runner.run(leftHandEpisode(VecX(), target, config.duration), &rec);
     EXPECT_EQ(r.status, "unreachable");

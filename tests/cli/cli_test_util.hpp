@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <random>
 #include <sstream>
 #include <string>
@@ -89,6 +90,24 @@ inline std::vector<std::string> lines(const std::string& text) {
   std::string l;
   while (std::getline(in, l)) v.push_back(l);
   return v;
+}
+
+// The rows of a CSV file the binary wrote (episodes.csv), each by column name.
+inline std::vector<std::map<std::string, std::string>> csvRows(const fs::path& csv) {
+  const auto ls = lines(readText(csv));
+  std::vector<std::map<std::string, std::string>> out;
+  if (ls.empty()) return out;
+  std::vector<std::string> head;
+  std::stringstream h(ls[0]);
+  for (std::string c; std::getline(h, c, ',');) head.push_back(c);
+  for (std::size_t i = 1; i < ls.size(); ++i) {
+    std::stringstream r(ls[i]);
+    std::map<std::string, std::string> m;
+    std::size_t k = 0;
+    for (std::string c; std::getline(r, c, ',') && k < head.size(); ++k) m[head[k]] = c;
+    out.push_back(m);
+  }
+  return out;
 }
 
 }  // namespace sca::testing

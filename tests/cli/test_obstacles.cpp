@@ -125,23 +125,6 @@ TEST(ObstacleFile, BadObstacleFileOnTheCommandLine) {
   EXPECT_FALSE(fs::exists(s / "out"));
 }
 
-std::vector<std::map<std::string, std::string>> rows(const fs::path& csv) {
-  const auto ls = lines(readText(csv));
-  std::vector<std::map<std::string, std::string>> out;
-  if (ls.empty()) return out;
-  std::vector<std::string> head;
-  std::stringstream h(ls[0]);
-  for (std::string c; std::getline(h, c, ',');) head.push_back(c);
-  for (std::size_t i = 1; i < ls.size(); ++i) {
-    std::stringstream r(ls[i]);
-    std::map<std::string, std::string> m;
-    std::size_t k = 0;
-    for (std::string c; std::getline(r, c, ',') && k < head.size(); ++k) m[head[k]] = c;
-    out.push_back(m);
-  }
-  return out;
-}
-
 // The same 27 points as XYZ, ASCII PLY (with an extra property and a face
 // element after the vertices) and binary PLY (double coordinates): the same
 // episode, byte for byte.
@@ -186,7 +169,7 @@ TEST(ObstacleFile, XyzAndPlyGiveTheSameWorld) {
   EXPECT_EQ(csvs[0], csvs[2]);
   // The points are in the left hand's way (Fig. 6 crosses in front of the
   // body): the world was really there.
-  const auto r = rows(fs::path(s.dir()) / "out-box.xyz" / "episodes.csv");
+  const auto r = csvRows(fs::path(s.dir()) / "out-box.xyz" / "episodes.csv");
   ASSERT_EQ(r.size(), 1u);
   EXPECT_LT(std::stod(r[0].at("obstacle_min_distance_m")), 0.15);
 }
@@ -205,7 +188,7 @@ TEST(ObstacleAccounting, UnavoidableIsCountedApart) {
   writeText(s / "u.yaml", text);
   const Result r = s.sca({"batch", (s / "u.yaml").string(), "--quiet", "--out", (s / "out").string()});
   ASSERT_TRUE(r.code == 0 || r.code == 1) << r.err;
-  const auto rs = rows(s / "out" / "episodes.csv");
+  const auto rs = csvRows(s / "out" / "episodes.csv");
   ASSERT_EQ(rs.size(), 3u);
   EXPECT_EQ(rs[0].at("obstacle_unavoidable"), "1");
   EXPECT_EQ(rs[0].at("obstacle_avoidable_red"), "0");
@@ -242,7 +225,7 @@ TEST(ObstacleFloors, BundledScenarios) {
   const std::string file = (fs::path(asimoDir()) / "obstacles.yaml").string();
   const Result r = s.sca({"batch", file, "--quiet", "--out", (s / "ours").string()});
   ASSERT_TRUE(r.code == 0 || r.code == 1) << r.err;
-  const auto ours = rows(s / "ours" / "episodes.csv");
+  const auto ours = csvRows(s / "ours" / "episodes.csv");
   ASSERT_EQ(ours.size(), 5u);
   for (const auto& e : ours) {
     SCOPED_TRACE(e.at("name"));
@@ -264,7 +247,7 @@ TEST(ObstacleFloors, BundledScenarios) {
   // cut through the table's near edge and the box's top edge.
   const Result n = s.sca({"batch", file, "--controller", "none", "--quiet", "--out", (s / "none").string()});
   ASSERT_TRUE(n.code == 0 || n.code == 1) << n.err;
-  const auto none = rows(s / "none" / "episodes.csv");
+  const auto none = csvRows(s / "none" / "episodes.csv");
   ASSERT_EQ(none.size(), 5u);
   for (int i : {0, 1, 2, 3}) {
     SCOPED_TRACE(none[static_cast<std::size_t>(i)].at("name"));
@@ -302,7 +285,7 @@ TEST(ObstacleFloors, GeneratedSetWithTargetStream) {
   const std::string file = (fs::path(asimoDir()) / "obstacles-interactive-100.yaml").string();
   const Result r = s.sca({"batch", file, "--quiet", "--out", (s / "ours").string()});
   ASSERT_TRUE(r.code == 0 || r.code == 1) << r.err;
-  const auto ours = rows(s / "ours" / "episodes.csv");
+  const auto ours = csvRows(s / "ours" / "episodes.csv");
   ASSERT_EQ(ours.size(), 100u);
   int avoidable = 0, reached = 0, streams = 0;
   double min_obstacle = 1.0;
@@ -325,7 +308,7 @@ TEST(ObstacleFloors, GeneratedSetWithTargetStream) {
   const Result n = s.sca({"batch", file, "--controller", "none", "--quiet", "--out", (s / "none").string()});
   ASSERT_TRUE(n.code == 0 || n.code == 1) << n.err;
   int hit = 0;
-  for (const auto& e : rows(s / "none" / "episodes.csv")) hit += e.at("obstacle_red_zone_steps") != "0";
+  for (const auto& e : csvRows(s / "none" / "episodes.csv")) hit += e.at("obstacle_red_zone_steps") != "0";
   EXPECT_GE(hit, 10);
 }
 

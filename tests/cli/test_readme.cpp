@@ -101,13 +101,14 @@ TEST(Readme, AblationTableIsWhatTheBatchesPrint) {
   const std::string text = readme();
   const std::regex row(R"(\n\| ([^|\n]+) \| (—|`[^|\n]+`) \| (\d+) \| (\d+) \| (-?[0-9.]+) mm \| ([0-9,]+) \|)");
   Scratch s;
-  int rows = 0;
+  int checked = 0;
   for (auto it = std::sregex_iterator(text.begin(), text.end(), row); it != std::sregex_iterator(); ++it) {
     const std::smatch& m = *it;
     const std::string name = m[1], sw = m[2];
     SCOPED_TRACE(name);
+    const fs::path out = s / ("r" + std::to_string(checked));
     std::vector<std::string> args{"batch", std::string(SCA_SOURCE_DIR) + "/models/asimo/random-100.yaml", "--quiet",
-                                  "--out", (s / ("r" + std::to_string(rows))).string()};
+                                  "--out", out.string()};
     if (name.find("--preset paper") != std::string::npos) {
       args.insert(args.end(), {"--preset", "paper"});
     } else if (sw != "—") {
@@ -116,33 +117,15 @@ TEST(Readme, AblationTableIsWhatTheBatchesPrint) {
     }
     const auto r = s.sca(args);
     ASSERT_TRUE(r.code == 0 || r.code == 1) << r.err;
-    const fs::path out = s / ("r" + std::to_string(rows));
     int red = 0;
-    const std::string csv = readText(out / "episodes.csv");
-    std::istringstream lines(csv);
-    std::string header, line;
-    std::getline(lines, header);
-    std::vector<std::string> cols;
-    {
-      std::istringstream h(header);
-      for (std::string c; std::getline(h, c, ',');) cols.push_back(c);
-    }
-    const auto col = static_cast<std::size_t>(std::find(cols.begin(), cols.end(), "red_zone_entered") - cols.begin());
-    ASSERT_LT(col, cols.size());
-    while (std::getline(lines, line)) {
-      std::istringstream l(line);
-      std::string v;
-      for (std::size_t k = 0; k <= col && std::getline(l, v, ','); ++k) {
-      }
-      red += v == "1" ? 1 : 0;
-    }
+    for (const auto& e : csvRows(out / "episodes.csv")) red += e.at("red_zone_entered") == "1" ? 1 : 0;
     EXPECT_EQ(std::stoi(m[3]), red) << "red-zone episodes";
     EXPECT_EQ(std::stod(m[4]), summaryNumber(out, "targets_reached")) << "reached";
     EXPECT_TRUE(sameAsPrinted(m[5], 1000.0 * summaryNumber(out, "min_distance_m"))) << "min distance " << m[5];
     std::string jerk = m[6];
     jerk.erase(std::remove(jerk.begin(), jerk.end(), ','), jerk.end());
     EXPECT_EQ(std::stod(jerk), std::round(summaryNumber(out, "peak_jerk_rad_s3"))) << "peak jerk";
-    ++rows;
+    ++checked;
   }
-  EXPECT_EQ(rows, 8) << "the README's table of the additions";
+  EXPECT_EQ(checked, 8) << "the README's table of the additions";
 }

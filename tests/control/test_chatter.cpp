@@ -111,22 +111,18 @@ TEST(ChatterCount, StepsOfSeveralJointsCountOnce) {
 }
 
 TEST(ChatterInTheLoop, StiffEpisodesOfTheBundledSetCommandNoPeriodTwoOscillation) {
-  // With the defaults, and on the unshaped stream (command_shaping = 0):
-  // the cause is removed in the control law, not hidden by the stage.
-  const sca::control::ControllerParams defaults;
-  const sca::control::ControllerParams unshaped = [] {
-    sca::control::ControllerParams p;
-    p.command_shaping = 0.0;
-    return p;
-  }();
-  for (const sca::control::ControllerParams* params : {&defaults, &unshaped})
+  // On both streams: unshaped (command_shaping = 0) the cause is shown
+  // removed in the control law, not hidden by the jerk-limited stage.
+  for (const double shaping : {0.0, 1.0})
     for (int e : kStiffEpisodes) {
-      const std::vector<VecX> qdot = runEpisode(e, *params);
+      sca::control::ControllerParams params;
+      params.command_shaping = shaping;
+      const std::vector<VecX> qdot = runEpisode(e, params);
       const ChatterStats s = sca::control::countChatter(qdot, kDt);
       std::printf("random-%d, command_shaping %.0f: %ld chatter steps (%ld joint-steps, longest run %d), peak qdot "
                   "jump %.3f rad/s\n",
-                  e, params->command_shaping, s.steps, s.joint_steps, s.longest_run, peakJump(qdot));
-      EXPECT_EQ(s.steps, 0) << "random-" << e << ", command_shaping " << params->command_shaping;
+                  e, shaping, s.steps, s.joint_steps, s.longest_run, peakJump(qdot));
+      EXPECT_EQ(s.steps, 0) << "random-" << e << ", command_shaping " << shaping;
     }
 }
 
